@@ -1,0 +1,17 @@
+//! # panelnav
+//!
+//! Potential-flow navigation of a robot formation with a real-time panel method, after
+//! *Implementation of Robot Formation Control and Navigation Using Real-Time Panel Method*.
+//!
+//! Data flows one way:
+//! scenario ([`sim::scenario`]) -> laser ([`sensor::laser`]) -> perception ([`sensor::perception`])
+//! -> panel method ([`panel`]) -> control ([`robot`]) -> dynamics -> metrics ([`sim`]);
+//! the renderer ([`render`]) reads the flow and the world and never owns simulation state.
+//! Everything above the renderer is plain deterministic Rust.
+
+pub mod error;
+pub mod geometry;
+pub mod panel;
+pub mod rng;
+
+pub use error::{Error, Result};

@@ -1,0 +1,242 @@
+//! Closed-form velocity and stream function of every singular element the panel method uses.
+//!
+//! This file is the single CPU definition of the field; `shaders/flow.wgsl` mirrors it line for
+//! line. Conventions: a source of strength `q` (m^2/s) emits `q` per unit time (a sink has
+//! `q < 0`); a vortex of circulation `gamma` is positive counter-clockwise. (The paper's eqs. 5-6
+//! use clockwise-positive vortices: its `Gamma_k` is `-gamma` here.) Stream functions of sources
+//! use the global angle `atan2(dy, dx)`, so every branch cut runs in the -x direction from its
+//! source: cuts of a body whose sources sum to zero cancel, and only net sources (the sink at the
+//! target) leave one.
+
+use glam::DVec2;
+use std::f64::consts::{PI, TAU};
+
+/// Squared distance below which a point element contributes nothing (avoids 1/0).
+pub const CORE_RADIUS2: f64 = 1e-20;
+
+/// Uniform flow: velocity and stream function `psi = U y - V x`.
+#[inline]
+pub fn freestream(p: DVec2, velocity: DVec2) -> (DVec2, f64) {
+    (velocity, velocity.x * p.y - velocity.y * p.x)
+}
+
+/// Point source of strength `q` at `c` (eqs. 7-8 with `q = -Gamma_sink`).
+#[inline]
+pub fn point_source(p: DVec2, c: DVec2, q: f64) -> (DVec2, f64) {
+    let d = p - c;
+    let r2 = d.length_squared();
+    if r2 < CORE_RADIUS2 {
+        return (DVec2::ZERO, 0.0);
+    }
+    (d * (q / (TAU * r2)), q / TAU * d.y.atan2(d.x))
+}
+
+/// Point vortex of circulation `gamma` (counter-clockwise positive) at `c` (eqs. 5-6).
+#[inline]
+pub fn point_vortex(p: DVec2, c: DVec2, gamma: f64) -> (DVec2, f64) {
+    let d = p - c;
+    let r2 = d.length_squared();
+    if r2 < CORE_RADIUS2 {
+        return (DVec2::ZERO, 0.0);
+    }
+    (
+        DVec2::new(-d.y, d.x) * (gamma / (TAU * r2)),
+        -gamma / (2.0 * TAU) * r2.ln(),
+    )
+}
+
+/// A straight panel from `a` to `b` seen from a field point, in the panel's own frame.
+#[derive(Clone, Copy, Debug)]
+pub struct PanelFrame {
+    /// Unit tangent `a -> b`.
+    pub t: DVec2,
+    /// Panel length (m).
+    pub len: f64,
+    /// Field point's coordinate along the tangent, from `a`.
+    pub xi: f64,
+    /// Field point's coordinate along `perp(t)` (inward for a counter-clockwise body).
+    pub eta: f64,
+    /// `ln(r0^2)`, `r0` = distance to `a`.
+    pub ln_r0sq: f64,
+    /// `ln(r1^2)`, `r1` = distance to `b`.
+    pub ln_r1sq: f64,
+    /// Signed angle the panel subtends at the field point (`+-pi` on the panel itself).
+    pub beta: f64,
+}
+
+impl PanelFrame {
+    /// Frame of panel `a-b` for field point `p`.
+    #[inline]
+    pub fn new(p: DVec2, a: DVec2, b: DVec2) -> Self {
+        let e = b - a;
+        let len = e.length();
+        let t = e / len;
+        let w = p - a;
+        let xi = w.dot(t);
+        let eta = t.perp_dot(w);
+        let r0sq = (xi * xi + eta * eta).max(CORE_RADIUS2);
+        let x1 = xi - len;
+        let r1sq = (x1 * x1 + eta * eta).max(CORE_RADIUS2);
+        let beta = (eta * len).atan2(xi * x1 + eta * eta);
+        PanelFrame {
+            t,
+            len,
+            xi,
+            eta,
+            ln_r0sq: r0sq.ln(),
+            ln_r1sq: r1sq.ln(),
+            beta,
+        }
+    }
+
+    #[inline]
+    fn to_global(&self, u_local: f64, v_local: f64) -> DVec2 {
+        self.t * u_local + DVec2::new(-self.t.y, self.t.x) * v_local
+    }
+
+    /// Velocity of a unit-strength constant source panel.
+    #[inline]
+    pub fn source_velocity(&self) -> DVec2 {
+        self.to_global(
+            (self.ln_r0sq - self.ln_r1sq) / (4.0 * PI),
+            self.beta / TAU,
+        )
+    }
+
+    /// Velocity of a unit-strength constant vortex panel (counter-clockwise positive).
+    #[inline]
+    pub fn vortex_velocity(&self) -> DVec2 {
+        self.to_global(
+            -self.beta / TAU,
+            (self.ln_r0sq - self.ln_r1sq) / (4.0 * PI),
+        )
+    }
+
+    /// Stream function of a unit-strength constant vortex panel.
+    #[inline]
+    pub fn vortex_psi(&self) -> f64 {
+        let x1 = self.xi - self.len;
+        let integral_ln_r2 = self.xi * self.ln_r0sq - x1 * self.ln_r1sq - 2.0 * self.len
+            + 2.0 * self.eta * self.beta;
+        -integral_ln_r2 / (2.0 * TAU)
+    }
+}
+
+/// Stream function of a unit-strength constant source panel `a-b` at `p`, with the branch cut of
+/// every point source on it in the global -x direction (see the module docs).
+pub fn source_panel_psi(p: DVec2, a: DVec2, b: DVec2, f: &PanelFrame) -> f64 {
+    let alpha = f.t.y.atan2(f.t.x);
+    // Angle from the source at arc length `s` to `p`, in the panel frame (continuous in s).
+    let phi = |s: f64| f.eta.atan2(f.xi - s);
+    // Integral of phi over the panel: antiderivative F(t) = t atan2(eta, t) + eta/2 ln(t^2+eta^2).
+    let x1 = f.xi - f.len;
+    let local = f.xi * f.eta.atan2(f.xi) - x1 * f.eta.atan2(x1) + 0.5 * f.eta * (f.ln_r0sq - f.ln_r1sq);
+    // Where alpha + phi leaves (-pi, pi], the global angle wraps by 2 pi: the panel crosses the
+    // horizontal ray from p towards +x at most once, so split there and count each piece's wrap.
+    let wraps = |s0: f64, s1: f64| {
+        let m = alpha + phi(0.5 * (s0 + s1));
+        let k = if m > PI {
+            1.0
+        } else if m <= -PI {
+            -1.0
+        } else {
+            0.0
+        };
+        k * (s1 - s0)
+    };
+    let dy = b.y - a.y;
+    let mut wrapped = wraps(0.0, f.len);
+    if dy.abs() > 1e-300 {
+        let s_cross = (p.y - a.y) / dy * f.len;
+        if s_cross > 0.0 && s_cross < f.len {
+            let x_cross = a.x + (b.x - a.x) * s_cross / f.len;
+            if x_cross > p.x {
+                wrapped = wraps(0.0, s_cross) + wraps(s_cross, f.len);
+            }
+        }
+    }
+    (local + alpha * f.len - TAU * wrapped) / TAU
+}
+
+/// Velocity and stream function of a constant source (`sigma`) + constant vortex (`gamma`)
+/// panel `a-b` at `p`.
+#[inline]
+pub fn panel(p: DVec2, a: DVec2, b: DVec2, sigma: f64, gamma: f64) -> (DVec2, f64) {
+    let f = PanelFrame::new(p, a, b);
+    let mut vel = DVec2::ZERO;
+    let mut psi = 0.0;
+    if sigma != 0.0 {
+        vel += f.source_velocity() * sigma;
+        psi += source_panel_psi(p, a, b, &f) * sigma;
+    }
+    if gamma != 0.0 {
+        vel += f.vortex_velocity() * gamma;
+        psi += f.vortex_psi() * gamma;
+    }
+    (vel, psi)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Numerical integration of point elements along the panel, for checking closed forms.
+    fn quadrature(p: DVec2, a: DVec2, b: DVec2, sigma: f64, gamma: f64) -> (DVec2, f64) {
+        let n = 20000;
+        let len = a.distance(b);
+        let ds = len / n as f64;
+        let mut vel = DVec2::ZERO;
+        let mut psi = 0.0;
+        for k in 0..n {
+            let c = a.lerp(b, (k as f64 + 0.5) / n as f64);
+            let (v1, p1) = point_source(p, c, sigma * ds);
+            let (v2, p2) = point_vortex(p, c, gamma * ds);
+            vel += v1 + v2;
+            psi += p1 + p2;
+        }
+        (vel, psi)
+    }
+
+    #[test]
+    fn panel_matches_quadrature_of_point_elements() {
+        let a = DVec2::new(0.3, -0.2);
+        let b = DVec2::new(-0.1, 0.4);
+        for p in [
+            DVec2::new(1.0, 1.0),
+            DVec2::new(-1.0, 0.1),
+            DVec2::new(0.2, -1.3),
+            DVec2::new(-0.9, 0.05),
+            DVec2::new(0.5, 0.6),
+        ] {
+            for (s, g) in [(1.0, 0.0), (0.0, 1.0), (0.7, -0.4)] {
+                let (v, psi) = panel(p, a, b, s, g);
+                let (vq, psiq) = quadrature(p, a, b, s, g);
+                assert!((v - vq).length() < 1e-6, "velocity at {p}: {v} vs {vq}");
+                assert!((psi - psiq).abs() < 1e-6, "psi at {p}: {psi} vs {psiq}");
+            }
+        }
+    }
+
+    #[test]
+    fn psi_derivatives_give_velocity() {
+        let a = DVec2::new(0.0, 0.0);
+        let b = DVec2::new(0.5, 0.2);
+        let h = 1e-6;
+        for p in [DVec2::new(0.2, 0.7), DVec2::new(-0.4, -0.3), DVec2::new(1.2, 0.1)] {
+            let (v, _) = panel(p, a, b, 0.8, 0.3);
+            let psi = |q: DVec2| panel(q, a, b, 0.8, 0.3).1;
+            let u_fd = (psi(p + DVec2::Y * h) - psi(p - DVec2::Y * h)) / (2.0 * h);
+            let v_fd = -(psi(p + DVec2::X * h) - psi(p - DVec2::X * h)) / (2.0 * h);
+            assert!((v.x - u_fd).abs() < 1e-6 && (v.y - v_fd).abs() < 1e-6);
+        }
+    }
+
+    #[test]
+    fn source_jump_on_panel_is_half_sigma() {
+        let a = DVec2::new(0.0, 0.0);
+        let b = DVec2::new(1.0, 0.0);
+        let above = panel(DVec2::new(0.5, 1e-9), a, b, 2.0, 0.0).0;
+        let below = panel(DVec2::new(0.5, -1e-9), a, b, 2.0, 0.0).0;
+        assert!((above.y - 1.0).abs() < 1e-6 && (below.y + 1.0).abs() < 1e-6);
+    }
+}

@@ -1,0 +1,138 @@
+//! The solved potential flow: freestream + sink + singularities, evaluated anywhere.
+
+use super::body::Body;
+use super::elements;
+use glam::DVec2;
+
+/// The attracting sink placed at the target (eqs. 7-8).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sink {
+    /// Target position (m).
+    pub position: DVec2,
+    /// Volume flux absorbed (m^2/s); the paper's `Gamma_sink`.
+    pub strength: f64,
+}
+
+/// One singular element with its solved strength.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Element {
+    /// Constant source (`sigma`, m/s) + constant vortex (`gamma`, m/s) panel from `a` to `b`.
+    Panel {
+        /// Start vertex.
+        a: DVec2,
+        /// End vertex.
+        b: DVec2,
+        /// Source strength per unit length.
+        sigma: f64,
+        /// Vortex strength per unit length (counter-clockwise positive).
+        gamma: f64,
+    },
+    /// Point vortex of circulation `gamma` (m^2/s, counter-clockwise positive).
+    PointVortex {
+        /// Position.
+        pos: DVec2,
+        /// Circulation.
+        gamma: f64,
+    },
+    /// Point source of strength `q` (m^2/s).
+    PointSource {
+        /// Position.
+        pos: DVec2,
+        /// Strength.
+        q: f64,
+    },
+}
+
+impl Element {
+    /// Velocity and stream function induced at `p`.
+    #[inline]
+    pub fn eval(&self, p: DVec2) -> (DVec2, f64) {
+        match *self {
+            Element::Panel { a, b, sigma, gamma } => elements::panel(p, a, b, sigma, gamma),
+            Element::PointVortex { pos, gamma } => elements::point_vortex(p, pos, gamma),
+            Element::PointSource { pos, q } => elements::point_source(p, pos, q),
+        }
+    }
+}
+
+/// A potential flow that can be evaluated at any point (eqs. 11-12).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Flow {
+    /// Uniform freestream velocity (m/s).
+    pub freestream: DVec2,
+    /// Sink at the target, if any.
+    pub sink: Option<Sink>,
+    /// Solved singular elements.
+    pub elements: Vec<Element>,
+    /// The bodies the elements represent.
+    pub bodies: Vec<Body>,
+    /// Net circulation of each body (m^2/s, counter-clockwise positive).
+    pub circulations: Vec<f64>,
+}
+
+impl Flow {
+    /// Freestream + sink only, no obstacles.
+    pub fn free(freestream: DVec2, sink: Option<Sink>) -> Self {
+        Flow {
+            freestream,
+            sink,
+            ..Default::default()
+        }
+    }
+
+    /// Velocity of the freestream and the sink alone at `p`.
+    #[inline]
+    pub fn external(&self, p: DVec2) -> (DVec2, f64) {
+        let (mut v, mut psi) = elements::freestream(p, self.freestream);
+        if let Some(s) = self.sink {
+            let (vs, ps) = elements::point_source(p, s.position, -s.strength);
+            v += vs;
+            psi += ps;
+        }
+        (v, psi)
+    }
+
+    /// Velocity (m/s) and stream function (m^2/s) at `p`.
+    pub fn eval(&self, p: DVec2) -> (DVec2, f64) {
+        let (mut v, mut psi) = self.external(p);
+        for e in &self.elements {
+            let (ve, pe) = e.eval(p);
+            v += ve;
+            psi += pe;
+        }
+        (v, psi)
+    }
+
+    /// Velocity at `p` (m/s).
+    pub fn velocity(&self, p: DVec2) -> DVec2 {
+        self.eval(p).0
+    }
+
+    /// Index of the body containing `p`, if any.
+    pub fn body_at(&self, p: DVec2) -> Option<usize> {
+        self.bodies
+            .iter()
+            .position(|b| crate::geometry::contains(&b.contour, p))
+    }
+
+    /// Velocity at the midpoint of panel `k` of the flattened panel list, on the fluid side.
+    /// Uses the exact one-sided self-influence, so it is the value the boundary condition constrains.
+    pub fn velocity_on_panel(&self, k: usize) -> Option<DVec2> {
+        let Element::Panel { a, b, sigma, gamma } = *self.elements.get(k)? else {
+            return None;
+        };
+        let mid = 0.5 * (a + b);
+        let t = (b - a).normalize();
+        let outward = DVec2::new(t.y, -t.x);
+        let (mut v, _) = self.external(mid);
+        for (j, e) in self.elements.iter().enumerate() {
+            if j != k {
+                v += e.eval(mid).0;
+            }
+        }
+        // Just outside a source sheet the normal jump is +sigma/2; a vortex sheet of a
+        // counter-clockwise contour adds -gamma/2 along the tangent on the outer side.
+        v += outward * (0.5 * sigma) - t * (0.5 * gamma);
+        Some(v)
+    }
+}

@@ -1,0 +1,379 @@
+//! Assembly and solution of the boundary-condition system (eqs. 9-10), with a factorisation
+//! cached by geometry so that moving robots and targets only cost a right-hand side.
+
+use super::body::Body;
+use super::elements::{self, PanelFrame};
+use super::flow::{Element, Flow, Sink};
+use crate::error::{Error, Result};
+use faer::Mat;
+use faer::linalg::solvers::{PartialPivLu, Solve};
+use glam::DVec2;
+use serde::{Deserialize, Serialize};
+
+/// Which singularity distribution represents the bodies.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Method {
+    /// The paper's point vortices, made solvable by the lumped-vortex placement: vortex at 1/4
+    /// and control point at 3/4 of each panel, plus one circulation condition per body (and a
+    /// small auxiliary source inside each body that absorbs the discrete flux mismatch).
+    LumpedVortex,
+    /// Hess-Smith: constant-strength source panels plus a constant vortex sheet per body whose
+    /// total circulation is prescribed. Smooth near walls and second-order accurate; the default.
+    #[default]
+    SourceVortex,
+}
+
+impl Method {
+    /// Name as used in scenario files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::LumpedVortex => "lumped-vortex",
+            Method::SourceVortex => "source-vortex",
+        }
+    }
+}
+
+/// Condition-number estimate above which a solution is refused.
+pub const MAX_CONDITION: f64 = 1e12;
+
+/// The external conditions a solve depends on besides geometry.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FlowConditions {
+    /// Freestream velocity (m/s).
+    pub freestream: DVec2,
+    /// Sink at the target.
+    pub sink: Option<Sink>,
+    /// Prescribed net circulation per body (m^2/s, counter-clockwise positive).
+    pub circulations: Vec<f64>,
+}
+
+/// An assembled and factorised panel system for one geometry.
+pub struct PanelSystem {
+    method: Method,
+    bodies: Vec<Body>,
+    /// Flattened panels `(a, b, body index)`.
+    panels: Vec<(DVec2, DVec2, usize)>,
+    /// Control point and outward unit normal of each boundary condition row.
+    controls: Vec<(DVec2, DVec2)>,
+    lu: PartialPivLu<f64>,
+    /// Source-vortex only: normal velocity at each control point of a unit vortex sheet on each body.
+    vortex_normal: Vec<Vec<f64>>,
+    condition: f64,
+}
+
+impl std::fmt::Debug for PanelSystem {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("PanelSystem")
+            .field("method", &self.method)
+            .field("panels", &self.panels.len())
+            .field("condition", &self.condition)
+            .finish()
+    }
+}
+
+/// Control point and outward normal of a counter-clockwise panel for `method`.
+fn control_point(method: Method, a: DVec2, b: DVec2) -> (DVec2, DVec2) {
+    let t = (b - a).normalize();
+    let n = DVec2::new(t.y, -t.x);
+    let c = match method {
+        Method::LumpedVortex => a.lerp(b, 0.75),
+        Method::SourceVortex => a.lerp(b, 0.5),
+    };
+    (c, n)
+}
+
+/// Dense influence matrix of `bodies` for `method` (row = condition, column = unknown).
+pub fn assemble(method: Method, bodies: &[Body]) -> Mat<f64> {
+    let panels = flatten(bodies);
+    let n = panels.len();
+    let b = bodies.len();
+    let controls: Vec<_> = panels
+        .iter()
+        .map(|&(a, bb, _)| control_point(method, a, bb))
+        .collect();
+    match method {
+        Method::SourceVortex => Mat::from_fn(n, n, |i, j| {
+            if i == j {
+                return 0.5;
+            }
+            let (c, nrm) = controls[i];
+            let (a, bb, _) = panels[j];
+            PanelFrame::new(c, a, bb).source_velocity().dot(nrm)
+        }),
+        Method::LumpedVortex => Mat::from_fn(n + b, n + b, |i, j| {
+            if i < n {
+                let (c, nrm) = controls[i];
+                if j < n {
+                    let (a, bb, _) = panels[j];
+                    elements::point_vortex(c, a.lerp(bb, 0.25), 1.0).0.dot(nrm)
+                } else {
+                    elements::point_source(c, bodies[j - n].interior, 1.0).0.dot(nrm)
+                }
+            } else if j < n && panels[j].2 == i - n {
+                1.0
+            } else {
+                0.0
+            }
+        }),
+    }
+}
+
+fn flatten(bodies: &[Body]) -> Vec<(DVec2, DVec2, usize)> {
+    bodies
+        .iter()
+        .enumerate()
+        .flat_map(|(bi, body)| {
+            (0..body.panel_count()).map(move |k| {
+                let (a, b) = body.panel(k);
+                (a, b, bi)
+            })
+        })
+        .collect()
+}
+
+fn norm1(m: &Mat<f64>) -> f64 {
+    (0..m.ncols())
+        .map(|j| (0..m.nrows()).map(|i| m[(i, j)].abs()).sum::<f64>())
+        .fold(0.0, f64::max)
+}
+
+/// Hager-Higham estimate of `||A^-1||_1` from a factorisation (a few solves, O(n^2) each).
+fn inverse_norm1_estimate(lu: &PartialPivLu<f64>, n: usize) -> f64 {
+    let mut x = Mat::<f64>::from_fn(n, 1, |_, _| 1.0 / n as f64);
+    let mut estimate = 0.0;
+    for _ in 0..5 {
+        lu.solve_in_place(x.as_mut());
+        let y_norm: f64 = (0..n).map(|i| x[(i, 0)].abs()).sum();
+        if !y_norm.is_finite() {
+            return f64::INFINITY;
+        }
+        if y_norm <= estimate {
+            break;
+        }
+        estimate = y_norm;
+        let mut z = Mat::<f64>::from_fn(n, 1, |i, _| if x[(i, 0)] >= 0.0 { 1.0 } else { -1.0 });
+        lu.solve_transpose_in_place(z.as_mut());
+        let (jmax, zmax) = (0..n)
+            .map(|i| (i, z[(i, 0)].abs()))
+            .fold((0, -1.0), |acc, v| if v.1 > acc.1 { v } else { acc });
+        let ztx: f64 = (0..n).map(|i| z[(i, 0)] / n as f64).sum();
+        if zmax <= ztx.abs() {
+            break;
+        }
+        x = Mat::<f64>::from_fn(n, 1, |i, _| if i == jmax { 1.0 } else { 0.0 });
+    }
+    estimate
+}
+
+impl PanelSystem {
+    /// Assemble and factorise the system for `bodies`. Fails when the system is singular or
+    /// its condition number estimate exceeds [`MAX_CONDITION`].
+    pub fn new(method: Method, bodies: Vec<Body>) -> Result<Self> {
+        let panels = flatten(&bodies);
+        let controls: Vec<_> = panels
+            .iter()
+            .map(|&(a, b, _)| control_point(method, a, b))
+            .collect();
+        let matrix = assemble(method, &bodies);
+        let n = matrix.nrows();
+        let vortex_normal = match method {
+            Method::SourceVortex => bodies
+                .iter()
+                .enumerate()
+                .map(|(bi, _)| {
+                    controls
+                        .iter()
+                        .enumerate()
+                        .map(|(i, &(c, nrm))| {
+                            panels
+                                .iter()
+                                .enumerate()
+                                .filter(|(j, p)| p.2 == bi && *j != i)
+                                .map(|(_, &(a, b, _))| PanelFrame::new(c, a, b).vortex_velocity().dot(nrm))
+                                .sum()
+                        })
+                        .collect()
+                })
+                .collect(),
+            Method::LumpedVortex => Vec::new(),
+        };
+        let condition = if n == 0 {
+            1.0
+        } else {
+            let lu = matrix.partial_piv_lu();
+            norm1(&matrix) * inverse_norm1_estimate(&lu, n)
+        };
+        if !(condition.is_finite() && condition < MAX_CONDITION) {
+            return Err(Error::IllConditioned {
+                unknowns: n,
+                condition,
+            });
+        }
+        let lu = matrix.partial_piv_lu();
+        Ok(PanelSystem {
+            method,
+            bodies,
+            panels,
+            controls,
+            lu,
+            vortex_normal,
+            condition,
+        })
+    }
+
+    /// The method this system was built for.
+    pub fn method(&self) -> Method {
+        self.method
+    }
+
+    /// The bodies this system was built for.
+    pub fn bodies(&self) -> &[Body] {
+        &self.bodies
+    }
+
+    /// Number of panels.
+    pub fn panel_count(&self) -> usize {
+        self.panels.len()
+    }
+
+    /// Estimated 1-norm condition number of the influence matrix.
+    pub fn condition_estimate(&self) -> f64 {
+        self.condition
+    }
+
+    /// Solve for the singularity strengths under `conditions` (O(n^2): the factorisation is reused).
+    pub fn solve(&self, conditions: &FlowConditions) -> Result<Flow> {
+        let n = self.panels.len();
+        let nb = self.bodies.len();
+        if conditions.circulations.len() != nb {
+            return Err(Error::InvalidArgument(format!(
+                "{} circulations given for {nb} bodies",
+                conditions.circulations.len()
+            )));
+        }
+        let base = Flow::free(conditions.freestream, conditions.sink);
+        let rows = match self.method {
+            Method::SourceVortex => n,
+            Method::LumpedVortex => n + nb,
+        };
+        let mut rhs = Mat::<f64>::zeros(rows, 1);
+        for (i, &(c, nrm)) in self.controls.iter().enumerate() {
+            let mut value = -base.external(c).0.dot(nrm);
+            if self.method == Method::SourceVortex {
+                for (bi, body) in self.bodies.iter().enumerate() {
+                    let gamma = conditions.circulations[bi] / body.perimeter();
+                    value -= gamma * self.vortex_normal[bi][i];
+                }
+            }
+            rhs[(i, 0)] = value;
+        }
+        if self.method == Method::LumpedVortex {
+            for (bi, g) in conditions.circulations.iter().enumerate() {
+                rhs[(n + bi, 0)] = *g;
+            }
+        }
+        if rows > 0 {
+            self.lu.solve_in_place(rhs.as_mut());
+        }
+        if let Some(i) = (0..rows).find(|&i| !rhs[(i, 0)].is_finite()) {
+            return Err(Error::NonFinite {
+                what: format!("panel strength {i}"),
+            });
+        }
+        let mut elements = Vec::with_capacity(rows);
+        match self.method {
+            Method::SourceVortex => {
+                for (j, &(a, b, bi)) in self.panels.iter().enumerate() {
+                    elements.push(Element::Panel {
+                        a,
+                        b,
+                        sigma: rhs[(j, 0)],
+                        gamma: conditions.circulations[bi] / self.bodies[bi].perimeter(),
+                    });
+                }
+            }
+            Method::LumpedVortex => {
+                for (j, &(a, b, _)) in self.panels.iter().enumerate() {
+                    elements.push(Element::PointVortex {
+                        pos: a.lerp(b, 0.25),
+                        gamma: rhs[(j, 0)],
+                    });
+                }
+                for (bi, body) in self.bodies.iter().enumerate() {
+                    elements.push(Element::PointSource {
+                        pos: body.interior,
+                        q: rhs[(n + bi, 0)],
+                    });
+                }
+            }
+        }
+        Ok(Flow {
+            freestream: conditions.freestream,
+            sink: conditions.sink,
+            elements,
+            bodies: self.bodies.clone(),
+            circulations: conditions.circulations.clone(),
+        })
+    }
+
+    /// Largest normal velocity at the control points of `flow`, relative to the largest normal
+    /// component of the external (freestream + sink) velocity there: the boundary-condition residual.
+    pub fn relative_residual(&self, flow: &Flow) -> f64 {
+        let mut worst: f64 = 0.0;
+        let mut scale: f64 = 0.0;
+        for (i, &(c, nrm)) in self.controls.iter().enumerate() {
+            let v = match self.method {
+                Method::SourceVortex => flow.velocity_on_panel(i).unwrap_or(DVec2::NAN),
+                Method::LumpedVortex => flow.velocity(c),
+            };
+            worst = worst.max(v.dot(nrm).abs());
+            scale = scale.max(flow.external(c).0.dot(nrm).abs());
+        }
+        if scale > 0.0 { worst / scale } else { worst }
+    }
+}
+
+/// Re-uses a [`PanelSystem`] while the geometry is unchanged; rebuilds it when it changes.
+#[derive(Debug, Default)]
+pub struct Planner {
+    system: Option<PanelSystem>,
+    /// Number of factorisations performed.
+    pub factorizations: usize,
+    /// Number of right-hand-side solves performed.
+    pub solves: usize,
+}
+
+impl Planner {
+    /// An empty planner.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// The current system, if any.
+    pub fn system(&self) -> Option<&PanelSystem> {
+        self.system.as_ref()
+    }
+
+    /// Solve for `bodies` under `conditions`, refactorising only when the geometry or method
+    /// changed. Returns the flow and whether a refactorisation happened.
+    pub fn plan(
+        &mut self,
+        method: Method,
+        bodies: &[Body],
+        conditions: &FlowConditions,
+    ) -> Result<(Flow, bool)> {
+        let reuse = self
+            .system
+            .as_ref()
+            .is_some_and(|s| s.method == method && s.bodies == bodies);
+        if !reuse {
+            self.system = None;
+            self.system = Some(PanelSystem::new(method, bodies.to_vec())?);
+            self.factorizations += 1;
+        }
+        self.solves += 1;
+        let system = self.system.as_ref().ok_or_else(|| Error::InvalidArgument("no panel system".into()))?;
+        Ok((system.solve(conditions)?, !reuse))
+    }
+}
