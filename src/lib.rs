@@ -15,3 +15,9 @@ pub mod panel;
 pub mod rng;
 
 pub use error::{Error, Result};
+pub mod render;
+pub mod robot;
+pub mod sensor;
+pub mod sim;
+#[cfg(target_arch = "wasm32")]
+pub mod web;

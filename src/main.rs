@@ -1,1 +1,182 @@
-fn main() {}
+//! `panelnav`: the command-line front end (thin: the logic lives in the library).
+
+use anyhow::{Context, Result, bail};
+use clap::{Parser, Subcommand};
+use glam::DVec2;
+use panelnav::sim::{PlannerKind, presets, scenario::Scenario};
+use std::path::PathBuf;
+
+mod cli;
+
+#[derive(Parser)]
+#[command(
+    name = "panelnav",
+    version,
+    about = "Potential-flow robot formation navigation with a real-time panel method"
+)]
+struct Args {
+    #[command(subcommand)]
+    command: Cmd,
+}
+
+#[derive(Subcommand)]
+enum Cmd {
+    /// Print a preset scenario as JSON (no name: list the presets).
+    Scenario {
+        /// Preset name.
+        preset: Option<String>,
+    },
+    /// Run a scenario headless and print its summary.
+    Sim {
+        /// Scenario file or preset name.
+        scenario: String,
+        /// Override the seed.
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Print the summary as one JSON object.
+        #[arg(long)]
+        json: bool,
+        /// Write trajectories and distances (CSV) and plots (PNG) here.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Leader planner.
+        #[arg(long, default_value = "flow")]
+        planner: String,
+    },
+    /// Evaluate the planning flow (every obstacle known) at points or on a grid, as CSV x,y,u,v,psi.
+    Field {
+        /// Scenario file or preset name.
+        scenario: String,
+        /// A point X,Y (repeatable).
+        #[arg(long = "at", value_name = "X,Y")]
+        at: Vec<String>,
+        /// A grid NXxNY over --bounds (default: the arena).
+        #[arg(long, value_name = "NXxNY")]
+        grid: Option<String>,
+        /// Grid bounds X0,Y0,X1,Y1.
+        #[arg(long, value_name = "X0,Y0,X1,Y1")]
+        bounds: Option<String>,
+        /// JSON instead of CSV.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Render one frame headless with wgpu and write a PNG.
+    Render {
+        /// Scenario file or preset name.
+        scenario: String,
+        /// Output PNG.
+        #[arg(long)]
+        out: PathBuf,
+        /// Image size WxH.
+        #[arg(long, default_value = "800x1000")]
+        size: String,
+        /// Simulate this many seconds first.
+        #[arg(long, default_value_t = 0.0)]
+        time: f64,
+    },
+    /// Print the GPU adapter headless rendering would use (fails when there is none).
+    Adapter,
+    /// Benchmarks (`solve`).
+    Bench {
+        /// What to benchmark: solve.
+        what: String,
+    },
+}
+
+/// Load a scenario from a file path or a preset name.
+pub fn load_scenario(arg: &str) -> Result<Scenario> {
+    if presets::names().contains(&arg) {
+        return Ok(presets::preset(arg)?);
+    }
+    let text = std::fs::read_to_string(arg).with_context(|| {
+        format!(
+            "'{arg}' is neither a preset ({}) nor a readable file",
+            presets::names().join(", ")
+        )
+    })?;
+    Scenario::from_json(&text).with_context(|| format!("in {arg}"))
+}
+
+fn parse_pair(s: &str) -> Result<DVec2> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|x| x.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .with_context(|| format!("'{s}': expected X,Y"))?;
+    match v[..] {
+        [x, y] if x.is_finite() && y.is_finite() => Ok(DVec2::new(x, y)),
+        _ => bail!("'{s}': expected two finite numbers X,Y"),
+    }
+}
+
+fn main() -> Result<()> {
+    let args = Args::parse();
+    match args.command {
+        Cmd::Scenario { preset } => match preset {
+            None => {
+                for name in presets::names() {
+                    println!("{name}");
+                }
+            }
+            Some(name) => println!("{}", presets::preset(&name)?.to_json()),
+        },
+        Cmd::Sim {
+            scenario,
+            seed,
+            json,
+            out,
+            planner,
+        } => {
+            let mut sc = load_scenario(&scenario)?;
+            if let Some(seed) = seed {
+                sc.sim.seed = seed;
+            }
+            let kind = match planner.as_str() {
+                "flow" => PlannerKind::Flow,
+                "apf" => PlannerKind::Apf,
+                other => bail!("unknown planner '{other}' (flow or apf)"),
+            };
+            cli::sim(sc, kind, json, out.as_deref())?;
+        }
+        Cmd::Field {
+            scenario,
+            at,
+            grid,
+            bounds,
+            json,
+        } => {
+            let sc = load_scenario(&scenario)?;
+            let points: Vec<DVec2> = at.iter().map(|s| parse_pair(s)).collect::<Result<_>>()?;
+            cli::field(&sc, points, grid.as_deref(), bounds.as_deref(), json)?;
+        }
+        Cmd::Render {
+            scenario,
+            out,
+            size,
+            time,
+        } => {
+            let sc = load_scenario(&scenario)?;
+            cli::render(sc, &out, &size, time)?;
+        }
+        Cmd::Adapter => {
+            let gpu = pollster::block_on(panelnav::render::headless::HeadlessGpu::new())?;
+            println!("{}", gpu.adapter);
+        }
+        Cmd::Bench { what } => match what.as_str() {
+            "solve" => cli::bench_solve()?,
+            other => bail!("unknown benchmark '{other}' (solve)"),
+        },
+    }
+    Ok(())
+}
+
+/// Wall clock for timing re-plans (the library never reads one itself).
+pub fn wall_ms() -> f64 {
+    use std::sync::OnceLock;
+    static START: OnceLock<std::time::Instant> = OnceLock::new();
+    START
+        .get_or_init(std::time::Instant::now)
+        .elapsed()
+        .as_secs_f64()
+        * 1e3
+}

@@ -136,7 +136,9 @@ pub fn build_bodies(
                 if !center.is_finite() || !radius.is_finite() || *radius <= 0.0 {
                     return Err(Error::geometry(
                         name,
-                        format!("circle needs a finite centre and a positive radius (got {radius})"),
+                        format!(
+                            "circle needs a finite centre and a positive radius (got {radius})"
+                        ),
                     ));
                 }
                 let r = radius + inflation;
@@ -251,9 +253,18 @@ mod tests {
     #[test]
     fn overlapping_bodies_are_merged() {
         let shapes = named(vec![
-            Shape::Circle { center: DVec2::ZERO, radius: 0.5 },
-            Shape::Circle { center: DVec2::new(0.8, 0.0), radius: 0.5 },
-            Shape::Circle { center: DVec2::new(5.0, 0.0), radius: 0.5 },
+            Shape::Circle {
+                center: DVec2::ZERO,
+                radius: 0.5,
+            },
+            Shape::Circle {
+                center: DVec2::new(0.8, 0.0),
+                radius: 0.5,
+            },
+            Shape::Circle {
+                center: DVec2::new(5.0, 0.0),
+                radius: 0.5,
+            },
         ]);
         let b = build_bodies(&shapes, 0.0, 0.05).unwrap();
         assert_eq!(b.len(), 2);

@@ -94,7 +94,8 @@ pub fn auto_circulation(body: &Body, robot: DVec2, freestream: DVec2, sink: Opti
     }
     let miss = (-left).max(-right).max(0.0);
     let weight = (1.0 - miss / width).clamp(0.0, 1.0);
-    let magnitude = 4.0 * std::f64::consts::PI * speed * 0.5 * width * AUTO_STAGNATION_SHIFT_RAD.sin();
+    let magnitude =
+        4.0 * std::f64::consts::PI * speed * 0.5 * width * AUTO_STAGNATION_SHIFT_RAD.sin();
     // Counter-clockwise circulation speeds the flow on the right of `d`: use it when the right
     // detour is the shorter one.
     let sign = if right <= left { 1.0 } else { -1.0 };

@@ -4,9 +4,8 @@
 //! line. Conventions: a source of strength `q` (m^2/s) emits `q` per unit time (a sink has
 //! `q < 0`); a vortex of circulation `gamma` is positive counter-clockwise. (The paper's eqs. 5-6
 //! use clockwise-positive vortices: its `Gamma_k` is `-gamma` here.) Stream functions of sources
-//! use the global angle `atan2(dy, dx)`, so every branch cut runs in the -x direction from its
-//! source: cuts of a body whose sources sum to zero cancel, and only net sources (the sink at the
-//! target) leave one.
+//! take the angle continuously around each body (see [`source_panel_psi`]), so only net
+//! sources (the sink at the target) leave a branch cut.
 
 use glam::DVec2;
 use std::f64::consts::{PI, TAU};
@@ -97,19 +96,13 @@ impl PanelFrame {
     /// Velocity of a unit-strength constant source panel.
     #[inline]
     pub fn source_velocity(&self) -> DVec2 {
-        self.to_global(
-            (self.ln_r0sq - self.ln_r1sq) / (4.0 * PI),
-            self.beta / TAU,
-        )
+        self.to_global((self.ln_r0sq - self.ln_r1sq) / (4.0 * PI), self.beta / TAU)
     }
 
     /// Velocity of a unit-strength constant vortex panel (counter-clockwise positive).
     #[inline]
     pub fn vortex_velocity(&self) -> DVec2 {
-        self.to_global(
-            -self.beta / TAU,
-            (self.ln_r0sq - self.ln_r1sq) / (4.0 * PI),
-        )
+        self.to_global(-self.beta / TAU, (self.ln_r0sq - self.ln_r1sq) / (4.0 * PI))
     }
 
     /// Stream function of a unit-strength constant vortex panel.
@@ -122,58 +115,55 @@ impl PanelFrame {
     }
 }
 
-/// Stream function of a unit-strength constant source panel `a-b` at `p`, with the branch cut of
-/// every point source on it in the global -x direction (see the module docs).
-pub fn source_panel_psi(p: DVec2, a: DVec2, b: DVec2, f: &PanelFrame) -> f64 {
+/// Stream function of a unit-strength constant source panel seen from `p`, and the angle of
+/// `p` as seen from the panel's end vertex.
+///
+/// A source's stream function is its strength times the angle of `p` seen from it. Along one
+/// closed body that angle is taken continuously (`start_angle` is the angle seen from this
+/// panel's start, i.e. the previous panel's returned end angle; `None` starts a body on the
+/// principal branch). Because `p` lies outside the contour the angle returns to its start value
+/// after a full lap, so a body whose sources sum to zero has a single-valued, seam-free stream
+/// function; only the net sink at the target keeps a branch cut.
+pub fn source_panel_psi(f: &PanelFrame, start_angle: Option<f64>) -> (f64, f64) {
     let alpha = f.t.y.atan2(f.t.x);
-    // Angle from the source at arc length `s` to `p`, in the panel frame (continuous in s).
-    let phi = |s: f64| f.eta.atan2(f.xi - s);
-    // Integral of phi over the panel: antiderivative F(t) = t atan2(eta, t) + eta/2 ln(t^2+eta^2).
     let x1 = f.xi - f.len;
-    let local = f.xi * f.eta.atan2(f.xi) - x1 * f.eta.atan2(x1) + 0.5 * f.eta * (f.ln_r0sq - f.ln_r1sq);
-    // Where alpha + phi leaves (-pi, pi], the global angle wraps by 2 pi: the panel crosses the
-    // horizontal ray from p towards +x at most once, so split there and count each piece's wrap.
-    let wraps = |s0: f64, s1: f64| {
-        let m = alpha + phi(0.5 * (s0 + s1));
-        let k = if m > PI {
-            1.0
-        } else if m <= -PI {
-            -1.0
-        } else {
-            0.0
-        };
-        k * (s1 - s0)
+    let phi0 = f.eta.atan2(f.xi);
+    let phi1 = f.eta.atan2(x1);
+    let g0 = alpha + phi0;
+    let turns = match start_angle {
+        None => ((wrap_pi(g0) - g0) / TAU).round(),
+        Some(th) => ((th - g0) / TAU).round(),
     };
-    let dy = b.y - a.y;
-    let mut wrapped = wraps(0.0, f.len);
-    if dy.abs() > 1e-300 {
-        let s_cross = (p.y - a.y) / dy * f.len;
-        if s_cross > 0.0 && s_cross < f.len {
-            let x_cross = a.x + (b.x - a.x) * s_cross / f.len;
-            if x_cross > p.x {
-                wrapped = wraps(0.0, s_cross) + wraps(s_cross, f.len);
-            }
-        }
-    }
-    (local + alpha * f.len - TAU * wrapped) / TAU
+    let base = alpha + TAU * turns;
+    // Integral over the panel of the local angle atan2(eta, xi - s): antiderivative
+    // F(t) = t atan2(eta, t) + eta/2 ln(t^2 + eta^2), evaluated between xi - L and xi.
+    let local = f.xi * phi0 - x1 * phi1 + 0.5 * f.eta * (f.ln_r0sq - f.ln_r1sq);
+    ((local + base * f.len) / TAU, base + phi1)
+}
+
+/// Wrap an angle to `(-pi, pi]`.
+#[inline]
+pub fn wrap_pi(a: f64) -> f64 {
+    let w = (a + PI).rem_euclid(TAU) - PI;
+    if w <= -PI { w + TAU } else { w }
 }
 
 /// Velocity and stream function of a constant source (`sigma`) + constant vortex (`gamma`)
-/// panel `a-b` at `p`.
+/// panel `a-b` at `p`, continuing the angle branch `start_angle` of the body (see
+/// [`source_panel_psi`]); also returns the end angle for the next panel.
 #[inline]
-pub fn panel(p: DVec2, a: DVec2, b: DVec2, sigma: f64, gamma: f64) -> (DVec2, f64) {
+pub fn panel(
+    p: DVec2,
+    a: DVec2,
+    b: DVec2,
+    sigma: f64,
+    gamma: f64,
+    start_angle: Option<f64>,
+) -> (DVec2, f64, f64) {
     let f = PanelFrame::new(p, a, b);
-    let mut vel = DVec2::ZERO;
-    let mut psi = 0.0;
-    if sigma != 0.0 {
-        vel += f.source_velocity() * sigma;
-        psi += source_panel_psi(p, a, b, &f) * sigma;
-    }
-    if gamma != 0.0 {
-        vel += f.vortex_velocity() * gamma;
-        psi += f.vortex_psi() * gamma;
-    }
-    (vel, psi)
+    let (src_psi, end_angle) = source_panel_psi(&f, start_angle);
+    let vel = f.source_velocity() * sigma + f.vortex_velocity() * gamma;
+    (vel, src_psi * sigma + f.vortex_psi() * gamma, end_angle)
 }
 
 #[cfg(test)]
@@ -209,7 +199,7 @@ mod tests {
             DVec2::new(0.5, 0.6),
         ] {
             for (s, g) in [(1.0, 0.0), (0.0, 1.0), (0.7, -0.4)] {
-                let (v, psi) = panel(p, a, b, s, g);
+                let (v, psi, _) = panel(p, a, b, s, g, None);
                 let (vq, psiq) = quadrature(p, a, b, s, g);
                 assert!((v - vq).length() < 1e-6, "velocity at {p}: {v} vs {vq}");
                 assert!((psi - psiq).abs() < 1e-6, "psi at {p}: {psi} vs {psiq}");
@@ -222,9 +212,13 @@ mod tests {
         let a = DVec2::new(0.0, 0.0);
         let b = DVec2::new(0.5, 0.2);
         let h = 1e-6;
-        for p in [DVec2::new(0.2, 0.7), DVec2::new(-0.4, -0.3), DVec2::new(1.2, 0.1)] {
-            let (v, _) = panel(p, a, b, 0.8, 0.3);
-            let psi = |q: DVec2| panel(q, a, b, 0.8, 0.3).1;
+        for p in [
+            DVec2::new(0.2, 0.7),
+            DVec2::new(-0.4, -0.3),
+            DVec2::new(1.2, 0.1),
+        ] {
+            let (v, _, _) = panel(p, a, b, 0.8, 0.3, None);
+            let psi = |q: DVec2| panel(q, a, b, 0.8, 0.3, None).1;
             let u_fd = (psi(p + DVec2::Y * h) - psi(p - DVec2::Y * h)) / (2.0 * h);
             let v_fd = -(psi(p + DVec2::X * h) - psi(p - DVec2::X * h)) / (2.0 * h);
             assert!((v.x - u_fd).abs() < 1e-6 && (v.y - v_fd).abs() < 1e-6);
@@ -235,8 +229,8 @@ mod tests {
     fn source_jump_on_panel_is_half_sigma() {
         let a = DVec2::new(0.0, 0.0);
         let b = DVec2::new(1.0, 0.0);
-        let above = panel(DVec2::new(0.5, 1e-9), a, b, 2.0, 0.0).0;
-        let below = panel(DVec2::new(0.5, -1e-9), a, b, 2.0, 0.0).0;
+        let above = panel(DVec2::new(0.5, 1e-9), a, b, 2.0, 0.0, None).0;
+        let below = panel(DVec2::new(0.5, -1e-9), a, b, 2.0, 0.0, None).0;
         assert!((above.y - 1.0).abs() < 1e-6 && (below.y + 1.0).abs() < 1e-6);
     }
 }

@@ -44,13 +44,30 @@ pub enum Element {
 }
 
 impl Element {
-    /// Velocity and stream function induced at `p`.
+    /// Velocity and stream function induced at `p` by this element alone.
     #[inline]
     pub fn eval(&self, p: DVec2) -> (DVec2, f64) {
+        let (v, psi, _) = self.eval_continuing(p, None);
+        (v, psi)
+    }
+
+    /// As [`Element::eval`], continuing a body's angle branch for panels (see
+    /// [`elements::source_panel_psi`]); returns the branch for the next panel.
+    #[inline]
+    pub fn eval_continuing(&self, p: DVec2, branch: Option<f64>) -> (DVec2, f64, Option<f64>) {
         match *self {
-            Element::Panel { a, b, sigma, gamma } => elements::panel(p, a, b, sigma, gamma),
-            Element::PointVortex { pos, gamma } => elements::point_vortex(p, pos, gamma),
-            Element::PointSource { pos, q } => elements::point_source(p, pos, q),
+            Element::Panel { a, b, sigma, gamma } => {
+                let (v, psi, end) = elements::panel(p, a, b, sigma, gamma, branch);
+                (v, psi, Some(end))
+            }
+            Element::PointVortex { pos, gamma } => {
+                let (v, psi) = elements::point_vortex(p, pos, gamma);
+                (v, psi, None)
+            }
+            Element::PointSource { pos, q } => {
+                let (v, psi) = elements::point_source(p, pos, q);
+                (v, psi, None)
+            }
         }
     }
 }
@@ -95,10 +112,23 @@ impl Flow {
     /// Velocity (m/s) and stream function (m^2/s) at `p`.
     pub fn eval(&self, p: DVec2) -> (DVec2, f64) {
         let (mut v, mut psi) = self.external(p);
+        // Panels of one body are stored in order around it; a panel that starts where the
+        // previous one ended continues its angle branch.
+        let mut branch: Option<f64> = None;
+        let mut prev_end: Option<DVec2> = None;
         for e in &self.elements {
-            let (ve, pe) = e.eval(p);
+            let continues = match (e, prev_end) {
+                (Element::Panel { a, .. }, Some(end)) => *a == end,
+                _ => false,
+            };
+            let (ve, pe, next) = e.eval_continuing(p, if continues { branch } else { None });
             v += ve;
             psi += pe;
+            branch = next;
+            prev_end = match e {
+                Element::Panel { b, .. } => Some(*b),
+                _ => None,
+            };
         }
         (v, psi)
     }

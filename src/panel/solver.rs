@@ -108,7 +108,9 @@ pub fn assemble(method: Method, bodies: &[Body]) -> Mat<f64> {
                     let (a, bb, _) = panels[j];
                     elements::point_vortex(c, a.lerp(bb, 0.25), 1.0).0.dot(nrm)
                 } else {
-                    elements::point_source(c, bodies[j - n].interior, 1.0).0.dot(nrm)
+                    elements::point_source(c, bodies[j - n].interior, 1.0)
+                        .0
+                        .dot(nrm)
                 }
             } else if j < n && panels[j].2 == i - n {
                 1.0
@@ -190,7 +192,9 @@ impl PanelSystem {
                                 .iter()
                                 .enumerate()
                                 .filter(|(j, p)| p.2 == bi && *j != i)
-                                .map(|(_, &(a, b, _))| PanelFrame::new(c, a, b).vortex_velocity().dot(nrm))
+                                .map(|(_, &(a, b, _))| {
+                                    PanelFrame::new(c, a, b).vortex_velocity().dot(nrm)
+                                })
                                 .sum()
                         })
                         .collect()
@@ -373,7 +377,10 @@ impl Planner {
             self.factorizations += 1;
         }
         self.solves += 1;
-        let system = self.system.as_ref().ok_or_else(|| Error::InvalidArgument("no panel system".into()))?;
+        let system = self
+            .system
+            .as_ref()
+            .ok_or_else(|| Error::InvalidArgument("no panel system".into()))?;
         Ok((system.solve(conditions)?, !reuse))
     }
 }

@@ -85,7 +85,11 @@ pub fn trace(flow: &Flow, start: DVec2, opts: &TraceOptions) -> Streamline {
     let mut p = start;
     let mut length = 0.0;
     let mut h = opts.max_step * 0.25;
-    let out = |points, length, stop| Streamline { points, length, stop };
+    let out = |points, length, stop| Streamline {
+        points,
+        length,
+        stop,
+    };
     for _ in 0..opts.max_steps {
         if let Some(s) = flow.sink
             && !opts.backward
@@ -102,14 +106,22 @@ pub fn trace(flow: &Flow, start: DVec2, opts: &TraceOptions) -> Streamline {
             let k1 = f(p)?;
             let k2 = f(p + h * (k1 / 4.0))?;
             let k3 = f(p + h * (k1 * (3.0 / 32.0) + k2 * (9.0 / 32.0)))?;
-            let k4 = f(p + h * (k1 * (1932.0 / 2197.0) - k2 * (7200.0 / 2197.0) + k3 * (7296.0 / 2197.0)))?;
-            let k5 = f(p + h * (k1 * (439.0 / 216.0) - k2 * 8.0 + k3 * (3680.0 / 513.0) - k4 * (845.0 / 4104.0)))?;
+            let k4 =
+                f(p + h
+                    * (k1 * (1932.0 / 2197.0) - k2 * (7200.0 / 2197.0) + k3 * (7296.0 / 2197.0)))?;
+            let k5 = f(p + h
+                * (k1 * (439.0 / 216.0) - k2 * 8.0 + k3 * (3680.0 / 513.0)
+                    - k4 * (845.0 / 4104.0)))?;
             let k6 = f(p + h
-                * (-k1 * (8.0 / 27.0) + k2 * 2.0 - k3 * (3544.0 / 2565.0) + k4 * (1859.0 / 4104.0)
+                * (-k1 * (8.0 / 27.0) + k2 * 2.0 - k3 * (3544.0 / 2565.0)
+                    + k4 * (1859.0 / 4104.0)
                     - k5 * (11.0 / 40.0)))?;
-            let y4 = p + h * (k1 * (25.0 / 216.0) + k3 * (1408.0 / 2565.0) + k4 * (2197.0 / 4104.0) - k5 / 5.0);
+            let y4 = p + h
+                * (k1 * (25.0 / 216.0) + k3 * (1408.0 / 2565.0) + k4 * (2197.0 / 4104.0)
+                    - k5 / 5.0);
             let y5 = p + h
-                * (k1 * (16.0 / 135.0) + k3 * (6656.0 / 12825.0) + k4 * (28561.0 / 56430.0) - k5 * (9.0 / 50.0)
+                * (k1 * (16.0 / 135.0) + k3 * (6656.0 / 12825.0) + k4 * (28561.0 / 56430.0)
+                    - k5 * (9.0 / 50.0)
                     + k6 * (2.0 / 55.0));
             Some((y5, (y5 - y4).length()))
         };
@@ -117,7 +129,9 @@ pub fn trace(flow: &Flow, start: DVec2, opts: &TraceOptions) -> Streamline {
             return out(points, length, StopReason::Stagnation);
         };
         if err > opts.tolerance && h > opts.min_step {
-            h = (h * 0.9 * (opts.tolerance / err).powf(0.25)).max(h * 0.1).max(opts.min_step);
+            h = (h * 0.9 * (opts.tolerance / err).powf(0.25))
+                .max(h * 0.1)
+                .max(opts.min_step);
             continue;
         }
         if h <= opts.min_step && err > opts.tolerance {

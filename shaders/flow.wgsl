@@ -1,0 +1,61 @@
+// Shared potential-flow math: the GPU mirror of src/panel/elements.rs, element for element.
+// Conventions as there: sources emit q (sink: q < 0), vortices are counter-clockwise positive,
+// source stream functions take the global angle so branch cuts run in -x from each source.
+
+const PI: f32 = 3.14159265358979;
+const TAU: f32 = 6.28318530717959;
+const CORE2: f32 = 1e-12;
+
+// Element kinds in the element texture (texel 1, component z).
+const KIND_PANEL: f32 = 0.0;
+const KIND_POINT_VORTEX: f32 = 1.0;
+const KIND_POINT_SOURCE: f32 = 2.0;
+
+// Velocity (xy) and stream function (z).
+fn point_source(p: vec2<f32>, c: vec2<f32>, q: f32) -> vec3<f32> {
+    let d = p - c;
+    let r2 = max(dot(d, d), CORE2);
+    return vec3<f32>(d * (q / (TAU * r2)), q / TAU * atan2(d.y, d.x));
+}
+
+fn point_vortex(p: vec2<f32>, c: vec2<f32>, g: f32) -> vec3<f32> {
+    let d = p - c;
+    let r2 = max(dot(d, d), CORE2);
+    return vec3<f32>(vec2<f32>(-d.y, d.x) * (g / (TAU * r2)), -g / (2.0 * TAU) * log(r2));
+}
+
+// Constant source (sigma) + constant vortex (gamma) panel from a to b. The source stream
+// function takes the angle of p continuously around the body: `start_angle` is the angle seen
+// from a (the previous panel's end angle), or a value below -100 to start a body. Returns
+// (u, v, psi, end angle).
+fn panel_element(p: vec2<f32>, a: vec2<f32>, b: vec2<f32>, sigma: f32, gamma: f32, start_angle: f32) -> vec4<f32> {
+    let e = b - a;
+    let len = length(e);
+    let t = e / len;
+    let nrm = vec2<f32>(-t.y, t.x);
+    let w = p - a;
+    let xi = dot(w, t);
+    let eta = t.x * w.y - t.y * w.x;
+    let x1 = xi - len;
+    let ln_r0 = log(max(xi * xi + eta * eta, CORE2));
+    let ln_r1 = log(max(x1 * x1 + eta * eta, CORE2));
+    let beta = atan2(eta * len, xi * x1 + eta * eta);
+    let u_src = (ln_r0 - ln_r1) / (4.0 * PI);
+    let v_src = beta / TAU;
+    let vel = t * (u_src * sigma - v_src * gamma) + nrm * (v_src * sigma + u_src * gamma);
+    let int_ln = xi * ln_r0 - x1 * ln_r1 - 2.0 * len + 2.0 * eta * beta;
+    let alpha = atan2(t.y, t.x);
+    let phi0 = atan2(eta, xi);
+    let phi1 = atan2(eta, x1);
+    let g0 = alpha + phi0;
+    var turns = 0.0;
+    if (start_angle < -100.0) {
+        turns = round((atan2(sin(g0), cos(g0)) - g0) / TAU);
+    } else {
+        turns = round((start_angle - g0) / TAU);
+    }
+    let base = alpha + TAU * turns;
+    let local = xi * phi0 - x1 * phi1 + 0.5 * eta * (ln_r0 - ln_r1);
+    let psi = sigma * (local + base * len) / TAU - gamma * int_ln / (2.0 * TAU);
+    return vec4<f32>(vel, psi, base + phi1);
+}

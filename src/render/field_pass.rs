@@ -1,0 +1,446 @@
+//! Field evaluation (fragment path) into an offscreen float texture, and the composite pass that
+//! draws speed colours and isolines from it every frame.
+
+use super::scene::{self, Frame, Layers};
+use super::view::View;
+use bytemuck::{Pod, Zeroable};
+
+/// Element texture width in texels (WebGL2 guarantees 2048).
+pub const ELEMENT_TEXTURE_WIDTH: u32 = 1024;
+/// Format of the field texture: `(u, v, cos phase, sin phase)`; filterable and renderable on
+/// WebGPU, Vulkan and WebGL2 (with `EXT_color_buffer_float`/half float).
+pub const FIELD_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
+
+/// WGSL of the field evaluation pass (shared flow math first).
+pub fn field_eval_source() -> String {
+    format!(
+        "{}\n{}",
+        include_str!("../../shaders/flow.wgsl"),
+        include_str!("../../shaders/field_eval.wgsl")
+    )
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Pod, Zeroable)]
+struct FieldUniforms {
+    world_from_clip: [f32; 4],
+    freestream: [f32; 4],
+    sink: [f32; 4],
+    params: [f32; 4],
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Pod, Zeroable)]
+struct CompositeUniforms {
+    world_from_clip: [f32; 4],
+    style: [f32; 4],
+    layers: [f32; 4],
+}
+
+/// Evaluates the flow per texel of a field texture whenever the flow or the view changes.
+pub struct FieldPass {
+    pipeline: wgpu::RenderPipeline,
+    layout: wgpu::BindGroupLayout,
+    uniforms: wgpu::Buffer,
+    elements: wgpu::Texture,
+    element_capacity: u32,
+    bind_group: wgpu::BindGroup,
+    field: wgpu::Texture,
+    field_view: wgpu::TextureView,
+    /// Field texture size (texels).
+    pub size: (u32, u32),
+    dirty: bool,
+}
+
+fn element_texture(device: &wgpu::Device, texels: u32) -> wgpu::Texture {
+    let rows = texels.div_ceil(ELEMENT_TEXTURE_WIDTH).max(1);
+    device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("panel elements"),
+        size: wgpu::Extent3d {
+            width: ELEMENT_TEXTURE_WIDTH,
+            height: rows,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: wgpu::TextureFormat::Rgba32Float,
+        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+        view_formats: &[],
+    })
+}
+
+fn field_texture(device: &wgpu::Device, size: (u32, u32)) -> wgpu::Texture {
+    device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("field"),
+        size: wgpu::Extent3d {
+            width: size.0.max(1),
+            height: size.1.max(1),
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: FIELD_FORMAT,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+            | wgpu::TextureUsages::TEXTURE_BINDING
+            | wgpu::TextureUsages::COPY_SRC,
+        view_formats: &[],
+    })
+}
+
+fn fullscreen_pipeline(
+    device: &wgpu::Device,
+    label: &str,
+    source: &str,
+    layout: &wgpu::BindGroupLayout,
+    format: wgpu::TextureFormat,
+) -> wgpu::RenderPipeline {
+    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some(label),
+        source: wgpu::ShaderSource::Wgsl(source.into()),
+    });
+    let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some(label),
+        bind_group_layouts: &[Some(layout)],
+        immediate_size: 0,
+    });
+    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some(label),
+        layout: Some(&pipeline_layout),
+        vertex: wgpu::VertexState {
+            module: &module,
+            entry_point: Some("vs_main"),
+            compilation_options: Default::default(),
+            buffers: &[],
+        },
+        primitive: wgpu::PrimitiveState::default(),
+        depth_stencil: None,
+        multisample: wgpu::MultisampleState::default(),
+        fragment: Some(wgpu::FragmentState {
+            module: &module,
+            entry_point: Some("fs_main"),
+            compilation_options: Default::default(),
+            targets: &[Some(wgpu::ColorTargetState {
+                format,
+                blend: None,
+                write_mask: wgpu::ColorWrites::ALL,
+            })],
+        }),
+        multiview_mask: None,
+        cache: None,
+    })
+}
+
+fn uniform_entry(binding: u32, visibility: wgpu::ShaderStages) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Uniform,
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    }
+}
+
+fn texture_entry(binding: u32, filterable: bool) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::FRAGMENT,
+        ty: wgpu::BindingType::Texture {
+            sample_type: wgpu::TextureSampleType::Float { filterable },
+            view_dimension: wgpu::TextureViewDimension::D2,
+            multisampled: false,
+        },
+        count: None,
+    }
+}
+
+impl FieldPass {
+    /// Create the pass with a field texture of `size` texels.
+    pub fn new(device: &wgpu::Device, size: (u32, u32)) -> Self {
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("field eval"),
+            entries: &[
+                uniform_entry(0, wgpu::ShaderStages::VERTEX_FRAGMENT),
+                texture_entry(1, false),
+            ],
+        });
+        let pipeline = fullscreen_pipeline(
+            device,
+            "field eval",
+            &field_eval_source(),
+            &layout,
+            FIELD_FORMAT,
+        );
+        let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("field uniforms"),
+            size: std::mem::size_of::<FieldUniforms>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let element_capacity = ELEMENT_TEXTURE_WIDTH;
+        let elements = element_texture(device, element_capacity);
+        let bind_group = Self::bind(device, &layout, &uniforms, &elements);
+        let field = field_texture(device, size);
+        let field_view = field.create_view(&Default::default());
+        FieldPass {
+            pipeline,
+            layout,
+            uniforms,
+            elements,
+            element_capacity,
+            bind_group,
+            field,
+            field_view,
+            size,
+            dirty: true,
+        }
+    }
+
+    fn bind(
+        device: &wgpu::Device,
+        layout: &wgpu::BindGroupLayout,
+        uniforms: &wgpu::Buffer,
+        elements: &wgpu::Texture,
+    ) -> wgpu::BindGroup {
+        let view = elements.create_view(&Default::default());
+        device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("field eval"),
+            layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: uniforms.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::TextureView(&view),
+                },
+            ],
+        })
+    }
+
+    /// Resize the field texture (marks the field for re-evaluation).
+    pub fn resize(&mut self, device: &wgpu::Device, size: (u32, u32)) {
+        if size != self.size {
+            self.size = size;
+            self.field = field_texture(device, size);
+            self.field_view = self.field.create_view(&Default::default());
+            self.dirty = true;
+        }
+    }
+
+    /// The field texture.
+    pub fn field_view(&self) -> &wgpu::TextureView {
+        &self.field_view
+    }
+
+    /// The field texture itself (for readback in tests).
+    pub fn field_texture(&self) -> &wgpu::Texture {
+        &self.field
+    }
+
+    /// Upload a new flow and view; the field is re-evaluated at the next [`FieldPass::render`].
+    pub fn update(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        frame: &Frame,
+        view: &View,
+    ) {
+        let packed = scene::pack_elements(&frame.flow);
+        let texels = packed.len() as u32;
+        if texels > self.element_capacity {
+            self.element_capacity = texels.div_ceil(ELEMENT_TEXTURE_WIDTH) * ELEMENT_TEXTURE_WIDTH;
+            self.elements = element_texture(device, self.element_capacity);
+            self.bind_group = Self::bind(device, &self.layout, &self.uniforms, &self.elements);
+        }
+        if !packed.is_empty() {
+            let rows = texels.div_ceil(ELEMENT_TEXTURE_WIDTH);
+            let mut data = packed;
+            data.resize((rows * ELEMENT_TEXTURE_WIDTH) as usize, [0.0; 4]);
+            queue.write_texture(
+                wgpu::TexelCopyTextureInfo {
+                    texture: &self.elements,
+                    mip_level: 0,
+                    origin: wgpu::Origin3d::ZERO,
+                    aspect: wgpu::TextureAspect::All,
+                },
+                bytemuck::cast_slice(&data),
+                wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(ELEMENT_TEXTURE_WIDTH * 16),
+                    rows_per_image: Some(rows),
+                },
+                wgpu::Extent3d {
+                    width: ELEMENT_TEXTURE_WIDTH,
+                    height: rows,
+                    depth_or_array_layers: 1,
+                },
+            );
+        }
+        let flow = &frame.flow;
+        let spacing = scene::psi_spacing(flow, frame.arena.1.y - frame.arena.0.y, 28.0);
+        let sink = flow.sink.map_or([0.0; 4], |s| {
+            [
+                s.position.x as f32,
+                s.position.y as f32,
+                s.strength as f32,
+                1.0,
+            ]
+        });
+        let u = FieldUniforms {
+            world_from_clip: view.world_from_clip(),
+            freestream: [
+                flow.freestream.x as f32,
+                flow.freestream.y as f32,
+                spacing as f32,
+                flow.elements.len() as f32,
+            ],
+            sink,
+            params: [ELEMENT_TEXTURE_WIDTH as f32, 0.0, 0.0, 0.0],
+        };
+        queue.write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&u));
+        self.dirty = true;
+    }
+
+    /// Evaluate the field into the field texture if it is out of date.
+    pub fn render(&mut self, encoder: &mut wgpu::CommandEncoder) {
+        if !self.dirty {
+            return;
+        }
+        self.dirty = false;
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("field eval"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: &self.field_view,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            ..Default::default()
+        });
+        pass.set_pipeline(&self.pipeline);
+        pass.set_bind_group(0, &self.bind_group, &[]);
+        pass.draw(0..3, 0..1);
+    }
+}
+
+/// Draws the field texture as speed colours plus isolines.
+pub struct CompositePass {
+    pipeline: wgpu::RenderPipeline,
+    layout: wgpu::BindGroupLayout,
+    uniforms: wgpu::Buffer,
+    sampler: wgpu::Sampler,
+    bind_group: Option<wgpu::BindGroup>,
+}
+
+impl CompositePass {
+    /// Create the pass for a target of `format`.
+    pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat) -> Self {
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("composite"),
+            entries: &[
+                uniform_entry(0, wgpu::ShaderStages::FRAGMENT),
+                texture_entry(1, true),
+                wgpu::BindGroupLayoutEntry {
+                    binding: 2,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                    count: None,
+                },
+            ],
+        });
+        let pipeline = fullscreen_pipeline(
+            device,
+            "composite",
+            include_str!("../../shaders/composite.wgsl"),
+            &layout,
+            format,
+        );
+        let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("composite uniforms"),
+            size: std::mem::size_of::<CompositeUniforms>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("field"),
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            address_mode_u: wgpu::AddressMode::ClampToEdge,
+            address_mode_v: wgpu::AddressMode::ClampToEdge,
+            ..Default::default()
+        });
+        CompositePass {
+            pipeline,
+            layout,
+            uniforms,
+            sampler,
+            bind_group: None,
+        }
+    }
+
+    /// Upload the style for `frame` and bind the field texture.
+    pub fn update(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        frame: &Frame,
+        view: &View,
+        layers: &Layers,
+        field: &wgpu::TextureView,
+        decode_srgb: bool,
+    ) {
+        let spacing = scene::psi_spacing(&frame.flow, frame.arena.1.y - frame.arena.0.y, 28.0);
+        let u = CompositeUniforms {
+            world_from_clip: view.world_from_clip(),
+            style: [
+                scene::reference_speed(&frame.flow) as f32,
+                spacing as f32,
+                view.meters_per_pixel() as f32,
+                1.6,
+            ],
+            layers: [
+                f32::from(u8::from(layers.speed)),
+                f32::from(u8::from(layers.streamlines)),
+                f32::from(u8::from(decode_srgb)),
+                0.0,
+            ],
+        };
+        queue.write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&u));
+        self.bind_group = Some(device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("composite"),
+            layout: &self.layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: self.uniforms.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::TextureView(field),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: wgpu::BindingResource::Sampler(&self.sampler),
+                },
+            ],
+        }));
+    }
+
+    /// Draw into an open render pass.
+    pub fn render(&self, pass: &mut wgpu::RenderPass<'_>) {
+        if let Some(bg) = &self.bind_group {
+            pass.set_pipeline(&self.pipeline);
+            pass.set_bind_group(0, bg, &[]);
+            pass.draw(0..3, 0..1);
+        }
+    }
+}

@@ -1,0 +1,246 @@
+//! Native headless rendering: an adapter without a window (lavapipe in CI), render to a
+//! texture, read it back, write PNG.
+
+use super::Renderer;
+use super::scene::{self, Frame, Layers};
+use super::view::View;
+use crate::error::{Error, Result};
+use crate::sim::Simulation;
+use std::path::Path;
+
+/// Format of headless targets (plain, not sRGB: the shaders write display-ready colours).
+pub const TARGET_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+
+/// An RGBA8 image.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Image {
+    /// Width (px).
+    pub width: u32,
+    /// Height (px).
+    pub height: u32,
+    /// Row-major RGBA bytes, top row first.
+    pub rgba: Vec<u8>,
+    /// Adapter that rendered it.
+    pub adapter: String,
+}
+
+impl Image {
+    /// Write as PNG.
+    pub fn save_png(&self, path: &Path) -> Result<()> {
+        let file = std::fs::File::create(path)
+            .map_err(|e| Error::InvalidArgument(format!("{}: {e}", path.display())))?;
+        let mut enc = png::Encoder::new(std::io::BufWriter::new(file), self.width, self.height);
+        enc.set_color(png::ColorType::Rgba);
+        enc.set_depth(png::BitDepth::Eight);
+        let mut w = enc
+            .write_header()
+            .map_err(|e| Error::InvalidArgument(format!("{}: {e}", path.display())))?;
+        w.write_image_data(&self.rgba)
+            .map_err(|e| Error::InvalidArgument(format!("{}: {e}", path.display())))
+    }
+
+    /// Read an RGBA8 PNG.
+    pub fn load_png(path: &Path) -> Result<Image> {
+        let err = |e: String| Error::InvalidArgument(format!("{}: {e}", path.display()));
+        let file = std::fs::File::open(path).map_err(|e| err(e.to_string()))?;
+        let mut dec = png::Decoder::new(std::io::BufReader::new(file));
+        dec.set_transformations(png::Transformations::EXPAND);
+        let mut reader = dec.read_info().map_err(|e| err(e.to_string()))?;
+        let mut buf = vec![
+            0;
+            reader
+                .output_buffer_size()
+                .ok_or_else(|| err("image too large".into()))?
+        ];
+        let info = reader
+            .next_frame(&mut buf)
+            .map_err(|e| err(e.to_string()))?;
+        buf.truncate(info.buffer_size());
+        let rgba = match info.color_type {
+            png::ColorType::Rgba => buf,
+            png::ColorType::Rgb => buf
+                .chunks_exact(3)
+                .flat_map(|c| [c[0], c[1], c[2], 255])
+                .collect(),
+            other => return Err(err(format!("unsupported PNG colour type {other:?}"))),
+        };
+        Ok(Image {
+            width: info.width,
+            height: info.height,
+            rgba,
+            adapter: String::new(),
+        })
+    }
+}
+
+/// A device and queue without a window.
+pub struct HeadlessGpu {
+    /// Device.
+    pub device: wgpu::Device,
+    /// Queue.
+    pub queue: wgpu::Queue,
+    /// Adapter description (`name (backend, device type)`).
+    pub adapter: String,
+    /// Whether the adapter is a CPU (software) implementation.
+    pub is_software: bool,
+}
+
+impl HeadlessGpu {
+    /// The first adapter wgpu finds (respects `WGPU_BACKEND` and friends). Fails with a message
+    /// that says what to install when there is none.
+    pub async fn new() -> Result<Self> {
+        let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+        // Vulkan (lavapipe in CI) unless WGPU_BACKEND says otherwise: probing GL/EGL without a
+        // display only prints noise.
+        desc.backends = wgpu::Backends::from_env().unwrap_or(wgpu::Backends::PRIMARY);
+        let instance = wgpu::Instance::new(desc);
+        let adapter = instance
+            .request_adapter(&wgpu::RequestAdapterOptions {
+                power_preference: wgpu::PowerPreference::HighPerformance,
+                compatible_surface: None,
+                force_fallback_adapter: false,
+                apply_limit_buckets: false,
+            })
+            .await
+            .map_err(|e| {
+                Error::Gpu(format!(
+                    "no GPU adapter found ({e}); for a software Vulkan adapter install \
+                     `mesa-vulkan-drivers libvulkan1` (Debian/Ubuntu)"
+                ))
+            })?;
+        let info = adapter.get_info();
+        let (device, queue) = adapter
+            .request_device(&wgpu::DeviceDescriptor {
+                label: Some("panelnav headless"),
+                required_features: wgpu::Features::empty(),
+                required_limits: wgpu::Limits::downlevel_defaults()
+                    .using_resolution(adapter.limits()),
+                experimental_features: Default::default(),
+                memory_hints: wgpu::MemoryHints::Performance,
+                trace: Default::default(),
+            })
+            .await
+            .map_err(|e| Error::Gpu(format!("could not open a device on {}: {e}", info.name)))?;
+        // Report validation errors through error scopes (see `render`) rather than panicking.
+        device.on_uncaptured_error(std::sync::Arc::new(|e| log::error!("wgpu: {e}")));
+        Ok(HeadlessGpu {
+            device,
+            queue,
+            adapter: format!("{} ({:?}, {:?})", info.name, info.backend, info.device_type),
+            is_software: info.device_type == wgpu::DeviceType::Cpu,
+        })
+    }
+
+    /// Render `frame` at `width` x `height` and read it back.
+    pub fn render(&self, frame: &Frame, width: u32, height: u32, layers: &Layers) -> Result<Image> {
+        let view = frame_view(frame, width, height);
+        let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let mut renderer = Renderer::new(&self.device, TARGET_FORMAT, (width, height), 1);
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(Error::Gpu(format!("creating the render pipelines: {e}")));
+        }
+        renderer.update(&self.device, &self.queue, frame, &view, layers, true);
+        let target = self.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("headless target"),
+            size: wgpu::Extent3d {
+                width,
+                height,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: TARGET_FORMAT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
+        let mut encoder = self.device.create_command_encoder(&Default::default());
+        renderer.render(&mut encoder, &target.create_view(&Default::default()));
+        let rgba = self.read_texture(encoder, &target, 4, |row| row.to_vec())?;
+        Ok(Image {
+            width,
+            height,
+            rgba,
+            adapter: self.adapter.clone(),
+        })
+    }
+
+    /// Copy `texture` to the CPU after submitting `encoder`; `convert` maps each unpadded row.
+    pub fn read_texture<T>(
+        &self,
+        mut encoder: wgpu::CommandEncoder,
+        texture: &wgpu::Texture,
+        bytes_per_texel: u32,
+        convert: impl Fn(&[u8]) -> Vec<T>,
+    ) -> Result<Vec<T>> {
+        let (w, h) = (texture.width(), texture.height());
+        let row = w * bytes_per_texel;
+        let padded =
+            row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+        let buffer = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("readback"),
+            size: (padded * h) as u64,
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        });
+        encoder.copy_texture_to_buffer(
+            wgpu::TexelCopyTextureInfo {
+                texture,
+                mip_level: 0,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
+            wgpu::TexelCopyBufferInfo {
+                buffer: &buffer,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(padded),
+                    rows_per_image: Some(h),
+                },
+            },
+            wgpu::Extent3d {
+                width: w,
+                height: h,
+                depth_or_array_layers: 1,
+            },
+        );
+        self.queue.submit([encoder.finish()]);
+        let slice = buffer.slice(..);
+        let (tx, rx) = std::sync::mpsc::channel();
+        slice.map_async(wgpu::MapMode::Read, move |r| {
+            let _ = tx.send(r);
+        });
+        self.device
+            .poll(wgpu::PollType::Wait {
+                submission_index: None,
+                timeout: None,
+            })
+            .map_err(|e| Error::Gpu(format!("waiting for the GPU: {e}")))?;
+        rx.recv()
+            .map_err(|e| Error::Gpu(format!("readback: {e}")))?
+            .map_err(|e| Error::Gpu(format!("mapping the readback buffer: {e}")))?;
+        let data = buffer
+            .get_mapped_range(..)
+            .map_err(|e| Error::Gpu(format!("readback range: {e}")))?;
+        let mut out = Vec::with_capacity((w * h) as usize);
+        for y in 0..h as usize {
+            let start = y * padded as usize;
+            out.extend(convert(&data[start..start + row as usize]));
+        }
+        drop(data);
+        buffer.unmap();
+        Ok(out)
+    }
+}
+
+/// The view a headless frame uses: the arena with a 2 % margin.
+pub fn frame_view(frame: &Frame, width: u32, height: u32) -> View {
+    View::fit(frame.arena.0, frame.arena.1, width, height, 0.02)
+}
+
+/// Render the simulation's current state (all layers) on the first adapter found.
+pub async fn render_simulation(sim: &Simulation, width: u32, height: u32) -> Result<Image> {
+    let gpu = HeadlessGpu::new().await?;
+    let frame = Frame::from_simulation(sim, scene::predicted_path(sim));
+    gpu.render(&frame, width, height, &Layers::default())
+}

@@ -1,0 +1,126 @@
+//! The wgpu renderer: evaluates the vortex + sink + freestream field per pixel on the GPU and
+//! draws it with the world on top. It reads a [`scene::Frame`] and never owns simulation state.
+//!
+//! Passes, in order: [`field_pass::FieldPass`] (flow -> float field texture, only when the flow
+//! or view changed), [`field_pass::CompositePass`] (field texture -> speed colours + isolines),
+//! [`overlay_pass::OverlayPass`] (obstacles, contours, laser, robots, trails, target).
+
+pub mod field_pass;
+#[cfg(not(target_arch = "wasm32"))]
+pub mod headless;
+pub mod overlay_pass;
+pub mod scene;
+pub mod view;
+
+use field_pass::{CompositePass, FieldPass};
+use overlay_pass::OverlayPass;
+use scene::{Frame, Layers};
+use view::View;
+
+/// Background colour behind everything (sRGB).
+pub const BACKGROUND: wgpu::Color = wgpu::Color {
+    r: 0.04,
+    g: 0.045,
+    b: 0.06,
+    a: 1.0,
+};
+
+/// All passes for one render target format.
+pub struct Renderer {
+    field: FieldPass,
+    composite: CompositePass,
+    overlay: OverlayPass,
+    decode_srgb: bool,
+    field_divisor: u32,
+}
+
+impl Renderer {
+    /// A renderer drawing into targets of `format` and `size` pixels. The field is evaluated at
+    /// `1 / field_divisor` of the target resolution and filtered up (software rasterisers in
+    /// browsers cannot afford one full panel sum per screen pixel).
+    pub fn new(
+        device: &wgpu::Device,
+        format: wgpu::TextureFormat,
+        size: (u32, u32),
+        field_divisor: u32,
+    ) -> Self {
+        let field_divisor = field_divisor.max(1);
+        Renderer {
+            field: FieldPass::new(device, field_size(size, field_divisor)),
+            composite: CompositePass::new(device, format),
+            overlay: OverlayPass::new(device, format),
+            decode_srgb: format.is_srgb(),
+            field_divisor,
+        }
+    }
+
+    /// Follow a resized target.
+    pub fn resize(&mut self, device: &wgpu::Device, size: (u32, u32)) {
+        self.field
+            .resize(device, field_size(size, self.field_divisor));
+    }
+
+    /// Upload the frame. `flow_changed` re-evaluates the field (also done after a resize or view change).
+    pub fn update(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        frame: &Frame,
+        view: &View,
+        layers: &Layers,
+        flow_changed: bool,
+    ) {
+        if flow_changed {
+            self.field.update(device, queue, frame, view);
+        }
+        self.composite.update(
+            device,
+            queue,
+            frame,
+            view,
+            layers,
+            self.field.field_view(),
+            self.decode_srgb,
+        );
+        let verts = scene::overlay(frame, view, layers);
+        self.overlay
+            .update(device, queue, &verts, view, self.decode_srgb);
+    }
+
+    /// Record the frame into `encoder`, drawing into `target`.
+    pub fn render(&mut self, encoder: &mut wgpu::CommandEncoder, target: &wgpu::TextureView) {
+        self.field.render(encoder);
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("frame"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: target,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(BACKGROUND),
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            ..Default::default()
+        });
+        self.composite.render(&mut pass);
+        self.overlay.render(&mut pass);
+    }
+
+    /// The field pass (for readback and tests).
+    pub fn field_pass(&self) -> &FieldPass {
+        &self.field
+    }
+
+    /// GPU bytes held by growable buffers (for leak checks).
+    pub fn allocated_bytes(&self) -> u64 {
+        self.overlay.allocated_bytes()
+    }
+}
+
+fn field_size(size: (u32, u32), divisor: u32) -> (u32, u32) {
+    (
+        size.0.div_ceil(divisor).max(1),
+        size.1.div_ceil(divisor).max(1),
+    )
+}

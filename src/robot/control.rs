@@ -1,0 +1,113 @@
+//! Leader and follower controllers, eqs. (17)-(23), and the proximity guard that keeps every
+//! robot off obstacles.
+
+use super::unicycle::wrap_angle;
+use glam::DVec2;
+
+/// A velocity command for one unicycle.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Command {
+    /// Linear speed (m/s).
+    pub v_mps: f64,
+    /// Turn rate (rad/s).
+    pub w_radps: f64,
+}
+
+/// Turn a desired planar velocity into a unicycle command.
+///
+/// Heading: `w = -K wrap(theta - theta_d)` with `theta_d = atan2(vy, vx)` (eqs. 18-19, 22-23),
+/// clamped to `max_turn_radps`. Speed: `|desired|` (eqs. 17, 21) saturated at `max_speed_mps`
+/// and multiplied by `max(cos(heading error), 0)`, so that a robot facing away from the desired
+/// direction turns on the spot instead of driving off sideways (the paper's robots start aligned
+/// with the flow, where this factor is 1).
+pub fn steer(
+    theta: f64,
+    desired: DVec2,
+    gain: f64,
+    max_speed_mps: f64,
+    max_turn_radps: f64,
+) -> Command {
+    let speed = desired.length();
+    if !(speed.is_finite() && speed > 1e-12) {
+        return Command::default();
+    }
+    let theta_d = desired.y.atan2(desired.x);
+    let err = wrap_angle(theta - theta_d);
+    Command {
+        v_mps: speed.min(max_speed_mps) * err.cos().max(0.0),
+        w_radps: (-gain * err).clamp(-max_turn_radps, max_turn_radps),
+    }
+}
+
+/// Remove the part of a desired velocity that points into nearby surfaces, progressively from
+/// `range_m` (none removed) to `min_clearance_m` (all removed), so a robot pushed toward an
+/// obstacle (a follower pulled by the formation, say) slides along it instead of stopping.
+/// `contacts` are as for [`safe_speed`].
+pub fn slide(
+    desired: DVec2,
+    contacts: &[(f64, DVec2)],
+    range_m: f64,
+    min_clearance_m: f64,
+) -> DVec2 {
+    let mut v = desired;
+    for &(clearance, away) in contacts {
+        let inward = -v.dot(away);
+        if inward <= 0.0 || clearance >= range_m {
+            continue;
+        }
+        let w = 1.0 - ((clearance - min_clearance_m) / (range_m - min_clearance_m)).clamp(0.0, 1.0);
+        v += away * (inward * w);
+    }
+    v
+}
+
+/// Largest safe forward speed given nearby surfaces.
+///
+/// `contacts` are `(clearance_m, away)` pairs: the gap between the robot's body and a surface and
+/// the unit vector pointing from the surface to the robot. The approach speed toward each surface
+/// is limited to `max_speed * (clearance - min_clearance) / (range - min_clearance)`, which falls
+/// to zero at `min_clearance_m`: with a fixed step `dt < (range - min) / max_speed` the clearance
+/// can therefore never drop below `min_clearance_m`. This is the guarantee the paper leaves to the
+/// robots' infrared sensors.
+pub fn safe_speed(
+    v_mps: f64,
+    heading: DVec2,
+    contacts: &[(f64, DVec2)],
+    max_speed_mps: f64,
+    range_m: f64,
+    min_clearance_m: f64,
+) -> f64 {
+    let mut v = v_mps;
+    for &(clearance, away) in contacts {
+        let approach = -heading.dot(away);
+        if approach <= 0.0 || clearance >= range_m {
+            continue;
+        }
+        let allowed = max_speed_mps
+            * ((clearance - min_clearance_m) / (range_m - min_clearance_m)).clamp(0.0, 1.0);
+        v = v.min(allowed / approach);
+    }
+    v.max(0.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn steer_turns_toward_the_desired_direction() {
+        let c = steer(0.0, DVec2::new(0.0, 1.0), 1.0, 0.05, 2.0);
+        assert!(c.w_radps > 0.0);
+        assert!(c.v_mps.abs() < 1e-12);
+        let c = steer(0.0, DVec2::new(1.0, 0.0), 1.0, 0.05, 2.0);
+        assert!((c.v_mps - 0.05).abs() < 1e-12 && c.w_radps.abs() < 1e-12);
+    }
+
+    #[test]
+    fn safe_speed_stops_at_min_clearance() {
+        let v = safe_speed(0.05, DVec2::X, &[(0.01, -DVec2::X)], 0.05, 0.1, 0.01);
+        assert_eq!(v, 0.0);
+        let v = safe_speed(0.05, -DVec2::X, &[(0.01, -DVec2::X)], 0.05, 0.1, 0.01);
+        assert_eq!(v, 0.05);
+    }
+}

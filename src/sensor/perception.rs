@@ -1,0 +1,163 @@
+//! Laser hits -> clusters -> convex hulls -> closed, inflated contours, with optional memory.
+//!
+//! A laser sees only the near side of an obstacle: an open polyline. The panel method needs
+//! closed bodies, so each cluster becomes the convex hull of its points grown by the inflation
+//! radius (a stadium for a straight wall). The hull also closes concave traps such as a U opening
+//! toward the robot, which is what a planner should do with a dead end it has seen into.
+
+use super::laser::{Hit, Scan};
+use crate::geometry;
+use crate::panel::Shape;
+use crate::sim::scenario::Memory;
+use glam::DVec2;
+use std::collections::HashSet;
+
+/// Grid used to thin accumulated hits (m).
+pub const MEMORY_CELL_M: f64 = 0.01;
+
+/// Obstacle perception with optional memory.
+#[derive(Clone, Debug)]
+pub struct Perception {
+    memory: Memory,
+    inflation_m: f64,
+    arc_step_m: f64,
+    cluster_gap_m: f64,
+    points: Vec<DVec2>,
+    cells: HashSet<(i64, i64)>,
+}
+
+impl Perception {
+    /// Perception that grows contours by `inflation_m`, with arcs of at most `arc_step_m`.
+    pub fn new(memory: Memory, inflation_m: f64, arc_step_m: f64) -> Self {
+        Perception {
+            memory,
+            inflation_m,
+            arc_step_m,
+            cluster_gap_m: inflation_m.max(0.05),
+            points: Vec::new(),
+            cells: HashSet::new(),
+        }
+    }
+
+    /// Points currently remembered (m).
+    pub fn points(&self) -> &[DVec2] {
+        &self.points
+    }
+
+    /// Forget everything (the world changed under us).
+    pub fn clear(&mut self) {
+        self.points.clear();
+        self.cells.clear();
+    }
+
+    /// Take in a scan and return the current inflated contours, named `sensed contour k`.
+    pub fn update(&mut self, scan: &Scan) -> Vec<(String, Shape)> {
+        if self.memory == Memory::CurrentScan {
+            self.clear();
+        }
+        for ray in &scan.rays {
+            if let Hit::Obstacle(_) = ray.hit {
+                let p = ray.end(scan.origin);
+                let cell = (
+                    (p.x / MEMORY_CELL_M).round() as i64,
+                    (p.y / MEMORY_CELL_M).round() as i64,
+                );
+                if self.cells.insert(cell) {
+                    self.points.push(p);
+                }
+            }
+        }
+        self.contours()
+    }
+
+    /// Contours of the remembered points.
+    pub fn contours(&self) -> Vec<(String, Shape)> {
+        let clusters = cluster(&self.points, self.cluster_gap_m);
+        clusters
+            .iter()
+            .enumerate()
+            .map(|(k, idx)| {
+                let pts: Vec<DVec2> = idx.iter().map(|&i| self.points[i]).collect();
+                (
+                    format!("sensed contour {k}"),
+                    Shape::Polygon(self.inflated_hull(&pts)),
+                )
+            })
+            .collect()
+    }
+
+    fn inflated_hull(&self, pts: &[DVec2]) -> Vec<DVec2> {
+        let hull = geometry::convex_hull(pts);
+        let r = self.inflation_m.max(1e-3);
+        if hull.len() == 1 {
+            let n = crate::panel::body::circle_segments(r, self.arc_step_m);
+            return geometry::circle_polygon(hull[0], r, n, 0.0);
+        }
+        geometry::inflate(&hull, r, self.arc_step_m).unwrap_or(hull)
+    }
+}
+
+/// Single-linkage clusters of `points` with link distance `gap` (indices, in first-seen order).
+pub fn cluster(points: &[DVec2], gap: f64) -> Vec<Vec<usize>> {
+    let n = points.len();
+    let mut parent: Vec<usize> = (0..n).collect();
+    fn find(parent: &mut [usize], mut i: usize) -> usize {
+        while parent[i] != i {
+            parent[i] = parent[parent[i]];
+            i = parent[i];
+        }
+        i
+    }
+    let gap2 = gap * gap;
+    for i in 0..n {
+        for j in i + 1..n {
+            if points[i].distance_squared(points[j]) <= gap2 {
+                let (a, b) = (find(&mut parent, i), find(&mut parent, j));
+                if a != b {
+                    parent[a.max(b)] = a.min(b);
+                }
+            }
+        }
+    }
+    let mut roots: Vec<usize> = Vec::new();
+    let mut groups: Vec<Vec<usize>> = Vec::new();
+    for i in 0..n {
+        let r = find(&mut parent, i);
+        match roots.iter().position(|&x| x == r) {
+            Some(g) => groups[g].push(i),
+            None => {
+                roots.push(r);
+                groups.push(vec![i]);
+            }
+        }
+    }
+    groups
+}
+
+/// Largest distance from a vertex of either contour to the other's boundary (a Hausdorff
+/// bound); used to decide whether a re-plan is needed.
+pub fn contour_distance(a: &[DVec2], b: &[DVec2]) -> f64 {
+    let one_way = |p: &[DVec2], q: &[DVec2]| {
+        p.iter()
+            .map(|&v| geometry::closest_on_boundary(q, v).1)
+            .fold(0.0, f64::max)
+    };
+    one_way(a, b).max(one_way(b, a))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn clusters_split_on_gaps() {
+        let pts = vec![
+            DVec2::new(0.0, 0.0),
+            DVec2::new(0.03, 0.0),
+            DVec2::new(1.0, 0.0),
+            DVec2::new(1.02, 0.01),
+        ];
+        let c = cluster(&pts, 0.05);
+        assert_eq!(c, vec![vec![0, 1], vec![2, 3]]);
+    }
+}

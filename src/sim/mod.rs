@@ -1,0 +1,677 @@
+//! The deterministic simulation (paper sections III-VI): world, sensing, re-planning, control,
+//! dynamics and metrics, stepped at a fixed `dt`.
+
+pub mod apf;
+pub mod metrics;
+pub mod presets;
+pub mod scenario;
+
+use crate::error::{Error, Result};
+use crate::geometry;
+use crate::panel::{self, Body, CirculationPolicy, Flow, FlowConditions, Shape, Sink};
+use crate::rng::Rng;
+use crate::robot::{Command, FormationPotential, Unicycle, safe_speed, slide, steer};
+use crate::sensor::laser::{self, LaserSpec, Scan};
+use crate::sensor::perception::{self, Perception};
+use glam::DVec2;
+use metrics::{ReplanEvent, ReplanReason, StepRecord, Summary, Timing};
+use scenario::Scenario;
+use std::collections::VecDeque;
+use std::sync::Arc;
+
+/// Range of the short-range proximity (infrared) guard (m).
+pub const GUARD_RANGE_M: f64 = 0.10;
+/// Clearance the guard never lets a robot go below (m).
+pub const GUARD_MIN_CLEARANCE_M: f64 = 0.005;
+/// A contour that moved less than this keeps the current factorisation (m).
+pub const REPLAN_TOLERANCE_M: f64 = 0.01;
+/// Window over which the leader must move to not count as stalled (s).
+pub const STALL_WINDOW_S: f64 = 20.0;
+/// Distance the leader must cover within the window (m).
+pub const STALL_DISTANCE_M: f64 = 0.02;
+/// Transient excluded from the formation error (s).
+pub const FORMATION_TRANSIENT_S: f64 = 20.0;
+
+/// Which planner drives the leader.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum PlannerKind {
+    /// Potential flow from the panel method (the paper).
+    #[default]
+    Flow,
+    /// Classic artificial potential field (attractive goal + repulsive obstacles), the baseline.
+    Apf,
+}
+
+impl PlannerKind {
+    /// Name used on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            PlannerKind::Flow => "flow",
+            PlannerKind::Apf => "apf",
+        }
+    }
+}
+
+/// State of the run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Status {
+    /// Still going.
+    Running,
+    /// The leader reached the goal.
+    Reached,
+    /// The leader stopped short of the goal.
+    Stalled,
+    /// Out of time.
+    Timeout,
+}
+
+/// Optional wall clock in milliseconds, injected by the caller (the core never reads one).
+pub type Clock = fn() -> f64;
+
+/// A running simulation.
+pub struct Simulation {
+    scenario: Scenario,
+    planner_kind: PlannerKind,
+    /// Robot states; `robots[0]` is the leader.
+    robots: Vec<Unicycle>,
+    commands: Vec<Command>,
+    formation: FormationPotential,
+    laser: LaserSpec,
+    perception: Perception,
+    rng: Rng,
+    planner: panel::Planner,
+    sensed: Vec<(String, Shape)>,
+    bodies: Vec<Body>,
+    flow: Arc<Flow>,
+    follower_flows: VecDeque<(f64, Arc<Flow>)>,
+    last_scan: Option<Scan>,
+    step_index: u64,
+    time_s: f64,
+    world_dirty: bool,
+    status: Status,
+    clock: Option<Clock>,
+    /// Refactorising re-plans so far.
+    pub events: Vec<ReplanEvent>,
+    /// Per-step log (filled when `record` is on).
+    pub log: Vec<StepRecord>,
+    /// Keep a per-step log.
+    pub record: bool,
+    /// Leader trail, one point per step.
+    pub trails: Vec<Vec<DVec2>>,
+    rhs_solves: u32,
+    collisions: u32,
+    in_contact: Vec<bool>,
+    min_clearance_m: f64,
+    formation_sq_sum: f64,
+    formation_samples: u64,
+    path_length_m: f64,
+    max_panels: usize,
+    stall_history: VecDeque<(f64, DVec2)>,
+    last_error: Option<String>,
+}
+
+impl Simulation {
+    /// A simulation of `scenario` (validated again here) driven by `planner_kind`.
+    pub fn new(scenario: Scenario, planner_kind: PlannerKind) -> Result<Self> {
+        scenario.validate()?;
+        let robots: Vec<Unicycle> = scenario
+            .robots
+            .iter()
+            .map(|p| Unicycle {
+                position: p.position,
+                theta: p.theta,
+            })
+            .collect();
+        let n = robots.len();
+        let formation =
+            FormationPotential::new(&scenario.formation.distances, &scenario.formation.gains);
+        let perception = Perception::new(
+            scenario.sensor.memory,
+            scenario.inflation(),
+            scenario.flow.panel_length,
+        );
+        let mut sim = Simulation {
+            laser: LaserSpec::from(&scenario.sensor),
+            rng: Rng::new(scenario.sim.seed),
+            planner_kind,
+            commands: vec![Command::default(); n],
+            formation,
+            perception,
+            planner: panel::Planner::new(),
+            sensed: Vec::new(),
+            bodies: Vec::new(),
+            flow: Arc::new(Flow::default()),
+            follower_flows: VecDeque::new(),
+            last_scan: None,
+            step_index: 0,
+            time_s: 0.0,
+            world_dirty: true,
+            status: Status::Running,
+            clock: None,
+            events: Vec::new(),
+            log: Vec::new(),
+            record: false,
+            trails: robots.iter().map(|r| vec![r.position]).collect(),
+            rhs_solves: 0,
+            collisions: 0,
+            in_contact: vec![false; n],
+            min_clearance_m: f64::INFINITY,
+            formation_sq_sum: 0.0,
+            formation_samples: 0,
+            path_length_m: 0.0,
+            max_panels: 0,
+            stall_history: VecDeque::new(),
+            last_error: None,
+            robots,
+            scenario,
+        };
+        sim.sense_and_plan()?;
+        Ok(sim)
+    }
+
+    /// Supply a wall clock (ms) so re-plans are timed.
+    pub fn with_clock(mut self, clock: Clock) -> Self {
+        self.clock = Some(clock);
+        self
+    }
+
+    /// The scenario being simulated (with any edits).
+    pub fn scenario(&self) -> &Scenario {
+        &self.scenario
+    }
+
+    /// Robot states.
+    pub fn robots(&self) -> &[Unicycle] {
+        &self.robots
+    }
+
+    /// Latest commands.
+    pub fn commands(&self) -> &[Command] {
+        &self.commands
+    }
+
+    /// The flow the leader follows.
+    pub fn flow(&self) -> &Flow {
+        &self.flow
+    }
+
+    /// The bodies (inflated contours) the current flow was solved for.
+    pub fn bodies(&self) -> &[Body] {
+        &self.bodies
+    }
+
+    /// Latest laser scan.
+    pub fn last_scan(&self) -> Option<&Scan> {
+        self.last_scan.as_ref()
+    }
+
+    /// Points perception remembers.
+    pub fn perceived_points(&self) -> &[DVec2] {
+        self.perception.points()
+    }
+
+    /// Simulated time (s).
+    pub fn time_s(&self) -> f64 {
+        self.time_s
+    }
+
+    /// Run status.
+    pub fn status(&self) -> Status {
+        self.status
+    }
+
+    /// Message of the last failed re-plan, if the current flow is older than the world.
+    pub fn last_error(&self) -> Option<&str> {
+        self.last_error.as_deref()
+    }
+
+    /// The planner counters.
+    pub fn planner(&self) -> &panel::Planner {
+        &self.planner
+    }
+
+    /// Replace obstacle `k` (an edit of the true world: re-plans at once). On a geometry error
+    /// the edit is rolled back and the previous world kept.
+    pub fn set_obstacle(&mut self, k: usize, obstacle: scenario::ObstacleSpec) -> Result<()> {
+        let slot = self
+            .scenario
+            .obstacles
+            .get_mut(k)
+            .ok_or_else(|| Error::InvalidArgument(format!("no obstacle {k}")))?;
+        let old = std::mem::replace(slot, obstacle);
+        let check = self.scenario.validate().and_then(|_| {
+            self.world_dirty = true;
+            self.sense_and_plan()
+        });
+        if let Err(e) = check {
+            self.scenario.obstacles[k] = old;
+            self.world_dirty = true;
+            let _ = self.sense_and_plan();
+            return Err(e);
+        }
+        Ok(())
+    }
+
+    fn now_ms(&self) -> f64 {
+        self.clock.map_or(0.0, |c| c())
+    }
+
+    fn true_shapes(&self) -> Vec<Shape> {
+        self.scenario.obstacles.iter().map(|o| o.shape()).collect()
+    }
+
+    /// Sense (when due) and re-plan (when perception changed), or refresh the right-hand side.
+    fn sense_and_plan(&mut self) -> Result<()> {
+        let scan_due =
+            self.step_index % self.scenario.sensor.scan_every as u64 == 0 || self.world_dirty;
+        if !scan_due {
+            return Ok(());
+        }
+        let world_changed = std::mem::take(&mut self.world_dirty);
+        let leader = self.robots[0];
+        let shapes = if self.scenario.sensor.known_map {
+            self.scenario.shapes()
+        } else {
+            let truth = self.true_shapes();
+            let scan = laser::scan(
+                &self.laser,
+                leader.position,
+                leader.theta,
+                self.scenario.target.0,
+                &truth,
+                &self.scenario.arena,
+                &mut self.rng,
+            );
+            if world_changed && self.step_index > 0 {
+                self.perception.clear();
+            }
+            let shapes = self.perception.update(&scan);
+            self.last_scan = Some(scan);
+            shapes
+        };
+        let reason = if self.step_index == 0 && self.events.is_empty() {
+            Some(ReplanReason::Initial)
+        } else if world_changed {
+            Some(ReplanReason::WorldChanged)
+        } else {
+            compare_shapes(&self.sensed, &shapes)
+        };
+        if reason.is_some() {
+            self.sensed = shapes;
+            let inflation = if self.scenario.sensor.known_map {
+                self.scenario.inflation()
+            } else {
+                0.0
+            };
+            self.bodies =
+                panel::build_bodies(&self.sensed, inflation, self.scenario.flow.panel_length)?;
+        }
+        self.solve(reason)
+    }
+
+    fn conditions(&self) -> FlowConditions {
+        let leader = self.robots[0].position;
+        let target = self.scenario.target.0;
+        let spec = &self.scenario.flow;
+        let dir = match spec.freestream_dir {
+            Some(d) => d.0.normalize(),
+            None => (target - leader).try_normalize().unwrap_or(DVec2::Y),
+        };
+        let freestream = dir * spec.freestream_speed;
+        let sink = (spec.sink_strength > 0.0).then_some(Sink {
+            position: target,
+            strength: spec.sink_strength,
+        });
+        let policy: CirculationPolicy = spec.circulation;
+        FlowConditions {
+            circulations: panel::circulation::circulations(
+                policy,
+                &self.bodies,
+                leader,
+                freestream,
+                sink,
+            ),
+            freestream,
+            sink,
+        }
+    }
+
+    fn solve(&mut self, reason: Option<ReplanReason>) -> Result<()> {
+        let t0 = self.now_ms();
+        let conditions = self.conditions();
+        let result = self
+            .planner
+            .plan(self.scenario.flow.method, &self.bodies, &conditions);
+        let (flow, refactored) = match result {
+            Ok(x) => x,
+            Err(e) => {
+                self.last_error = Some(e.to_string());
+                return Err(e);
+            }
+        };
+        self.last_error = None;
+        let solve_ms = self.now_ms() - t0;
+        let panels: usize = self.bodies.iter().map(Body::panel_count).sum();
+        self.max_panels = self.max_panels.max(panels);
+        if refactored || reason.is_some() {
+            self.events.push(ReplanEvent {
+                time_s: self.time_s,
+                reason: reason.unwrap_or(ReplanReason::ShapeChanged),
+                panels,
+                solve_ms,
+            });
+        } else {
+            self.rhs_solves += 1;
+        }
+        self.flow = Arc::new(flow);
+        self.follower_flows
+            .push_back((self.time_s, self.flow.clone()));
+        Ok(())
+    }
+
+    /// The flow followers act on: the newest one at least `follower_delay` old.
+    fn follower_flow(&mut self) -> Arc<Flow> {
+        let cutoff = self.time_s - self.scenario.sim.follower_delay;
+        while self.follower_flows.len() > 1 && self.follower_flows[1].0 <= cutoff + 1e-12 {
+            self.follower_flows.pop_front();
+        }
+        self.follower_flows
+            .front()
+            .map_or_else(|| self.flow.clone(), |f| f.1.clone())
+    }
+
+    /// Surfaces within the guard range of a robot at `p`: `(clearance, away)` pairs against
+    /// the true obstacles and the arena walls (the robots' short-range infrared sensing).
+    fn contacts(&self, p: DVec2) -> Vec<(f64, DVec2)> {
+        let r = self.scenario.robot_radius;
+        let mut out = Vec::new();
+        for o in &self.scenario.obstacles {
+            let (closest, dist) = match o.shape() {
+                Shape::Circle { center, radius } => {
+                    let d = p.distance(center);
+                    (
+                        center + (p - center).normalize_or_zero() * radius,
+                        d - radius,
+                    )
+                }
+                Shape::Polygon(v) => {
+                    let (q, d) = geometry::closest_on_boundary(&v, p);
+                    (q, if geometry::contains(&v, p) { -d } else { d })
+                }
+            };
+            let clearance = dist - r;
+            if clearance < GUARD_RANGE_M {
+                let away = (p - closest).normalize_or_zero() * dist.signum();
+                out.push((clearance, away));
+            }
+        }
+        let (lo, hi) = (self.scenario.arena.min.0, self.scenario.arena.max.0);
+        for (d, away) in [
+            (p.x - lo.x, DVec2::X),
+            (hi.x - p.x, -DVec2::X),
+            (p.y - lo.y, DVec2::Y),
+            (hi.y - p.y, -DVec2::Y),
+        ] {
+            if d - r < GUARD_RANGE_M {
+                out.push((d - r, away));
+            }
+        }
+        out
+    }
+
+    /// Clearance of a robot body at `p` to the nearest true obstacle (m).
+    pub fn clearance(&self, p: DVec2) -> f64 {
+        self.scenario
+            .obstacles
+            .iter()
+            .map(|o| o.shape().signed_distance(p) - self.scenario.robot_radius)
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// Desired planar velocity of the leader from its planner (m/s, before saturation).
+    fn leader_desired(&self) -> DVec2 {
+        let p = self.robots[0].position;
+        let k = self.scenario.control.speed_gain;
+        match self.planner_kind {
+            PlannerKind::Flow => k * flow_or_escape(&self.flow, p),
+            PlannerKind::Apf => {
+                k * apf::velocity(
+                    p,
+                    self.scenario.target.0,
+                    &self.bodies,
+                    self.scenario.flow.freestream_speed.max(1.0),
+                )
+            }
+        }
+    }
+
+    /// Advance one fixed step. Returns the status after the step.
+    pub fn step(&mut self) -> Result<Status> {
+        if self.status != Status::Running {
+            return Ok(self.status);
+        }
+        let ctl = self.scenario.control.clone();
+        let dt = self.scenario.sim.dt;
+        let positions: Vec<DVec2> = self.robots.iter().map(|r| r.position).collect();
+        let follower_flow = self.follower_flow();
+        let mut commands = Vec::with_capacity(self.robots.len());
+        for (i, robot) in self.robots.iter().enumerate() {
+            let (desired, gain, max_speed) = if i == 0 {
+                (
+                    self.leader_desired(),
+                    ctl.k_leader,
+                    ctl.max_speed * ctl.leader_speed_fraction.min(1.0),
+                )
+            } else {
+                // Eq. (20), scaled to robot speed: G_i = k (q(p_i) - grad_i J).
+                let q = flow_or_escape(&follower_flow, positions[i]);
+                (
+                    ctl.speed_gain * (q - self.formation.gradient(&positions, i)),
+                    ctl.k_follower,
+                    ctl.max_speed,
+                )
+            };
+            let contacts = self.contacts(robot.position);
+            let desired = slide(desired, &contacts, GUARD_RANGE_M, GUARD_MIN_CLEARANCE_M);
+            let mut cmd = steer(robot.theta, desired, gain, max_speed, ctl.max_turn_rate);
+            cmd.v_mps = safe_speed(
+                cmd.v_mps,
+                robot.heading(),
+                &contacts,
+                ctl.max_speed,
+                GUARD_RANGE_M,
+                GUARD_MIN_CLEARANCE_M,
+            );
+            commands.push(cmd);
+        }
+        let before = self.robots[0].position;
+        for (robot, cmd) in self.robots.iter_mut().zip(&commands) {
+            robot.step(cmd.v_mps, cmd.w_radps, dt);
+        }
+        self.commands = commands;
+        self.step_index += 1;
+        self.time_s = self.step_index as f64 * dt;
+        self.path_length_m += before.distance(self.robots[0].position);
+        for (trail, r) in self.trails.iter_mut().zip(&self.robots) {
+            trail.push(r.position);
+        }
+        self.update_metrics();
+        if let Err(e) = self.sense_and_plan() {
+            // Keep flying on the last good flow; the error is reported through `last_error`.
+            log::warn!("re-plan failed at t={:.2}s: {e}", self.time_s);
+        }
+        self.update_status();
+        Ok(self.status)
+    }
+
+    fn update_metrics(&mut self) {
+        let positions: Vec<DVec2> = self.robots.iter().map(|r| r.position).collect();
+        let mut step_clearance = f64::INFINITY;
+        for (i, p) in positions.iter().enumerate() {
+            let c = self.clearance(*p);
+            step_clearance = step_clearance.min(c);
+            let touching = c < 0.0;
+            if touching && !self.in_contact[i] {
+                self.collisions += 1;
+            }
+            self.in_contact[i] = touching;
+        }
+        self.min_clearance_m = self.min_clearance_m.min(step_clearance);
+        let distances: Vec<f64> = self
+            .scenario
+            .formation
+            .distances
+            .iter()
+            .map(|&(i, j, _)| positions[i].distance(positions[j]))
+            .collect();
+        if self.time_s > FORMATION_TRANSIENT_S {
+            for (d, &(_, _, want)) in distances.iter().zip(&self.scenario.formation.distances) {
+                self.formation_sq_sum += (d - want) * (d - want);
+                self.formation_samples += 1;
+            }
+        }
+        if self.record {
+            let replanned = self
+                .events
+                .last()
+                .is_some_and(|e| (e.time_s - self.time_s).abs() < 1e-9);
+            self.log.push(StepRecord {
+                time_s: self.time_s,
+                poses: self
+                    .robots
+                    .iter()
+                    .map(|r| [r.position.x, r.position.y, r.theta])
+                    .collect(),
+                commands: self.commands.iter().map(|c| [c.v_mps, c.w_radps]).collect(),
+                distances_m: distances,
+                clearance_m: step_clearance,
+                replanned,
+            });
+        }
+    }
+
+    fn update_status(&mut self) {
+        let leader = self.robots[0].position;
+        if leader.distance(self.scenario.target.0) <= self.scenario.sim.goal_radius {
+            self.status = Status::Reached;
+            return;
+        }
+        if self.time_s >= self.scenario.sim.max_time - 1e-9 {
+            self.status = Status::Timeout;
+            return;
+        }
+        // Sample once per second; stalled when the window's displacement is tiny.
+        if self.step_index % ((1.0 / self.scenario.sim.dt).round().max(1.0) as u64) == 0 {
+            self.stall_history.push_back((self.time_s, leader));
+            while self
+                .stall_history
+                .front()
+                .is_some_and(|(t, _)| self.time_s - t > STALL_WINDOW_S + 1e-9)
+            {
+                self.stall_history.pop_front();
+            }
+            if let Some(&(t0, p0)) = self.stall_history.front()
+                && self.time_s - t0 >= STALL_WINDOW_S - 1e-9
+                && p0.distance(leader) < STALL_DISTANCE_M
+            {
+                self.status = Status::Stalled;
+            }
+        }
+    }
+
+    /// Run to the end and summarise.
+    pub fn run(&mut self) -> Result<Summary> {
+        while self.step()? == Status::Running {}
+        Ok(self.summary())
+    }
+
+    /// Summary of the run so far.
+    pub fn summary(&self) -> Summary {
+        let end_reason = match self.status {
+            Status::Running => "running",
+            Status::Reached => "reached the goal",
+            Status::Stalled => "the leader stalled (moved < 2 cm in 20 s)",
+            Status::Timeout => "max_time reached",
+        };
+        Summary {
+            scenario: self.scenario.name.clone(),
+            planner: self.planner_kind.name().into(),
+            seed: self.scenario.sim.seed,
+            reached: self.status == Status::Reached,
+            stalled: self.status == Status::Stalled,
+            end_reason: end_reason.into(),
+            time_s: self.time_s,
+            steps: self.step_index,
+            collisions: self.collisions,
+            min_clearance_m: if self.min_clearance_m.is_finite() {
+                self.min_clearance_m
+            } else {
+                -1.0
+            },
+            formation_rms_error_m: if self.formation_samples > 0 {
+                (self.formation_sq_sum / self.formation_samples as f64).sqrt()
+            } else {
+                0.0
+            },
+            replans: self.events.len() as u32,
+            replans_new_obstacle: self
+                .events
+                .iter()
+                .filter(|e| {
+                    matches!(e.reason, ReplanReason::NewObstacle | ReplanReason::Initial)
+                        && e.panels > 0
+                })
+                .count() as u32,
+            rhs_solves: self.rhs_solves,
+            path_length_m: self.path_length_m,
+            max_panels: self.max_panels,
+        }
+    }
+
+    /// Re-plan timing so far.
+    pub fn timing(&self, wall_ms: f64) -> Timing {
+        let n = self.events.len().max(1) as f64;
+        Timing {
+            mean_replan_ms: self.events.iter().map(|e| e.solve_ms).sum::<f64>() / n,
+            max_replan_ms: self.events.iter().map(|e| e.solve_ms).fold(0.0, f64::max),
+            wall_ms,
+        }
+    }
+}
+
+/// Flow velocity at `p`, or, when `p` lies inside a body (the flow is meaningless there), a unit
+/// push straight out through the nearest boundary point.
+pub fn flow_or_escape(flow: &Flow, p: DVec2) -> DVec2 {
+    match flow.body_at(p) {
+        None => flow.velocity(p),
+        Some(b) => {
+            let (q, _) = geometry::closest_on_boundary(&flow.bodies[b].contour, p);
+            (q - p).normalize_or_zero()
+        }
+    }
+}
+
+/// Whether and why a new set of contours needs a refactorisation.
+fn compare_shapes(old: &[(String, Shape)], new: &[(String, Shape)]) -> Option<ReplanReason> {
+    let outline = |s: &Shape| s.outline(32);
+    let old_o: Vec<_> = old.iter().map(|s| outline(&s.1)).collect();
+    let new_o: Vec<_> = new.iter().map(|s| outline(&s.1)).collect();
+    // A new contour that overlaps none of the old ones is a newly seen obstacle.
+    let fresh = new_o
+        .iter()
+        .any(|n| !old_o.iter().any(|o| geometry::polygons_touch(n, o)));
+    if fresh {
+        return Some(ReplanReason::NewObstacle);
+    }
+    if new_o.len() < old_o.len() {
+        return Some(ReplanReason::ObstacleLost);
+    }
+    if new_o.len() != old_o.len() {
+        return Some(ReplanReason::ShapeChanged);
+    }
+    old_o
+        .iter()
+        .zip(&new_o)
+        .any(|(a, b)| perception::contour_distance(a, b) > REPLAN_TOLERANCE_M)
+        .then_some(ReplanReason::ShapeChanged)
+}

@@ -1,0 +1,603 @@
+//! The scenario file: one JSON object, the contract shared by the CLI, the tests and the browser
+//! (see `shared/notes/scenario-format.md`). Units: metres, seconds, radians.
+//!
+//! Unknown keys are errors that name the key; every error names the JSON path of the bad value.
+
+use crate::error::{Error, Result};
+use crate::panel::{CirculationPolicy, Method, Shape};
+use glam::DVec2;
+use serde::de::{self, Deserializer, SeqAccess, Visitor};
+use serde::{Deserialize, Serialize, Serializer};
+
+/// A point `[x, y]` in metres.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct P2(pub DVec2);
+
+impl Serialize for P2 {
+    fn serialize<S: Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        [self.0.x, self.0.y].serialize(s)
+    }
+}
+
+struct FixedVisitor<const N: usize>(&'static str);
+
+impl<'de, const N: usize> Visitor<'de> for FixedVisitor<N> {
+    type Value = [f64; N];
+    fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str(self.0)
+    }
+    fn visit_seq<A: SeqAccess<'de>>(
+        self,
+        mut seq: A,
+    ) -> std::result::Result<Self::Value, A::Error> {
+        let mut out = [0.0; N];
+        for (i, slot) in out.iter_mut().enumerate() {
+            let v: f64 = seq
+                .next_element()?
+                .ok_or_else(|| de::Error::invalid_length(i, &self))?;
+            if !v.is_finite() {
+                return Err(de::Error::custom(format!(
+                    "expected {}, got a non-finite number",
+                    self.0
+                )));
+            }
+            *slot = v;
+        }
+        if seq.next_element::<de::IgnoredAny>()?.is_some() {
+            return Err(de::Error::invalid_length(N + 1, &self));
+        }
+        Ok(out)
+    }
+}
+
+impl<'de> Deserialize<'de> for P2 {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        let [x, y] = d.deserialize_seq(FixedVisitor::<2>("[x, y]"))?;
+        Ok(P2(DVec2::new(x, y)))
+    }
+}
+
+/// A robot pose `[x, y, theta]` (m, m, rad).
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Pose {
+    /// Position (m).
+    pub position: DVec2,
+    /// Heading (rad, counter-clockwise from +x).
+    pub theta: f64,
+}
+
+impl Serialize for Pose {
+    fn serialize<S: Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        [self.position.x, self.position.y, self.theta].serialize(s)
+    }
+}
+
+impl<'de> Deserialize<'de> for Pose {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        let [x, y, theta] = d.deserialize_seq(FixedVisitor::<3>("[x, y, theta]"))?;
+        Ok(Pose {
+            position: DVec2::new(x, y),
+            theta,
+        })
+    }
+}
+
+/// Rectangular arena.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Arena {
+    /// Lower-left corner (m).
+    pub min: P2,
+    /// Upper-right corner (m).
+    pub max: P2,
+}
+
+impl Default for Arena {
+    fn default() -> Self {
+        Arena {
+            min: P2(DVec2::ZERO),
+            max: P2(DVec2::new(2.4, 3.4)),
+        }
+    }
+}
+
+impl Arena {
+    /// Size (m).
+    pub fn size(&self) -> DVec2 {
+        self.max.0 - self.min.0
+    }
+    /// True when `p` is inside the arena.
+    pub fn contains(&self, p: DVec2) -> bool {
+        p.x >= self.min.0.x && p.y >= self.min.0.y && p.x <= self.max.0.x && p.y <= self.max.0.y
+    }
+    /// The four walls as segments.
+    pub fn walls(&self) -> [(DVec2, DVec2); 4] {
+        let (a, c) = (self.min.0, self.max.0);
+        let b = DVec2::new(c.x, a.y);
+        let d = DVec2::new(a.x, c.y);
+        [(a, b), (b, c), (c, d), (d, a)]
+    }
+}
+
+/// Circle obstacle.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CircleSpec {
+    /// Centre (m).
+    pub center: P2,
+    /// Radius (m).
+    pub radius: f64,
+}
+
+/// One obstacle: `{"polygon": [[x, y], ...]}` or `{"circle": {"center": [x, y], "radius": r}}`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase", deny_unknown_fields)]
+pub enum ObstacleSpec {
+    /// Closed polygon, either orientation, at least 3 points.
+    Polygon(Vec<P2>),
+    /// Disc.
+    Circle(CircleSpec),
+}
+
+impl ObstacleSpec {
+    /// The geometric shape.
+    pub fn shape(&self) -> Shape {
+        match self {
+            ObstacleSpec::Polygon(p) => Shape::Polygon(p.iter().map(|q| q.0).collect()),
+            ObstacleSpec::Circle(c) => Shape::Circle {
+                center: c.center.0,
+                radius: c.radius,
+            },
+        }
+    }
+
+    /// Move the obstacle by `delta` (m).
+    pub fn translate(&mut self, delta: DVec2) {
+        match self {
+            ObstacleSpec::Polygon(p) => p.iter_mut().for_each(|q| q.0 += delta),
+            ObstacleSpec::Circle(c) => c.center.0 += delta,
+        }
+    }
+}
+
+/// Formation: desired side lengths `D_ij` and gains `a_ij` of eq. (13).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct Formation {
+    /// `[i, j, D_ij]` in metres.
+    #[serde(default)]
+    pub distances: Vec<(usize, usize, f64)>,
+    /// `[i, j, a_ij]`; pairs not listed have `a_ij = 0`.
+    #[serde(default)]
+    pub gains: Vec<(usize, usize, f64)>,
+}
+
+/// Controller gains and limits (eqs. 17-23).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Control {
+    /// `K_l`, leader heading gain (1/s).
+    pub k_leader: f64,
+    /// `K_i`, follower heading gain (1/s).
+    pub k_follower: f64,
+    /// Speed limit of every robot (m/s).
+    pub max_speed: f64,
+    /// Turn-rate limit (rad/s).
+    pub max_turn_rate: f64,
+    /// Scale from flow velocity (and eq. 20's sum) to commanded robot velocity (1).
+    pub speed_gain: f64,
+    /// The leader's speed limit as a fraction of `max_speed`, so followers can catch up (1).
+    pub leader_speed_fraction: f64,
+}
+
+impl Default for Control {
+    fn default() -> Self {
+        Control {
+            k_leader: 1.0,
+            k_follower: 0.225,
+            max_speed: 0.05,
+            max_turn_rate: 2.0,
+            speed_gain: 0.04,
+            leader_speed_fraction: 0.7,
+        }
+    }
+}
+
+/// Panel-method settings.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FlowSpec {
+    /// Singularity distribution.
+    pub method: Method,
+    /// Longest panel (m).
+    pub panel_length: f64,
+    /// Freestream speed `|Q_inf|` (m/s).
+    pub freestream_speed: f64,
+    /// Fixed freestream direction; `null`: from the leader to the target at each re-plan.
+    pub freestream_dir: Option<P2>,
+    /// Sink strength at the target (m^2/s); 0 removes the sink.
+    pub sink_strength: f64,
+    /// Per-body circulation: `"none"`, `"auto"` or a number (m^2/s, counter-clockwise positive).
+    pub circulation: CirculationPolicy,
+    /// Growth of every obstacle before panelling (m); `null`: robot radius + [`SAFETY_MARGIN_M`].
+    pub inflation: Option<f64>,
+}
+
+/// Margin added to the robot radius when `flow.inflation` is `null` (m).
+pub const SAFETY_MARGIN_M: f64 = 0.03;
+
+impl Default for FlowSpec {
+    fn default() -> Self {
+        FlowSpec {
+            method: Method::default(),
+            panel_length: 0.04,
+            freestream_speed: 1.0,
+            freestream_dir: None,
+            sink_strength: 1.0,
+            circulation: CirculationPolicy::default(),
+            inflation: None,
+        }
+    }
+}
+
+/// What perception keeps between scans.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Memory {
+    /// Only what the latest scan sees (the paper's behaviour).
+    CurrentScan,
+    /// Everything seen so far.
+    #[default]
+    Accumulate,
+}
+
+/// Laser scanner (Hokuyo URG-04LX by default).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SensorSpec {
+    /// Give the planner every obstacle from the start (no laser).
+    pub known_map: bool,
+    /// Maximum range (m).
+    pub range: f64,
+    /// Field of view (deg).
+    pub fov_deg: f64,
+    /// Angular step (deg).
+    pub resolution_deg: f64,
+    /// Width of the cone toward the target whose rays are used (deg).
+    pub cone_deg: f64,
+    /// Scan once every this many steps.
+    pub scan_every: u32,
+    /// Standard deviation of Gaussian range noise (m).
+    pub noise_std: f64,
+    /// Obstacle memory.
+    pub memory: Memory,
+}
+
+impl Default for SensorSpec {
+    fn default() -> Self {
+        SensorSpec {
+            known_map: false,
+            range: 4.0,
+            fov_deg: 240.0,
+            resolution_deg: 0.36,
+            cone_deg: 45.0,
+            scan_every: 10,
+            noise_std: 0.0,
+            memory: Memory::default(),
+        }
+    }
+}
+
+/// Time stepping.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SimSpec {
+    /// Fixed step (s).
+    pub dt: f64,
+    /// Give up after this much simulated time (s).
+    pub max_time: f64,
+    /// The leader has arrived within this distance of the target (m).
+    pub goal_radius: f64,
+    /// Seed of the sensor-noise generator.
+    pub seed: u64,
+    /// Delay of the flow solution received by followers (s), as the paper's 0.007-0.5 s links.
+    pub follower_delay: f64,
+}
+
+impl Default for SimSpec {
+    fn default() -> Self {
+        SimSpec {
+            dt: 0.05,
+            max_time: 600.0,
+            goal_radius: 0.05,
+            seed: 0,
+            follower_delay: 0.0,
+        }
+    }
+}
+
+fn default_name() -> String {
+    "untitled".into()
+}
+
+fn default_robot_radius() -> f64 {
+    0.065
+}
+
+/// A complete scenario.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Name shown in outputs.
+    #[serde(default = "default_name")]
+    pub name: String,
+    /// Arena bounds.
+    #[serde(default)]
+    pub arena: Arena,
+    /// Target (m).
+    pub target: P2,
+    /// Robot poses; `robots[0]` is the leader.
+    pub robots: Vec<Pose>,
+    /// Robot body radius (m).
+    #[serde(default = "default_robot_radius")]
+    pub robot_radius: f64,
+    /// True obstacles.
+    pub obstacles: Vec<ObstacleSpec>,
+    /// Formation (none: robots act independently).
+    #[serde(default)]
+    pub formation: Formation,
+    /// Controller gains.
+    #[serde(default)]
+    pub control: Control,
+    /// Panel method.
+    #[serde(default)]
+    pub flow: FlowSpec,
+    /// Laser.
+    #[serde(default)]
+    pub sensor: SensorSpec,
+    /// Time stepping.
+    #[serde(default)]
+    pub sim: SimSpec,
+}
+
+impl Scenario {
+    /// Parse and validate a scenario from JSON text.
+    pub fn from_json(text: &str) -> Result<Self> {
+        let de = &mut serde_json::Deserializer::from_str(text);
+        let scenario: Scenario = serde_path_to_error::deserialize(de).map_err(|e| {
+            let path = e.path().to_string();
+            let inner = e.into_inner();
+            let path = if path == "." {
+                "(top level)".to_string()
+            } else {
+                path
+            };
+            Error::scenario(path, strip_position(&inner.to_string()))
+        })?;
+        scenario.validate()?;
+        Ok(scenario)
+    }
+
+    /// Pretty JSON text of this scenario.
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"))
+    }
+
+    /// Obstacle inflation in effect (m).
+    pub fn inflation(&self) -> f64 {
+        self.flow
+            .inflation
+            .unwrap_or(self.robot_radius + SAFETY_MARGIN_M)
+    }
+
+    /// True obstacles with their names (`obstacle k`).
+    pub fn shapes(&self) -> Vec<(String, Shape)> {
+        self.obstacles
+            .iter()
+            .enumerate()
+            .map(|(k, o)| (format!("obstacle {k}"), o.shape()))
+            .collect()
+    }
+
+    /// Check values the types cannot: ranges, indices, robots and target clear of obstacles.
+    pub fn validate(&self) -> Result<()> {
+        let positive = |path: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(Error::scenario(
+                    path,
+                    format!("must be a positive number (got {v})"),
+                ))
+            }
+        };
+        let non_negative = |path: &str, v: f64| {
+            if v.is_finite() && v >= 0.0 {
+                Ok(())
+            } else {
+                Err(Error::scenario(path, format!("must be >= 0 (got {v})")))
+            }
+        };
+        let size = self.arena.size();
+        if !(size.x > 0.0 && size.y > 0.0) {
+            return Err(Error::scenario(
+                "arena",
+                "max must be greater than min in x and y",
+            ));
+        }
+        if self.robots.is_empty() {
+            return Err(Error::scenario(
+                "robots",
+                "at least one robot (the leader) is required",
+            ));
+        }
+        positive("robot_radius", self.robot_radius)?;
+        positive("control.k_leader", self.control.k_leader)?;
+        positive("control.k_follower", self.control.k_follower)?;
+        positive("control.max_speed", self.control.max_speed)?;
+        positive("control.max_turn_rate", self.control.max_turn_rate)?;
+        positive("control.speed_gain", self.control.speed_gain)?;
+        positive(
+            "control.leader_speed_fraction",
+            self.control.leader_speed_fraction,
+        )?;
+        positive("flow.panel_length", self.flow.panel_length)?;
+        non_negative("flow.freestream_speed", self.flow.freestream_speed)?;
+        non_negative("flow.sink_strength", self.flow.sink_strength)?;
+        if self.flow.freestream_speed == 0.0 && self.flow.sink_strength == 0.0 {
+            return Err(Error::scenario(
+                "flow",
+                "freestream_speed and sink_strength are both 0: there is no flow to follow",
+            ));
+        }
+        if let Some(d) = self.flow.freestream_dir
+            && d.0.length() < 1e-12
+        {
+            return Err(Error::scenario(
+                "flow.freestream_dir",
+                "must be a non-zero vector or null",
+            ));
+        }
+        if let Some(i) = self.flow.inflation {
+            non_negative("flow.inflation", i)?;
+        }
+        if let CirculationPolicy::Fixed(g) = self.flow.circulation
+            && !g.is_finite()
+        {
+            return Err(Error::scenario("flow.circulation", "must be finite"));
+        }
+        positive("sensor.range", self.sensor.range)?;
+        positive("sensor.fov_deg", self.sensor.fov_deg)?;
+        positive("sensor.resolution_deg", self.sensor.resolution_deg)?;
+        positive("sensor.cone_deg", self.sensor.cone_deg)?;
+        non_negative("sensor.noise_std", self.sensor.noise_std)?;
+        if self.sensor.scan_every == 0 {
+            return Err(Error::scenario("sensor.scan_every", "must be at least 1"));
+        }
+        if self.sensor.fov_deg / self.sensor.resolution_deg > 20_000.0 {
+            return Err(Error::scenario(
+                "sensor.resolution_deg",
+                "too fine: more than 20000 rays",
+            ));
+        }
+        positive("sim.dt", self.sim.dt)?;
+        positive("sim.max_time", self.sim.max_time)?;
+        positive("sim.goal_radius", self.sim.goal_radius)?;
+        non_negative("sim.follower_delay", self.sim.follower_delay)?;
+        if self.sim.max_time / self.sim.dt > 5e6 {
+            return Err(Error::scenario("sim.max_time", "more than 5 million steps"));
+        }
+        let m = self.robots.len();
+        for (name, list) in [
+            ("distances", &self.formation.distances),
+            ("gains", &self.formation.gains),
+        ] {
+            for (k, &(i, j, v)) in list.iter().enumerate() {
+                let path = format!("formation.{name}[{k}]");
+                if i >= m || j >= m || i == j {
+                    return Err(Error::scenario(
+                        path,
+                        format!("robot indices must be distinct and below {m} (got {i}, {j})"),
+                    ));
+                }
+                positive(&path, v)?;
+            }
+        }
+        if !self.arena.contains(self.target.0) {
+            return Err(Error::scenario("target", "is outside the arena"));
+        }
+        let shapes = self.shapes();
+        for (k, (name, shape)) in shapes.iter().enumerate() {
+            if let Shape::Polygon(p) = shape {
+                crate::panel::body::validate_polygon(name, p)
+                    .map_err(|e| Error::scenario(format!("obstacles[{k}]"), e.to_string()))?;
+            }
+            if let Shape::Circle { radius, .. } = shape {
+                positive(&format!("obstacles[{k}].circle.radius"), *radius)?;
+            }
+            if shape.signed_distance(self.target.0) < self.inflation() {
+                return Err(Error::scenario(
+                    "target",
+                    format!(
+                        "lies inside {name} or closer to it than the inflation ({:.3} m)",
+                        self.inflation()
+                    ),
+                ));
+            }
+        }
+        for (r, pose) in self.robots.iter().enumerate() {
+            if !self.arena.contains(pose.position) {
+                return Err(Error::scenario(
+                    format!("robots[{r}]"),
+                    "is outside the arena",
+                ));
+            }
+            for (name, shape) in &shapes {
+                if shape.signed_distance(pose.position) < self.robot_radius {
+                    return Err(Error::scenario(
+                        format!("robots[{r}]"),
+                        format!("robot body overlaps {name}"),
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// serde_json appends " at line L column C"; the JSON path says more, so drop it.
+fn strip_position(msg: &str) -> String {
+    match msg.rfind(" at line ") {
+        Some(i) => msg[..i].to_string(),
+        None => msg.to_string(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const MINIMAL: &str =
+        r#"{"target": [1.2, 3.0], "robots": [[1.2, 0.3, 1.57]], "obstacles": []}"#;
+
+    #[test]
+    fn minimal_scenario_gets_defaults() {
+        let s = Scenario::from_json(MINIMAL).unwrap();
+        assert_eq!(s.flow.method, Method::SourceVortex);
+        assert_eq!(s.sensor.scan_every, 10);
+        assert!((s.inflation() - 0.095).abs() < 1e-12);
+    }
+
+    #[test]
+    fn errors_name_the_json_path() {
+        let bad = r#"{"target": [1.2, 3.0], "robots": [[1.2, 0.3, 1.57]],
+            "obstacles": [{"circle": {"center": [1, 1], "radius": 0.1}},
+                          {"polygon": [[0, 0], [1, 0, 5], [1, 1]]}]}"#;
+        let e = Scenario::from_json(bad).unwrap_err().to_string();
+        assert!(
+            e.contains("obstacles[1].polygon[1]") && e.contains("[x, y]"),
+            "{e}"
+        );
+        let typo = MINIMAL.replace("\"obstacles\"", "\"obstacels\"");
+        let e = Scenario::from_json(&typo).unwrap_err().to_string();
+        assert!(e.contains("obstacels"), "{e}");
+        let nested = r#"{"target": [1.2, 3.0], "robots": [[1.2, 0.3, 1.57]], "obstacles": [], "flow": {"methd": "x"}}"#;
+        let e = Scenario::from_json(nested).unwrap_err().to_string();
+        assert!(e.contains("flow") && e.contains("methd"), "{e}");
+    }
+
+    #[test]
+    fn robot_inside_obstacle_is_rejected() {
+        let bad = r#"{"target": [1.2, 3.0], "robots": [[1.0, 1.0, 0]],
+            "obstacles": [{"circle": {"center": [1, 1], "radius": 0.2}}]}"#;
+        let e = Scenario::from_json(bad).unwrap_err().to_string();
+        assert!(e.contains("robots[0]") && e.contains("obstacle 0"), "{e}");
+    }
+
+    #[test]
+    fn round_trip_through_json() {
+        let s = Scenario::from_json(MINIMAL).unwrap();
+        let again = Scenario::from_json(&s.to_json()).unwrap();
+        assert_eq!(s, again);
+    }
+}

@@ -1,0 +1,150 @@
+// Browser end-to-end test of the demo in headless Chromium.
+// usage: node browser.mjs URL (webgpu|webgl2) CHROMIUM_PATH
+// Checks: backend reported, canvas not blank, picture changes over time, dragging an obstacle
+// re-plans and changes the picture, no console errors. Exits non-zero with a reason on failure.
+import { chromium } from "playwright-core";
+import { inflateSync } from "node:zlib";
+import { mkdirSync, writeFileSync } from "node:fs";
+
+const [url, mode, executablePath] = process.argv.slice(2);
+if (!url || !["webgpu", "webgl2"].includes(mode) || !executablePath) {
+  console.error("usage: node browser.mjs URL (webgpu|webgl2) CHROMIUM_PATH");
+  process.exit(2);
+}
+const expected = mode === "webgpu" ? "WebGPU" : "WebGL2";
+const args = [
+  "--no-sandbox", "--disable-background-networking", "--disable-component-update", "--disable-sync",
+  "--no-first-run", "--enable-unsafe-swiftshader",
+];
+if (mode === "webgpu") {
+  args.push("--enable-unsafe-webgpu", "--enable-features=Vulkan", "--use-vulkan=swiftshader", "--use-angle=swiftshader");
+}
+
+// Minimal PNG decoder (8-bit RGB/RGBA, non-interlaced): enough for Chromium screenshots.
+function decodePng(buf) {
+  let pos = 8, width = 0, height = 0, colorType = 0;
+  const idat = [];
+  while (pos < buf.length) {
+    const len = buf.readUInt32BE(pos);
+    const type = buf.toString("ascii", pos + 4, pos + 8);
+    const data = buf.subarray(pos + 8, pos + 8 + len);
+    if (type === "IHDR") { width = data.readUInt32BE(0); height = data.readUInt32BE(4); colorType = data[9]; }
+    if (type === "IDAT") idat.push(data);
+    pos += 12 + len;
+  }
+  const bpp = colorType === 6 ? 4 : 3;
+  const raw = inflateSync(Buffer.concat(idat));
+  const stride = width * bpp;
+  const out = Buffer.alloc(width * height * 4);
+  const prev = Buffer.alloc(stride), cur = Buffer.alloc(stride);
+  for (let y = 0; y < height; y++) {
+    const f = raw[y * (stride + 1)];
+    const line = raw.subarray(y * (stride + 1) + 1, (y + 1) * (stride + 1));
+    for (let x = 0; x < stride; x++) {
+      const a = x >= bpp ? cur[x - bpp] : 0, b = prev[x], c = x >= bpp ? prev[x - bpp] : 0;
+      let v = line[x];
+      if (f === 1) v += a; else if (f === 2) v += b; else if (f === 3) v += (a + b) >> 1;
+      else if (f === 4) { const p = a + b - c, pa = Math.abs(p - a), pb = Math.abs(p - b), pc = Math.abs(p - c); v += pa <= pb && pa <= pc ? a : pb <= pc ? b : c; }
+      cur[x] = v & 255;
+    }
+    for (let x = 0; x < width; x++) {
+      for (let k = 0; k < 3; k++) out[(y * width + x) * 4 + k] = cur[x * bpp + k];
+      out[(y * width + x) * 4 + 3] = bpp === 4 ? cur[x * bpp + 3] : 255;
+    }
+    cur.copy(prev);
+  }
+  return { width, height, data: out };
+}
+
+function stats(img) {
+  const n = img.width * img.height;
+  let sum = 0, sum2 = 0;
+  for (let i = 0; i < n; i++) {
+    const l = (img.data[4 * i] + img.data[4 * i + 1] + img.data[4 * i + 2]) / 3;
+    sum += l; sum2 += l * l;
+  }
+  const mean = sum / n;
+  return { mean, std: Math.sqrt(Math.max(0, sum2 / n - mean * mean)) };
+}
+
+function changedFraction(a, b) {
+  let changed = 0;
+  const n = a.width * a.height;
+  for (let i = 0; i < n; i++) {
+    const d = Math.abs(a.data[4 * i] - b.data[4 * i]) + Math.abs(a.data[4 * i + 1] - b.data[4 * i + 1]) + Math.abs(a.data[4 * i + 2] - b.data[4 * i + 2]);
+    if (d > 24) changed++;
+  }
+  return changed / n;
+}
+
+const failures = [];
+const check = (ok, what) => { console.log(`${ok ? "ok  " : "FAIL"} [${mode}] ${what}`); if (!ok) failures.push(what); };
+const outDir = new URL("./out/", import.meta.url);
+mkdirSync(outDir, { recursive: true });
+
+const browser = await chromium.launch({ executablePath, headless: true, args });
+const errors = [];
+try {
+  const page = await browser.newPage({ viewport: { width: 1100, height: 800 } });
+  page.on("console", (m) => { if (m.type() === "error") errors.push(m.text()); });
+  page.on("pageerror", (e) => errors.push(String(e)));
+  const t0 = Date.now();
+  await page.goto(url);
+  await page.waitForFunction(() => {
+    const b = document.getElementById("backend")?.textContent;
+    const err = document.getElementById("error");
+    return (b && b !== "-") || (err && !err.hidden);
+  }, null, { timeout: 90_000 });
+  const firstFrameMs = Date.now() - t0;
+  const banner = await page.$eval("#error", (e) => (e.hidden ? "" : e.textContent));
+  check(!banner, `no error banner${banner ? `: ${banner}` : ""}`);
+  const backend = await page.textContent("#backend");
+  check(backend === expected, `backend is ${expected} (page says ${backend})`);
+  console.log(`info [${mode}] first frame after ${firstFrameMs} ms`);
+
+  const canvas = await page.$("#view");
+  await page.waitForTimeout(1500);
+  const shotA = await canvas.screenshot();
+  writeFileSync(new URL(`${mode}-a.png`, outDir), shotA);
+  const a = decodePng(shotA);
+  const s = stats(a);
+  check(s.std > 10, `canvas is not blank (luma std ${s.std.toFixed(1)})`);
+  await page.waitForTimeout(2500);
+  const b = decodePng(await canvas.screenshot());
+  const moved = changedFraction(a, b);
+  check(moved > 0.0005, `picture changes over time (${(moved * 100).toFixed(2)} % of pixels)`);
+
+  const replansBefore = Number(await page.textContent("#replans"));
+  const pos = await page.evaluate(() => window.panelnav?.obstacleScreenPosition(0) ?? null);
+  const box = await canvas.boundingBox();
+  check(pos && pos.length === 2, `obstacle 0 has a screen position (${pos ? Array.from(pos).map((v) => v.toFixed(0)) : pos})`);
+  const before = decodePng(await canvas.screenshot());
+  const [px, py] = pos && pos.length === 2 ? Array.from(pos) : [box.width / 2, box.height / 2];
+  const x0 = box.x + px, y0 = box.y + py;
+  await page.mouse.move(x0, y0);
+  await page.mouse.down();
+  for (let k = 1; k <= 8; k++) {
+    await page.mouse.move(x0 - 8 * k, y0 - 3 * k);
+    await page.waitForTimeout(60);
+  }
+  await page.mouse.up();
+  await page.waitForTimeout(800);
+  const replansAfter = Number(await page.textContent("#replans"));
+  check(replansAfter > replansBefore, `dragging obstacle 0 re-plans (${replansBefore} -> ${replansAfter})`);
+  const after = await canvas.screenshot();
+  writeFileSync(new URL(`${mode}-dragged.png`, outDir), after);
+  const dragChange = changedFraction(before, decodePng(after));
+  check(dragChange > 0.01, `the drag changes the picture (${(dragChange * 100).toFixed(1)} % of pixels)`);
+  const solve = await page.textContent("#solvems");
+  const frame = await page.textContent("#framems");
+  const panels = await page.textContent("#panels");
+  console.log(`info [${mode}] panels ${panels}, last re-plan ${solve}, frame ${frame}`);
+} finally {
+  await browser.close();
+}
+check(errors.length === 0, `no console errors${errors.length ? `: ${errors.join(" | ")}` : ""}`);
+if (failures.length) {
+  console.error(`${failures.length} browser check(s) failed in ${mode} mode`);
+  process.exit(1);
+}
+console.log(`all browser checks passed in ${mode} mode`);
