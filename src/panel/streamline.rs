@@ -72,8 +72,50 @@ pub struct Streamline {
     pub stop: StopReason,
 }
 
+/// Flow velocity with the wall-layer correction: within one panel length of a body surface the
+/// inward normal component is removed progressively (all of it at the wall). Constant-strength
+/// panels satisfy no-penetration only at their control points; between them, and near convex
+/// corners where the panel velocity is singular, the discrete field leaks O(panel length) into
+/// the body. The exact flow has no normal component at the wall, so this correction moves the
+/// discrete field toward it and makes streamlines (and robots that follow them) stay outside.
+pub fn wall_corrected_velocity(flow: &Flow, p: DVec2) -> DVec2 {
+    let mut v = flow.velocity(p);
+    for body in &flow.bodies {
+        let layer = body_layer(body);
+        let (lo, hi) = crate::geometry::bounds(&body.contour);
+        if p.x < lo.x - layer || p.y < lo.y - layer || p.x > hi.x + layer || p.y > hi.y + layer {
+            continue;
+        }
+        let (q, d) = crate::geometry::closest_on_boundary(&body.contour, p);
+        if d >= layer {
+            continue;
+        }
+        let inside = crate::geometry::contains(&body.contour, p);
+        let Some(out) = (if inside { q - p } else { p - q }).try_normalize() else {
+            continue;
+        };
+        let inward = -v.dot(out);
+        let w = if inside { 1.0 } else { 1.0 - d / layer };
+        if inward > 0.0 {
+            v += out * (inward * w);
+        }
+        if inside {
+            // Inside a body the discrete field means nothing: head out.
+            v += out * v.length().max(1e-3);
+        }
+    }
+    v
+}
+
+fn body_layer(body: &super::body::Body) -> f64 {
+    let n = body.contour.len();
+    (0..n)
+        .map(|k| body.contour[k].distance(body.contour[(k + 1) % n]))
+        .fold(0.0, f64::max)
+}
+
 fn direction(flow: &Flow, p: DVec2, sign: f64, min_speed: f64) -> Option<DVec2> {
-    let v = flow.velocity(p);
+    let v = wall_corrected_velocity(flow, p);
     let s = v.length();
     (s.is_finite() && s > min_speed).then(|| v * (sign / s))
 }
@@ -137,6 +179,15 @@ pub fn trace(flow: &Flow, start: DVec2, opts: &TraceOptions) -> Streamline {
         if h <= opts.min_step && err > opts.tolerance {
             return out(points, length, StopReason::Stagnation);
         }
+        if flow.body_at(next).is_some() {
+            // A step that ends inside a body is too long for the wall layer: shorten it.
+            if h > opts.min_step {
+                h = (h * 0.25).max(opts.min_step);
+                continue;
+            }
+            points.push(next);
+            return out(points, length, StopReason::EnteredBody);
+        }
         length += next.distance(p);
         p = next;
         points.push(p);
@@ -144,9 +195,6 @@ pub fn trace(flow: &Flow, start: DVec2, opts: &TraceOptions) -> Streamline {
             && (p.x < lo.x || p.y < lo.y || p.x > hi.x || p.y > hi.y)
         {
             return out(points, length, StopReason::LeftBounds);
-        }
-        if flow.body_at(p).is_some() {
-            return out(points, length, StopReason::EnteredBody);
         }
         let grow = if err > 0.0 {
             0.9 * (opts.tolerance / err).powf(0.2)

@@ -4,6 +4,7 @@
 pub mod apf;
 pub mod metrics;
 pub mod presets;
+pub mod random;
 pub mod scenario;
 
 use crate::error::{Error, Result};
@@ -639,11 +640,12 @@ impl Simulation {
     }
 }
 
-/// Flow velocity at `p`, or, when `p` lies inside a body (the flow is meaningless there), a unit
+/// Flow velocity at `p` (with the wall-layer correction of
+/// [`panel::streamline::wall_corrected_velocity`]), or, when `p` lies inside a body (the flow is meaningless there), a unit
 /// push straight out through the nearest boundary point.
 pub fn flow_or_escape(flow: &Flow, p: DVec2) -> DVec2 {
     match flow.body_at(p) {
-        None => flow.velocity(p),
+        None => panel::streamline::wall_corrected_velocity(flow, p),
         Some(b) => {
             let (q, _) = geometry::closest_on_boundary(&flow.bodies[b].contour, p);
             (q - p).normalize_or_zero()
