@@ -3,8 +3,15 @@
 use std::process::Command;
 
 fn panelnav(args: &[&str]) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_panelnav")).args(args).output().expect("run panelnav");
-    (out.status.success(), String::from_utf8_lossy(&out.stdout).into(), String::from_utf8_lossy(&out.stderr).into())
+    let out = Command::new(env!("CARGO_BIN_EXE_panelnav"))
+        .args(args)
+        .output()
+        .expect("run panelnav");
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into(),
+        String::from_utf8_lossy(&out.stderr).into(),
+    )
 }
 
 #[test]
@@ -26,7 +33,14 @@ fn field_at_points_and_on_a_grid() {
     assert_eq!(lines.len(), 3);
     let row: Vec<f64> = lines[1].split(',').map(|v| v.parse().unwrap()).collect();
     assert!(row.iter().all(|v| v.is_finite()) && (row[2].hypot(row[3]) > 0.1));
-    let (ok, csv, _) = panelnav(&["field", "paper-fig4", "--grid", "4x3", "--bounds", "0,0,2.4,3.4"]);
+    let (ok, csv, _) = panelnav(&[
+        "field",
+        "paper-fig4",
+        "--grid",
+        "4x3",
+        "--bounds",
+        "0,0,2.4,3.4",
+    ]);
     assert!(ok);
     assert_eq!(csv.lines().count(), 13);
     let (ok, json, _) = panelnav(&["field", "paper-fig4", "--at", "1,1", "--json"]);
@@ -48,7 +62,11 @@ fn bad_inputs_exit_non_zero_with_the_reason() {
     let dir = std::env::temp_dir().join(format!("panelnav-cli-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let bad = dir.join("bad.json");
-    std::fs::write(&bad, r#"{"target": [1, 3], "robots": [[1, 0.3, 0]], "obstacles": [{"polygon": [[0, 0], [1]]}]}"#).unwrap();
+    std::fs::write(
+        &bad,
+        r#"{"target": [1, 3], "robots": [[1, 0.3, 0]], "obstacles": [{"polygon": [[0, 0], [1]]}]}"#,
+    )
+    .unwrap();
     let (ok, _, err) = panelnav(&["sim", bad.to_str().unwrap()]);
     assert!(!ok);
     assert!(err.contains("obstacles[0].polygon[1]"), "{err}");

@@ -5,19 +5,28 @@ mod common;
 use glam::DVec2;
 use panelnav::geometry;
 use panelnav::panel::streamline::{StopReason, TraceOptions, trace};
-use panelnav::panel::{Body, FlowConditions, Method, PanelSystem, Planner, Shape, Sink, build_bodies};
+use panelnav::panel::{
+    Body, FlowConditions, Method, PanelSystem, Planner, Shape, Sink, build_bodies,
+};
 use panelnav::rng::Rng;
 use proptest::prelude::*;
 
 fn named(polys: &[Vec<DVec2>]) -> Vec<(String, Shape)> {
-    polys.iter().enumerate().map(|(k, p)| (format!("obstacle {k}"), Shape::Polygon(p.clone()))).collect()
+    polys
+        .iter()
+        .enumerate()
+        .map(|(k, p)| (format!("obstacle {k}"), Shape::Polygon(p.clone())))
+        .collect()
 }
 
 fn conditions(bodies: &[Body], rng: &mut Rng) -> FlowConditions {
     let a = rng.range(0.0, std::f64::consts::TAU);
     FlowConditions {
         freestream: DVec2::new(a.cos(), a.sin()),
-        sink: Some(Sink { position: DVec2::new(-1.0, 5.5), strength: 1.0 }),
+        sink: Some(Sink {
+            position: DVec2::new(-1.0, 5.5),
+            strength: 1.0,
+        }),
         circulations: bodies.iter().map(|_| rng.range(-0.5, 0.5)).collect(),
     }
 }
@@ -34,7 +43,11 @@ fn no_penetration_residual_below_1e_10_for_random_polygon_sets() {
             let flow = system.solve(&conditions(&bodies, &mut rng)).expect("solve");
             let r = system.relative_residual(&flow);
             worst = worst.max(r);
-            assert!(r < 1e-10, "trial {trial} {}: relative residual {r:e}", method.name());
+            assert!(
+                r < 1e-10,
+                "trial {trial} {}: relative residual {r:e}",
+                method.name()
+            );
         }
     }
     println!("worst relative boundary-condition residual over 40 systems: {worst:.2e}");
@@ -53,7 +66,10 @@ fn rhs_only_resolve_reuses_the_factorisation() {
     assert!(refactored1 && !refactored2);
     assert_eq!(planner.factorizations, 1);
     // The cached solve equals a fresh one.
-    let fresh = PanelSystem::new(Method::SourceVortex, bodies).unwrap().solve(&c2).unwrap();
+    let fresh = PanelSystem::new(Method::SourceVortex, bodies)
+        .unwrap()
+        .solve(&c2)
+        .unwrap();
     assert_eq!(f2, fresh);
     assert_ne!(f1, f2);
 }
@@ -70,26 +86,44 @@ fn streamlines_never_enter_a_body() {
         let flow = system
             .solve(&FlowConditions {
                 freestream: DVec2::new(0.2, 1.0).normalize(),
-                sink: Some(Sink { position: DVec2::new(2.0, 4.6), strength: 1.0 }),
+                sink: Some(Sink {
+                    position: DVec2::new(2.0, 4.6),
+                    strength: 1.0,
+                }),
                 circulations: vec![0.0; bodies.len()],
             })
             .unwrap();
-        let opts = TraceOptions { bounds: Some((DVec2::splat(-0.5), DVec2::splat(5.0))), max_length: 12.0, ..Default::default() };
+        let opts = TraceOptions {
+            bounds: Some((DVec2::splat(-0.5), DVec2::splat(5.0))),
+            max_length: 12.0,
+            ..Default::default()
+        };
         for _ in 0..20 {
             let seed = loop {
                 let p = DVec2::new(rng.range(0.0, 4.0), rng.range(0.0, 4.0));
-                if bodies.iter().all(|b| geometry::signed_distance(&b.contour, p) > 0.01) {
+                if bodies
+                    .iter()
+                    .all(|b| geometry::signed_distance(&b.contour, p) > 0.01)
+                {
                     break p;
                 }
             };
             let line = trace(&flow, seed, &opts);
             traced += 1;
             *stops.entry(format!("{:?}", line.stop)).or_insert(0) += 1;
-            assert_ne!(line.stop, StopReason::EnteredBody, "trial {trial}: streamline from {seed} entered a body");
+            assert_ne!(
+                line.stop,
+                StopReason::EnteredBody,
+                "trial {trial}: streamline from {seed} entered a body"
+            );
             // Independent check on every segment: no point inside any body.
             for p in &line.points {
                 for b in &bodies {
-                    assert!(!geometry::contains(&b.contour, *p), "trial {trial}: point {p} of the streamline from {seed} is inside {}", b.name);
+                    assert!(
+                        !geometry::contains(&b.contour, *p),
+                        "trial {trial}: point {p} of the streamline from {seed} is inside {}",
+                        b.name
+                    );
                 }
             }
         }
@@ -108,7 +142,14 @@ fn coincident_bodies_are_merged_not_singular() {
 
 #[test]
 fn duplicate_vertices_are_repaired() {
-    let p = vec![DVec2::ZERO, DVec2::ZERO, DVec2::X, DVec2::ONE, DVec2::ONE, DVec2::Y];
+    let p = vec![
+        DVec2::ZERO,
+        DVec2::ZERO,
+        DVec2::X,
+        DVec2::ONE,
+        DVec2::ONE,
+        DVec2::Y,
+    ];
     let bodies = build_bodies(&named(&[p]), 0.0, 0.1).unwrap();
     assert_eq!(bodies[0].panel_count(), 40);
 }
@@ -117,7 +158,11 @@ fn duplicate_vertices_are_repaired() {
 fn ill_conditioned_system_is_reported() {
     // Two bodies sharing panels exactly, hand-built (bypassing the merge): the matrix is singular.
     let c = geometry::circle_polygon(DVec2::ZERO, 1.0, 32, 0.0);
-    let body = Body { name: "a".into(), contour: c, interior: DVec2::ZERO };
+    let body = Body {
+        name: "a".into(),
+        contour: c,
+        interior: DVec2::ZERO,
+    };
     let err = PanelSystem::new(Method::SourceVortex, vec![body.clone(), body]).unwrap_err();
     assert!(err.to_string().contains("ill-conditioned"), "{err}");
 }

@@ -16,7 +16,9 @@ const MAX_DIFFERING_FRACTION: f64 = 0.01;
 fn gpu() -> Option<HeadlessGpu> {
     match pollster::block_on(HeadlessGpu::new()) {
         Ok(g) => Some(g),
-        Err(e) if std::env::var("CI").is_ok_and(|v| v == "true") => panic!("CI=true and no GPU adapter: {e}"),
+        Err(e) if std::env::var("CI").is_ok_and(|v| v == "true") => {
+            panic!("CI=true and no GPU adapter: {e}")
+        }
         Err(e) => {
             eprintln!("SKIPPED: no GPU adapter ({e})");
             None
@@ -25,7 +27,10 @@ fn gpu() -> Option<HeadlessGpu> {
 }
 
 fn snapshot_path(name: &str, suffix: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests").join("snapshots").join(format!("{name}{suffix}.png"))
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests")
+        .join("snapshots")
+        .join(format!("{name}{suffix}.png"))
 }
 
 fn compare(name: &str, actual: &Image) {
@@ -37,12 +42,24 @@ fn compare(name: &str, actual: &Image) {
     }
     let expected = Image::load_png(&reference).unwrap_or_else(|e| {
         actual.save_png(&snapshot_path(name, ".actual")).ok();
-        panic!("missing or unreadable reference {} ({e}); run with UPDATE_SNAPSHOTS=1 to create it", reference.display())
+        panic!(
+            "missing or unreadable reference {} ({e}); run with UPDATE_SNAPSHOTS=1 to create it",
+            reference.display()
+        )
     });
-    assert_eq!((expected.width, expected.height), (actual.width, actual.height), "{name}: size differs from the reference");
+    assert_eq!(
+        (expected.width, expected.height),
+        (actual.width, actual.height),
+        "{name}: size differs from the reference"
+    );
     let mut diff = actual.clone();
     let mut differing = 0usize;
-    for (i, (a, e)) in actual.rgba.chunks_exact(4).zip(expected.rgba.chunks_exact(4)).enumerate() {
+    for (i, (a, e)) in actual
+        .rgba
+        .chunks_exact(4)
+        .zip(expected.rgba.chunks_exact(4))
+        .enumerate()
+    {
         let off = (0..3).map(|k| a[k].abs_diff(e[k])).max().unwrap_or(0);
         let px = &mut diff.rgba[4 * i..4 * i + 4];
         if off > CHANNEL_TOLERANCE {
@@ -72,7 +89,8 @@ fn render_preset(gpu: &HeadlessGpu, preset: &str, time_s: f64, size: (u32, u32))
         sim.step().unwrap();
     }
     let frame = Frame::from_simulation(&sim, predicted_path(&sim));
-    gpu.render(&frame, size.0, size.1, &Layers::default()).expect("render")
+    gpu.render(&frame, size.0, size.1, &Layers::default())
+        .expect("render")
 }
 
 #[test]
@@ -93,15 +111,27 @@ fn snapshot_paper_fig3_laser_mid_run() {
 fn rendered_frame_is_not_blank_and_shows_the_obstacle() {
     let Some(gpu) = gpu() else { return };
     let img = render_preset(&gpu, "paper-fig4", 0.0, (120, 160));
-    let luma: Vec<f64> = img.rgba.chunks_exact(4).map(|p| (p[0] as f64 + p[1] as f64 + p[2] as f64) / 3.0).collect();
+    let luma: Vec<f64> = img
+        .rgba
+        .chunks_exact(4)
+        .map(|p| (p[0] as f64 + p[1] as f64 + p[2] as f64) / 3.0)
+        .collect();
     let mean = luma.iter().sum::<f64>() / luma.len() as f64;
     let var = luma.iter().map(|l| (l - mean).powi(2)).sum::<f64>() / luma.len() as f64;
-    assert!(var.sqrt() > 10.0, "frame looks blank (luma std {:.1})", var.sqrt());
+    assert!(
+        var.sqrt() > 10.0,
+        "frame looks blank (luma std {:.1})",
+        var.sqrt()
+    );
     // The polygon obstacle's centre (1.15, 1.35) is drawn in the obstacle colour.
     let sim = Simulation::new(presets::preset("paper-fig4").unwrap(), PlannerKind::Flow).unwrap();
     let frame = Frame::from_simulation(&sim, Vec::new());
     let view = panelnav::render::headless::frame_view(&frame, 120, 160);
     let px = view.pixel_from_world(glam::DVec2::new(1.15, 1.35));
     let i = (px.y as usize * 120 + px.x as usize) * 4;
-    assert!(img.rgba[i] < 60 && img.rgba[i + 1] < 60 && img.rgba[i + 2] < 70, "obstacle pixel {:?}", &img.rgba[i..i + 4]);
+    assert!(
+        img.rgba[i] < 60 && img.rgba[i + 1] < 60 && img.rgba[i + 2] < 70,
+        "obstacle pixel {:?}",
+        &img.rgba[i..i + 4]
+    );
 }

@@ -17,17 +17,34 @@ fn paper_fig4_reaches_without_collision_and_holds_the_triangle() {
     println!("{s:?}");
     assert!(s.reached, "{s:?}");
     assert_eq!(s.collisions, 0);
-    assert!(s.formation_rms_error_m < 0.02, "formation RMS error {} m", s.formation_rms_error_m);
+    assert!(
+        s.formation_rms_error_m < 0.02,
+        "formation RMS error {} m",
+        s.formation_rms_error_m
+    );
 }
 
 #[test]
 fn paper_fig3_finds_the_hidden_obstacle_and_replans() {
     let (s, sim) = run(presets::preset("paper-fig3").unwrap(), PlannerKind::Flow);
     assert!(s.reached && s.collisions == 0, "{s:?}");
-    assert!(s.replans_new_obstacle >= 2, "only {} re-plans on new obstacles", s.replans_new_obstacle);
+    assert!(
+        s.replans_new_obstacle >= 2,
+        "only {} re-plans on new obstacles",
+        s.replans_new_obstacle
+    );
     // The second obstacle (the circle) is first seen after the leader has passed the box.
-    let second = sim.events.iter().filter(|e| e.reason == panelnav::sim::metrics::ReplanReason::NewObstacle).map(|e| e.time_s).next();
-    assert!(second.is_some_and(|t| t > 5.0), "new-obstacle re-plan times: {:?}", sim.events);
+    let second = sim
+        .events
+        .iter()
+        .filter(|e| e.reason == panelnav::sim::metrics::ReplanReason::NewObstacle)
+        .map(|e| e.time_s)
+        .next();
+    assert!(
+        second.is_some_and(|t| t > 5.0),
+        "new-obstacle re-plan times: {:?}",
+        sim.events
+    );
 }
 
 #[test]
@@ -44,7 +61,11 @@ fn formation_alone_converges_to_the_requested_sides() {
     // Sides after 30 s, before the sink at the target squeezes the formation.
     let rec = sim.log.iter().find(|r| r.time_s >= 30.0).expect("ran 30 s");
     for (d, (_, _, want)) in rec.distances_m.iter().zip(&sc.formation.distances) {
-        assert!((d - want).abs() < 0.005, "side {d:.4} m, want {want} m (all: {:?})", rec.distances_m);
+        assert!(
+            (d - want).abs() < 0.005,
+            "side {d:.4} m, want {want} m (all: {:?})",
+            rec.distances_m
+        );
     }
 }
 
@@ -53,7 +74,10 @@ fn u_trap_flow_escapes_where_the_potential_field_gets_stuck() {
     let (flow, _) = run(presets::preset("u-trap").unwrap(), PlannerKind::Flow);
     assert!(flow.reached && flow.collisions == 0, "flow: {flow:?}");
     let (apf, _) = run(presets::preset("u-trap").unwrap(), PlannerKind::Apf);
-    assert!(!apf.reached && apf.stalled, "APF baseline was expected to stall: {apf:?}");
+    assert!(
+        !apf.reached && apf.stalled,
+        "APF baseline was expected to stall: {apf:?}"
+    );
 }
 
 #[test]
@@ -79,7 +103,10 @@ fn same_scenario_and_seed_give_identical_summaries() {
     sc.sim.seed = 42;
     let (a, _) = run(sc.clone(), PlannerKind::Flow);
     let (b, _) = run(sc.clone(), PlannerKind::Flow);
-    assert_eq!(serde_json::to_string(&a).unwrap(), serde_json::to_string(&b).unwrap());
+    assert_eq!(
+        serde_json::to_string(&a).unwrap(),
+        serde_json::to_string(&b).unwrap()
+    );
     sc.sim.seed = 43;
     let (c, _) = run(sc, PlannerKind::Flow);
     assert_ne!(a.path_length_m, c.path_length_m, "noise seed has no effect");
@@ -91,7 +118,10 @@ fn bad_input_is_a_clear_error() {
     assert!(e.contains("scenario"), "{e}");
     let mut sc = presets::preset("paper-fig4").unwrap();
     sc.robots[0].position = glam::DVec2::new(1.15, 1.35);
-    let e = Simulation::new(sc, PlannerKind::Flow).err().expect("robot inside an obstacle").to_string();
+    let e = Simulation::new(sc, PlannerKind::Flow)
+        .err()
+        .expect("robot inside an obstacle")
+        .to_string();
     assert!(e.contains("robots[0]") && e.contains("obstacle 0"), "{e}");
 }
 
@@ -104,7 +134,10 @@ fn unreachable_target_ends_cleanly_not_reached() {
         .map(|k| {
             let a = std::f64::consts::TAU * k as f64 / 16.0;
             panelnav::sim::scenario::ObstacleSpec::Circle(panelnav::sim::scenario::CircleSpec {
-                center: panelnav::sim::scenario::P2(glam::DVec2::new(1.2 + 0.45 * a.cos(), 2.7 + 0.45 * a.sin())),
+                center: panelnav::sim::scenario::P2(glam::DVec2::new(
+                    1.2 + 0.45 * a.cos(),
+                    2.7 + 0.45 * a.sin(),
+                )),
                 radius: 0.09,
             })
         })

@@ -96,17 +96,20 @@ pub fn validate_polygon(body: &str, points: &[DVec2]) -> Result<Vec<DVec2>> {
             ),
         ));
     }
-    if geometry::signed_area(&cleaned).abs() < 1e-12 * scale * scale {
-        return Err(Error::geometry(body, "polygon has zero area"));
-    }
     if let Some((i, j)) = geometry::self_intersection(&cleaned) {
         return Err(Error::geometry(
             body,
             format!("polygon intersects itself (edges {i} and {j})"),
         ));
     }
+    if geometry::signed_area(&cleaned).abs() < 1e-12 * scale * scale {
+        return Err(Error::geometry(body, "polygon has zero area"));
+    }
     Ok(geometry::to_ccw(cleaned))
 }
+
+/// A body during construction: name, exact circle if it is one, inflated outline.
+type Grown = (String, Option<(DVec2, f64)>, Vec<DVec2>);
 
 /// Turn named shapes into panelled bodies: each is validated, grown by `inflation` (m) and split
 /// into panels no longer than `panel_length` (m). Bodies that touch or overlap after inflation
@@ -129,7 +132,7 @@ pub fn build_bodies(
     }
     let arc_step = panel_length;
     // Outlines after inflation, before resampling; circles stay exact until then.
-    let mut grown: Vec<(String, Option<(DVec2, f64)>, Vec<DVec2>)> = Vec::new();
+    let mut grown: Vec<Grown> = Vec::new();
     for (name, shape) in shapes {
         match shape {
             Shape::Circle { center, radius } => {

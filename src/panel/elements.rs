@@ -89,20 +89,20 @@ impl PanelFrame {
     }
 
     #[inline]
-    fn to_global(&self, u_local: f64, v_local: f64) -> DVec2 {
+    fn local_to_global(&self, u_local: f64, v_local: f64) -> DVec2 {
         self.t * u_local + DVec2::new(-self.t.y, self.t.x) * v_local
     }
 
     /// Velocity of a unit-strength constant source panel.
     #[inline]
     pub fn source_velocity(&self) -> DVec2 {
-        self.to_global((self.ln_r0sq - self.ln_r1sq) / (4.0 * PI), self.beta / TAU)
+        self.local_to_global((self.ln_r0sq - self.ln_r1sq) / (4.0 * PI), self.beta / TAU)
     }
 
     /// Velocity of a unit-strength constant vortex panel (counter-clockwise positive).
     #[inline]
     pub fn vortex_velocity(&self) -> DVec2 {
-        self.to_global(-self.beta / TAU, (self.ln_r0sq - self.ln_r1sq) / (4.0 * PI))
+        self.local_to_global(-self.beta / TAU, (self.ln_r0sq - self.ln_r1sq) / (4.0 * PI))
     }
 
     /// Stream function of a unit-strength constant vortex panel.
@@ -170,19 +170,25 @@ pub fn panel(
 mod tests {
     use super::*;
 
-    /// Numerical integration of point elements along the panel, for checking closed forms.
+    /// Numerical integration of point elements along the panel, for checking closed forms. The
+    /// source angle is unwrapped along the panel from its principal value at `a`, the branch
+    /// [`source_panel_psi`] uses.
     fn quadrature(p: DVec2, a: DVec2, b: DVec2, sigma: f64, gamma: f64) -> (DVec2, f64) {
         let n = 20000;
         let len = a.distance(b);
         let ds = len / n as f64;
         let mut vel = DVec2::ZERO;
         let mut psi = 0.0;
+        let d0 = p - a;
+        let mut angle = d0.y.atan2(d0.x);
         for k in 0..n {
             let c = a.lerp(b, (k as f64 + 0.5) / n as f64);
-            let (v1, p1) = point_source(p, c, sigma * ds);
+            let (v1, _) = point_source(p, c, sigma * ds);
             let (v2, p2) = point_vortex(p, c, gamma * ds);
+            let d = p - c;
+            angle += wrap_pi(d.y.atan2(d.x) - angle);
             vel += v1 + v2;
-            psi += p1 + p2;
+            psi += p2 + sigma * ds * angle / TAU;
         }
         (vel, psi)
     }

@@ -339,6 +339,7 @@ pub struct CompositePass {
     uniforms: wgpu::Buffer,
     sampler: wgpu::Sampler,
     bind_group: Option<wgpu::BindGroup>,
+    decode_srgb: bool,
 }
 
 impl CompositePass {
@@ -384,6 +385,7 @@ impl CompositePass {
             uniforms,
             sampler,
             bind_group: None,
+            decode_srgb: format.is_srgb(),
         }
     }
 
@@ -396,7 +398,6 @@ impl CompositePass {
         view: &View,
         layers: &Layers,
         field: &wgpu::TextureView,
-        decode_srgb: bool,
     ) {
         let spacing = scene::psi_spacing(&frame.flow, frame.arena.1.y - frame.arena.0.y, 28.0);
         let u = CompositeUniforms {
@@ -410,7 +411,7 @@ impl CompositePass {
             layers: [
                 f32::from(u8::from(layers.speed)),
                 f32::from(u8::from(layers.streamlines)),
-                f32::from(u8::from(decode_srgb)),
+                f32::from(u8::from(self.decode_srgb)),
                 0.0,
             ],
         };

@@ -30,7 +30,6 @@ pub struct Renderer {
     field: FieldPass,
     composite: CompositePass,
     overlay: OverlayPass,
-    decode_srgb: bool,
     field_divisor: u32,
 }
 
@@ -49,7 +48,6 @@ impl Renderer {
             field: FieldPass::new(device, field_size(size, field_divisor)),
             composite: CompositePass::new(device, format),
             overlay: OverlayPass::new(device, format),
-            decode_srgb: format.is_srgb(),
             field_divisor,
         }
     }
@@ -73,18 +71,10 @@ impl Renderer {
         if flow_changed {
             self.field.update(device, queue, frame, view);
         }
-        self.composite.update(
-            device,
-            queue,
-            frame,
-            view,
-            layers,
-            self.field.field_view(),
-            self.decode_srgb,
-        );
+        self.composite
+            .update(device, queue, frame, view, layers, self.field.field_view());
         let verts = scene::overlay(frame, view, layers);
-        self.overlay
-            .update(device, queue, &verts, view, self.decode_srgb);
+        self.overlay.update(device, queue, &verts, view);
     }
 
     /// Record the frame into `encoder`, drawing into `target`.

@@ -19,6 +19,7 @@ pub struct OverlayPass {
     vertices: wgpu::Buffer,
     capacity: u64,
     count: u32,
+    decode_srgb: bool,
 }
 
 impl OverlayPass {
@@ -98,6 +99,7 @@ impl OverlayPass {
             vertices,
             capacity,
             count: 0,
+            decode_srgb: format.is_srgb(),
         }
     }
 
@@ -118,7 +120,6 @@ impl OverlayPass {
         queue: &wgpu::Queue,
         verts: &[OverlayVertex],
         view: &View,
-        decode_srgb: bool,
     ) {
         let bytes = std::mem::size_of_val(verts) as u64;
         if bytes > self.capacity {
@@ -133,7 +134,7 @@ impl OverlayPass {
         self.count = verts.len() as u32;
         let u = OverlayUniforms {
             clip_from_world: view.clip_from_world(),
-            flags: [f32::from(u8::from(decode_srgb)), 0.0, 0.0, 0.0],
+            flags: [f32::from(u8::from(self.decode_srgb)), 0.0, 0.0, 0.0],
         };
         queue.write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&u));
     }

@@ -68,7 +68,17 @@ mod tests {
 
     #[test]
     fn wrap_is_in_range() {
-        for a in [-10.0, -3.2, -3.14159, 0.0, 3.14159, 3.2, 10.0] {
+        for a in [
+            -10.0,
+            -3.2,
+            -3.1,
+            0.0,
+            3.1,
+            3.2,
+            10.0,
+            std::f64::consts::PI,
+            -std::f64::consts::PI,
+        ] {
             let w = wrap_angle(a);
             assert!(w > -std::f64::consts::PI && w <= std::f64::consts::PI);
             assert!(

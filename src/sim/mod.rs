@@ -263,8 +263,10 @@ impl Simulation {
 
     /// Sense (when due) and re-plan (when perception changed), or refresh the right-hand side.
     fn sense_and_plan(&mut self) -> Result<()> {
-        let scan_due =
-            self.step_index % self.scenario.sensor.scan_every as u64 == 0 || self.world_dirty;
+        let scan_due = self
+            .step_index
+            .is_multiple_of(self.scenario.sensor.scan_every as u64)
+            || self.world_dirty;
         if !scan_due {
             return Ok(());
         }
@@ -562,7 +564,10 @@ impl Simulation {
             return;
         }
         // Sample once per second; stalled when the window's displacement is tiny.
-        if self.step_index % ((1.0 / self.scenario.sim.dt).round().max(1.0) as u64) == 0 {
+        if self
+            .step_index
+            .is_multiple_of((1.0 / self.scenario.sim.dt).round().max(1.0) as u64)
+        {
             self.stall_history.push_back((self.time_s, leader));
             while self
                 .stall_history

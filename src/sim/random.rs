@@ -16,9 +16,18 @@ pub fn random_scenario(seed: u64) -> Scenario {
     sc.sim.seed = seed;
     let leader_x = rng.range(0.6, 1.8);
     sc.robots = vec![
-        Pose { position: DVec2::new(leader_x, 0.42), theta: std::f64::consts::FRAC_PI_2 },
-        Pose { position: DVec2::new(leader_x - 0.15, 0.1038), theta: std::f64::consts::FRAC_PI_2 },
-        Pose { position: DVec2::new(leader_x + 0.15, 0.1038), theta: std::f64::consts::FRAC_PI_2 },
+        Pose {
+            position: DVec2::new(leader_x, 0.42),
+            theta: std::f64::consts::FRAC_PI_2,
+        },
+        Pose {
+            position: DVec2::new(leader_x - 0.15, 0.1038),
+            theta: std::f64::consts::FRAC_PI_2,
+        },
+        Pose {
+            position: DVec2::new(leader_x + 0.15, 0.1038),
+            theta: std::f64::consts::FRAC_PI_2,
+        },
     ];
     sc.target = P2(DVec2::new(rng.range(0.4, 2.0), 3.05));
     let clearance = 2.0 * sc.inflation() + 2.0 * sc.robot_radius + 0.05;
@@ -31,12 +40,19 @@ pub fn random_scenario(seed: u64) -> Scenario {
         let r = rng.range(0.08, 0.25);
         let c = DVec2::new(rng.range(0.25 + r, 2.15 - r), rng.range(0.95 + r, 2.6 - r));
         let wall_gap = (c.x - r).min(2.4 - c.x - r);
-        if wall_gap < 0.2 || placed.iter().any(|(d, s)| d.distance(c) < r + s + clearance) {
+        if wall_gap < 0.2
+            || placed
+                .iter()
+                .any(|(d, s)| d.distance(c) < r + s + clearance)
+        {
             continue;
         }
         placed.push((c, r));
         if rng.uniform() < 0.5 {
-            obstacles.push(ObstacleSpec::Circle(CircleSpec { center: P2(c), radius: r }));
+            obstacles.push(ObstacleSpec::Circle(CircleSpec {
+                center: P2(c),
+                radius: r,
+            }));
         } else {
             let n = 3 + (rng.uniform() * 4.0) as usize;
             let phase = rng.range(0.0, std::f64::consts::TAU);

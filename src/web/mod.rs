@@ -319,6 +319,8 @@ impl App {
 }
 
 type Shared = Rc<RefCell<App>>;
+/// The animation-frame closure, shared so that it can re-schedule itself.
+type FrameCallback = Rc<RefCell<Option<Closure<dyn FnMut()>>>>;
 
 fn listen<E: JsCast + 'static>(
     target: &web_sys::EventTarget,
@@ -437,7 +439,7 @@ pub async fn start(preset: Option<String>) -> Result<(), JsValue> {
         },
     )?;
     // The animation loop: a closure that re-schedules itself.
-    let tick: Rc<RefCell<Option<Closure<dyn FnMut()>>>> = Rc::new(RefCell::new(None));
+    let tick: FrameCallback = Rc::new(RefCell::new(None));
     let tick2 = tick.clone();
     let app2 = app.clone();
     *tick.borrow_mut() = Some(Closure::new(move || {

@@ -7,7 +7,9 @@ use panelnav::rng::Rng;
 /// A random star-shaped polygon (simple by construction) around `center`.
 pub fn random_polygon(rng: &mut Rng, center: DVec2, radius: f64) -> Vec<DVec2> {
     let n = 3 + (rng.uniform() * 6.0) as usize;
-    let mut angles: Vec<f64> = (0..n).map(|_| rng.range(0.0, std::f64::consts::TAU)).collect();
+    let mut angles: Vec<f64> = (0..n)
+        .map(|_| rng.range(0.0, std::f64::consts::TAU))
+        .collect();
     angles.sort_by(f64::total_cmp);
     // Keep vertices apart in angle so the polygon is not a sliver.
     angles.dedup_by(|a, b| (*a - *b).abs() < 0.3);
@@ -32,5 +34,8 @@ pub fn random_polygons(rng: &mut Rng, count: usize, size: f64) -> Vec<Vec<DVec2>
             centers.push((c, r));
         }
     }
-    centers.iter().map(|&(c, r)| random_polygon(rng, c, r)).collect()
+    centers
+        .iter()
+        .map(|&(c, r)| random_polygon(rng, c, r))
+        .collect()
 }
