@@ -4,8 +4,12 @@ use crate::wall_ms;
 use anyhow::{Context, Result, bail};
 use glam::DVec2;
 use panelnav::panel::{self, FlowConditions, Method, PanelSystem, Sink};
-use panelnav::sim::{PlannerKind, Simulation, scenario::Scenario};
+use panelnav::render::FieldPath;
+use panelnav::render::scene::Layers;
+use panelnav::sim::{PlannerKind, Simulation, Status, scenario::Scenario};
+use rayon::prelude::*;
 use std::fmt::Write as _;
+use std::io::IsTerminal;
 use std::path::Path;
 
 /// `panelnav sim`.
@@ -15,7 +19,22 @@ pub fn sim(scenario: Scenario, kind: PlannerKind, json: bool, out: Option<&Path>
         .context("setting up the simulation")?
         .with_clock(wall_ms);
     sim.record = out.is_some();
-    let summary = sim.run().context("running the simulation")?;
+    let progress = std::io::stderr().is_terminal();
+    let max_time = sim.scenario().sim.max_time;
+    let mut steps = 0u64;
+    while sim.step().context("running the simulation")? == Status::Running {
+        steps += 1;
+        if progress && steps.is_multiple_of(200) {
+            eprint!(
+                "\r  simulated {:.0} s of at most {max_time:.0} s",
+                sim.time_s()
+            );
+        }
+    }
+    if progress {
+        eprint!("\r{:60}\r", "");
+    }
+    let summary = sim.summary();
     let timing = sim.timing(wall_ms() - t0);
     if json {
         println!("{}", serde_json::to_string(&summary)?);
@@ -25,47 +44,36 @@ pub fn sim(scenario: Scenario, kind: PlannerKind, json: bool, out: Option<&Path>
     }
     if let Some(dir) = out {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-        let mut traj = String::from("time_s");
-        for i in 0..sim.robots().len() {
-            let _ = write!(traj, ",x{i},y{i},theta{i},v{i},w{i}");
-        }
-        traj.push('\n');
+        let pairs = &sim.scenario().formation.distances;
         let mut dist = String::from("time_s");
-        for (i, j, d) in &sim.scenario().formation.distances {
+        for (i, j, _) in pairs {
             let _ = write!(dist, ",d{i}{j}_m,desired{i}{j}_m");
-            let _ = d;
         }
         dist.push_str(",clearance_m\n");
         for rec in &sim.log {
-            let _ = write!(traj, "{:.3}", rec.time_s);
-            for (p, c) in rec.poses.iter().zip(&rec.commands) {
-                let _ = write!(
-                    traj,
-                    ",{:.6},{:.6},{:.6},{:.6},{:.6}",
-                    p[0], p[1], p[2], c[0], c[1]
-                );
-            }
-            traj.push('\n');
             let _ = write!(dist, "{:.3}", rec.time_s);
-            for (d, (_, _, want)) in rec
-                .distances_m
-                .iter()
-                .zip(&sim.scenario().formation.distances)
-            {
+            for (d, (_, _, want)) in rec.distances_m.iter().zip(pairs) {
                 let _ = write!(dist, ",{d:.6},{want}");
             }
             let _ = writeln!(dist, ",{:.6}", rec.clearance_m);
         }
-        std::fs::write(dir.join("trajectories.csv"), traj)?;
+        std::fs::write(
+            dir.join("trajectories.csv"),
+            panelnav::session::trajectories_csv(&sim),
+        )?;
         std::fs::write(dir.join("distances.csv"), dist)?;
         std::fs::write(
             dir.join("summary.json"),
             serde_json::to_string_pretty(&summary)?,
         )?;
-        eprintln!(
-            "wrote trajectories.csv, distances.csv, summary.json to {}",
-            dir.display()
-        );
+        panelnav::plot::paths_png(&dir.join("paths.png"), &sim, 8).context("plotting the paths")?;
+        let mut written = "trajectories.csv, distances.csv, summary.json, paths.png".to_string();
+        if !pairs.is_empty() {
+            panelnav::plot::distances_png(&dir.join("distances.png"), &sim)
+                .context("plotting the distances")?;
+            written.push_str(", distances.png");
+        }
+        eprintln!("wrote {written} to {}", dir.display());
     }
     Ok(())
 }
@@ -166,8 +174,58 @@ pub fn field(
     Ok(())
 }
 
+/// Parse `--layers` (comma-separated names; all layers when absent).
+fn parse_layers(spec: Option<&str>) -> Result<Layers> {
+    let Some(spec) = spec else {
+        return Ok(Layers::default());
+    };
+    let mut l = Layers {
+        speed: false,
+        streamlines: false,
+        obstacles: false,
+        contours: false,
+        laser: false,
+        robots: false,
+        trails: false,
+        target: false,
+        predicted_path: false,
+    };
+    for name in spec.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+        let slot = match name {
+            "speed" => &mut l.speed,
+            "streamlines" => &mut l.streamlines,
+            "obstacles" => &mut l.obstacles,
+            "contours" => &mut l.contours,
+            "laser" => &mut l.laser,
+            "robots" => &mut l.robots,
+            "trails" => &mut l.trails,
+            "target" => &mut l.target,
+            "path" => &mut l.predicted_path,
+            other => bail!(
+                "--layers: unknown layer '{other}' (speed, streamlines, obstacles, contours, laser, robots, trails, target, path)"
+            ),
+        };
+        *slot = true;
+    }
+    Ok(l)
+}
+
 /// `panelnav render`.
-pub fn render(scenario: Scenario, out: &Path, size: &str, time_s: f64) -> Result<()> {
+pub fn render(
+    scenario: Scenario,
+    out: &Path,
+    size: &str,
+    time_s: f64,
+    layers: Option<&str>,
+    path: Option<&str>,
+) -> Result<()> {
+    let layers = parse_layers(layers)?;
+    let path = match path {
+        None => None,
+        Some("compute") => Some(FieldPath::Compute),
+        Some("fragment") => Some(FieldPath::Fragment),
+        Some(other) => bail!("--path: '{other}' is neither compute nor fragment"),
+    };
     let (w, h) = parse_grid(size).with_context(|| format!("--size '{size}': expected WxH"))?;
     if w > 8192 || h > 8192 {
         bail!("--size '{size}': at most 8192x8192");
@@ -179,7 +237,7 @@ pub fn render(scenario: Scenario, out: &Path, size: &str, time_s: f64) -> Result
         sim.step()?;
     }
     let image = pollster::block_on(panelnav::render::headless::render_simulation(
-        &sim, w as u32, h as u32,
+        &sim, w as u32, h as u32, &layers, path,
     ))
     .context("rendering on the GPU")?;
     image
@@ -260,6 +318,235 @@ pub fn bench_solve() -> Result<()> {
     }
     println!(
         "full = assemble + factor + condition estimate + source-vortex columns; rhs-only = solve with the cached factorisation"
+    );
+    Ok(())
+}
+
+/// One planner's run in `bench nav`.
+struct NavRun {
+    summary: panelnav::sim::metrics::Summary,
+    wall_ms: f64,
+}
+
+/// `panelnav bench nav`: random solvable scenarios, flow planner against the APF baseline.
+pub fn bench_nav(count: usize, seed: u64) -> Result<()> {
+    use panelnav::sim::random::random_scenario;
+    use panelnav::sim::shortest::shortest_path_length;
+    let t0 = wall_ms();
+    let rows: Vec<(Option<f64>, NavRun, NavRun)> = (0..count as u64)
+        .into_par_iter()
+        .map(|i| -> Result<_> {
+            let sc = random_scenario(seed + i);
+            let inflated: Vec<Vec<DVec2>> =
+                panel::build_bodies(&sc.shapes(), sc.inflation() * 0.999, 0.05)?
+                    .into_iter()
+                    .map(|b| b.contour)
+                    .collect();
+            let shortest = shortest_path_length(sc.robots[0].position, sc.target.0, &inflated);
+            let run = |kind| -> Result<NavRun> {
+                let t = wall_ms();
+                let summary = Simulation::new(sc.clone(), kind)?.run()?;
+                Ok(NavRun {
+                    summary,
+                    wall_ms: wall_ms() - t,
+                })
+            };
+            Ok((shortest, run(PlannerKind::Flow)?, run(PlannerKind::Apf)?))
+        })
+        .collect::<Result<_>>()?;
+    println!(
+        "navigation benchmark: {count} random scenarios from seed {seed} (3-robot formation, 2-6 obstacles)"
+    );
+    println!(
+        "{:>8} {:>9} {:>11} {:>7} {:>15} {:>15} {:>13}",
+        "planner",
+        "success",
+        "collisions",
+        "stalls",
+        "path/shortest",
+        "formation rms",
+        "wall ms/run"
+    );
+    for (name, pick) in [("flow", 0usize), ("apf", 1)] {
+        let runs: Vec<(&NavRun, Option<f64>)> = rows
+            .iter()
+            .map(|(s, f, a)| (if pick == 0 { f } else { a }, *s))
+            .collect();
+        let reached: Vec<&(&NavRun, Option<f64>)> =
+            runs.iter().filter(|r| r.0.summary.reached).collect();
+        let ratios: Vec<f64> = reached
+            .iter()
+            .filter_map(|r| r.1.map(|s| r.0.summary.path_length_m / s))
+            .collect();
+        let mean = |v: &[f64]| {
+            if v.is_empty() {
+                f64::NAN
+            } else {
+                v.iter().sum::<f64>() / v.len() as f64
+            }
+        };
+        let formation: Vec<f64> = reached
+            .iter()
+            .map(|r| r.0.summary.formation_rms_error_m)
+            .collect();
+        println!(
+            "{name:>8} {:>8.1}% {:>11} {:>7} {:>15.3} {:>13.1} mm {:>13.1}",
+            100.0 * reached.len() as f64 / count.max(1) as f64,
+            runs.iter().map(|r| r.0.summary.collisions).sum::<u32>(),
+            runs.iter().filter(|r| r.0.summary.stalled).count(),
+            mean(&ratios),
+            1e3 * mean(&formation),
+            mean(&runs.iter().map(|r| r.0.wall_ms).collect::<Vec<_>>()),
+        );
+    }
+    println!(
+        "path/shortest: leader path over the visibility-graph shortest path around the inflated obstacles (reached runs); total wall {:.1} s on {} threads",
+        (wall_ms() - t0) / 1e3,
+        rayon::current_num_threads()
+    );
+    Ok(())
+}
+
+/// A flow with `n` panels: `k` circles on a ring inside the paper's arena, solved.
+fn ring_flow(n: usize) -> Result<panel::Flow> {
+    let k = (n / 60).clamp(1, 10);
+    let per = n / k;
+    let center = DVec2::new(1.2, 1.7);
+    let mut bodies = Vec::new();
+    for c in 0..k {
+        let a = std::f64::consts::TAU * c as f64 / k as f64;
+        let pos = center
+            + if k > 1 {
+                0.8 * DVec2::new(a.cos(), a.sin())
+            } else {
+                DVec2::ZERO
+            };
+        let count = if c == k - 1 { n - per * (k - 1) } else { per };
+        let contour = panelnav::geometry::circle_polygon(pos, 0.15, count, 0.0);
+        bodies.push(panel::Body {
+            name: format!("c{c}"),
+            interior: pos,
+            contour,
+        });
+    }
+    let system = PanelSystem::new(Method::SourceVortex, bodies)?;
+    Ok(system.solve(&FlowConditions {
+        freestream: DVec2::Y,
+        sink: Some(Sink {
+            position: DVec2::new(1.2, 3.1),
+            strength: 1.0,
+        }),
+        circulations: vec![0.2; k],
+    })?)
+}
+
+/// `panelnav bench render`: GPU field evaluation and full frames against the CPU evaluating the
+/// same field on one thread and on all threads.
+pub fn bench_render(width: u32, height: u32) -> Result<()> {
+    use panelnav::render::headless::{HeadlessGpu, frame_view};
+    use panelnav::render::scene::Frame;
+    let gpu = pollster::block_on(HeadlessGpu::new())?;
+    println!(
+        "render benchmark at {width}x{height} on {} (best of 3)",
+        gpu.adapter
+    );
+    println!(
+        "{:>7} {:>10} {:>14} {:>14} {:>12} {:>15} {:>15} {:>10}",
+        "panels",
+        "path",
+        "field ms (GPU)",
+        "frame ms (GPU)",
+        "Mevals/s",
+        "CPU 1 thread ms",
+        "CPU all thr. ms",
+        "GPU/CPUall"
+    );
+    for n in [100usize, 682, 2000] {
+        let flow = ring_flow(n)?;
+        let frame = Frame {
+            flow,
+            arena: (DVec2::ZERO, DVec2::new(2.4, 3.4)),
+            ..Default::default()
+        };
+        let view = frame_view(&frame, width, height);
+        // CPU: every 10th pixel in x and y, scaled by 100 (the full grid takes minutes on one core).
+        let pts: Vec<DVec2> = (0..height)
+            .step_by(10)
+            .flat_map(|y| (0..width).step_by(10).map(move |x| (x, y)))
+            .map(|(x, y)| view.world_from_pixel(DVec2::new(x as f64 + 0.5, y as f64 + 0.5)))
+            .collect();
+        let scale = (width as f64 * height as f64) / pts.len() as f64;
+        let (_, cpu1) = time_ms(|| pts.iter().map(|&p| frame.flow.eval(p).0.x).sum::<f64>());
+        let (_, cpun) = time_ms(|| pts.par_iter().map(|&p| frame.flow.eval(p).0.x).sum::<f64>());
+        let (cpu1, cpun) = (cpu1 * scale, cpun * scale);
+        let paths: Vec<FieldPath> = if gpu.best_path == FieldPath::Compute {
+            vec![FieldPath::Compute, FieldPath::Fragment]
+        } else {
+            vec![FieldPath::Fragment]
+        };
+        for path in paths {
+            let mut renderer = panelnav::render::Renderer::new(
+                &gpu.device,
+                panelnav::render::headless::TARGET_FORMAT,
+                (width, height),
+                1,
+                path,
+            );
+            let target = gpu.device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("bench target"),
+                size: wgpu::Extent3d {
+                    width,
+                    height,
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: panelnav::render::headless::TARGET_FORMAT,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+                view_formats: &[],
+            });
+            let target_view = target.create_view(&Default::default());
+            let layers = Layers::default();
+            let mut run = |full: bool| -> Result<f64> {
+                renderer.update(&gpu.device, &gpu.queue, &frame, &view, &layers, true);
+                let t0 = wall_ms();
+                let mut encoder = gpu.device.create_command_encoder(&Default::default());
+                if full {
+                    renderer.render(&mut encoder, &target_view);
+                } else {
+                    renderer.render_field(&mut encoder);
+                }
+                gpu.queue.submit([encoder.finish()]);
+                gpu.device
+                    .poll(wgpu::PollType::Wait {
+                        submission_index: None,
+                        timeout: None,
+                    })
+                    .map_err(|e| anyhow::anyhow!("waiting for the GPU: {e}"))?;
+                Ok(wall_ms() - t0)
+            };
+            let field_ms = (0..3)
+                .map(|_| run(false))
+                .collect::<Result<Vec<_>>>()?
+                .into_iter()
+                .fold(f64::INFINITY, f64::min);
+            let frame_ms = (0..3)
+                .map(|_| run(true))
+                .collect::<Result<Vec<_>>>()?
+                .into_iter()
+                .fold(f64::INFINITY, f64::min);
+            let mevals = (width as f64 * height as f64 * n as f64) / (field_ms * 1e-3) / 1e6;
+            println!(
+                "{n:>7} {:>10} {field_ms:>14.1} {frame_ms:>14.1} {mevals:>12.0} {cpu1:>15.0} {cpun:>15.0} {:>9.1}x",
+                path.name(),
+                cpun / field_ms
+            );
+        }
+    }
+    println!(
+        "CPU columns: f64 evaluation of every 10th pixel in x and y, scaled to the full frame; {} threads",
+        rayon::current_num_threads()
     );
     Ok(())
 }

@@ -12,12 +12,17 @@
 pub mod error;
 pub mod geometry;
 pub mod panel;
+#[cfg(not(target_arch = "wasm32"))]
+pub mod plot;
 pub mod rng;
 
 pub use error::{Error, Result};
 pub mod render;
 pub mod robot;
 pub mod sensor;
+pub mod session;
 pub mod sim;
+#[cfg(not(target_arch = "wasm32"))]
+pub mod viewer;
 #[cfg(target_arch = "wasm32")]
 pub mod web;

@@ -73,13 +73,34 @@ enum Cmd {
         /// Simulate this many seconds first.
         #[arg(long, default_value_t = 0.0)]
         time: f64,
+        /// Comma-separated layers to draw (default all): speed, streamlines, obstacles,
+        /// contours, laser, robots, trails, target, path.
+        #[arg(long)]
+        layers: Option<String>,
+        /// How the field is evaluated: compute or fragment (default: compute where available).
+        #[arg(long)]
+        path: Option<String>,
+    },
+    /// Open the scenario in a window (drag obstacles; space pause, s step, r reset, Esc quit).
+    View {
+        /// Scenario file or preset name.
+        scenario: String,
     },
     /// Print the GPU adapter headless rendering would use (fails when there is none).
     Adapter,
-    /// Benchmarks (`solve`).
+    /// Benchmarks: `solve` (panel solver), `nav` (flow planner against the APF baseline).
     Bench {
-        /// What to benchmark: solve.
+        /// What to benchmark: solve or nav.
         what: String,
+        /// Number of random scenarios (nav).
+        #[arg(long, default_value_t = 100)]
+        count: usize,
+        /// First scenario seed (nav).
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Frame size WxH (render).
+        #[arg(long, default_value = "1280x720")]
+        size: String,
     },
 }
 
@@ -154,17 +175,35 @@ fn main() -> Result<()> {
             out,
             size,
             time,
+            layers,
+            path,
         } => {
             let sc = load_scenario(&scenario)?;
-            cli::render(sc, &out, &size, time)?;
+            cli::render(sc, &out, &size, time, layers.as_deref(), path.as_deref())?;
         }
+        Cmd::View { scenario } => panelnav::viewer::run(load_scenario(&scenario)?)?,
         Cmd::Adapter => {
             let gpu = pollster::block_on(panelnav::render::headless::HeadlessGpu::new())?;
             println!("{}", gpu.adapter);
         }
-        Cmd::Bench { what } => match what.as_str() {
+        Cmd::Bench {
+            what,
+            count,
+            seed,
+            size,
+        } => match what.as_str() {
             "solve" => cli::bench_solve()?,
-            other => bail!("unknown benchmark '{other}' (solve)"),
+            "nav" => cli::bench_nav(count, seed)?,
+            "render" => {
+                let (w, h) = size
+                    .split_once('x')
+                    .with_context(|| format!("--size '{size}': expected WxH"))?;
+                cli::bench_render(
+                    w.parse().context("--size width")?,
+                    h.parse().context("--size height")?,
+                )?
+            }
+            other => bail!("unknown benchmark '{other}' (solve, nav or render)"),
         },
     }
     Ok(())

@@ -5,7 +5,9 @@
 //! references instead. On failure `NAME.actual.png` and `NAME.diff.png` are written beside the
 //! reference. Without a GPU adapter the tests fail when `CI=true` and skip (loudly) otherwise.
 
-use panelnav::render::headless::{HeadlessGpu, Image};
+use glam::DVec2;
+use panelnav::render::FieldPath;
+use panelnav::render::headless::{HeadlessGpu, Image, frame_view};
 use panelnav::render::scene::{Frame, Layers, predicted_path};
 use panelnav::sim::{PlannerKind, Simulation, presets};
 use std::path::PathBuf;
@@ -82,15 +84,125 @@ fn compare(name: &str, actual: &Image) {
     }
 }
 
-fn render_preset(gpu: &HeadlessGpu, preset: &str, time_s: f64, size: (u32, u32)) -> Image {
+fn simulated(preset: &str, time_s: f64) -> Simulation {
     let mut sim = Simulation::new(presets::preset(preset).unwrap(), PlannerKind::Flow).unwrap();
     let steps = (time_s / sim.scenario().sim.dt).round() as u64;
     for _ in 0..steps {
         sim.step().unwrap();
     }
+    sim
+}
+
+fn render_preset(gpu: &HeadlessGpu, preset: &str, time_s: f64, size: (u32, u32)) -> Image {
+    render_with(gpu, preset, time_s, size, &Layers::default(), gpu.best_path)
+}
+
+fn render_with(
+    gpu: &HeadlessGpu,
+    preset: &str,
+    time_s: f64,
+    size: (u32, u32),
+    layers: &Layers,
+    path: FieldPath,
+) -> Image {
+    let sim = simulated(preset, time_s);
     let frame = Frame::from_simulation(&sim, predicted_path(&sim));
-    gpu.render(&frame, size.0, size.1, &Layers::default())
+    gpu.render(&frame, size.0, size.1, layers, path)
         .expect("render")
+}
+
+#[test]
+fn snapshot_fragment_path_corridor() {
+    let Some(gpu) = gpu() else { return };
+    let img = render_with(
+        &gpu,
+        "corridor",
+        30.0,
+        (240, 320),
+        &Layers::default(),
+        FieldPath::Fragment,
+    );
+    compare("corridor-30s-fragment", &img);
+}
+
+#[test]
+fn snapshot_field_only_u_trap() {
+    let Some(gpu) = gpu() else { return };
+    let layers = Layers {
+        laser: false,
+        robots: false,
+        trails: false,
+        predicted_path: false,
+        ..Layers::default()
+    };
+    let img = render_with(&gpu, "u-trap", 10.0, (240, 320), &layers, gpu.best_path);
+    compare("u-trap-10s-field", &img);
+}
+
+/// The field read back from both GPU paths matches the CPU evaluation: velocity within 1e-3 of
+/// (local speed + freestream speed; the latter covers the f16 storage of near-zero values) and
+/// stream-function phase within 2e-3 of a spacing, at texels farther than 8 cm from every body
+/// and 0.25 m from the sink (the singular points).
+#[test]
+fn gpu_field_matches_cpu_on_both_paths() {
+    let Some(gpu) = gpu() else { return };
+    let mut sc = presets::preset("cluttered").unwrap();
+    sc.sensor.known_map = true;
+    let sim = Simulation::new(sc, PlannerKind::Flow).unwrap();
+    let frame = Frame::from_simulation(&sim, Vec::new());
+    let (w, h) = (96, 128);
+    let view = frame_view(&frame, w, h);
+    let flow = sim.flow();
+    let spacing = panelnav::render::scene::psi_spacing(
+        flow,
+        frame.arena.1.y - frame.arena.0.y,
+        panelnav::render::scene::ISOLINES_ACROSS_ARENA,
+    );
+    let u_ref = flow.freestream.length();
+    let paths: Vec<FieldPath> = if gpu.best_path == FieldPath::Compute {
+        vec![FieldPath::Compute, FieldPath::Fragment]
+    } else {
+        vec![FieldPath::Fragment]
+    };
+    for path in paths {
+        let texels = gpu.field(&frame, w, h, path).expect("field readback");
+        let (mut checked, mut worst_v, mut worst_phase) = (0, 0.0f64, 0.0f64);
+        for y in 0..h {
+            for x in 0..w {
+                let p = view.world_from_pixel(DVec2::new(x as f64 + 0.5, y as f64 + 0.5));
+                let near_body = flow
+                    .bodies
+                    .iter()
+                    .any(|b| panelnav::geometry::signed_distance(&b.contour, p) < 0.08);
+                let near_sink = flow.sink.is_some_and(|s| s.position.distance(p) < 0.25);
+                if near_body || near_sink {
+                    continue;
+                }
+                let (v, psi) = flow.eval(p);
+                let t = texels[(y * w + x) as usize];
+                let dv = (DVec2::new(t[0] as f64, t[1] as f64) - v).length() / (v.length() + u_ref);
+                let phase_cpu = std::f64::consts::TAU * (psi / spacing).rem_euclid(1.0);
+                let phase_gpu = (t[3] as f64).atan2(t[2] as f64);
+                let dphase = ((phase_gpu - phase_cpu + std::f64::consts::PI)
+                    .rem_euclid(std::f64::consts::TAU)
+                    - std::f64::consts::PI)
+                    .abs()
+                    / std::f64::consts::TAU;
+                worst_v = worst_v.max(dv);
+                worst_phase = worst_phase.max(dphase);
+                checked += 1;
+            }
+        }
+        println!(
+            "{path:?}: {checked} texels, worst velocity error {worst_v:.2e}, worst phase error {worst_phase:.2e} spacings"
+        );
+        assert!(checked > 5000, "too few texels checked ({checked})");
+        assert!(worst_v < 1e-3, "{path:?}: velocity error {worst_v:e}");
+        assert!(
+            worst_phase < 2e-3,
+            "{path:?}: stream-function phase error {worst_phase:e}"
+        );
+    }
 }
 
 #[test]

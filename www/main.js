@@ -1,23 +1,132 @@
-// Thin loader: fetch the wasm module, start the demo, and turn any failure into a visible message.
-import init, { start, obstacle_screen_position } from "./pkg/panelnav.js";
+// The page glue: load the wasm, start the demo, wire the side panel to the exported API, keep the
+// scene in the URL, and turn any failure into a visible message. Simulation and rendering live in Rust.
+import init, * as pn from "./pkg/panelnav.js";
 
-const banner = (text) => {
-  const el = document.getElementById("error");
-  el.textContent = text;
-  el.hidden = false;
-};
-
+const $ = (id) => document.getElementById(id);
+const banner = (text) => { const el = $("error"); el.textContent = text; el.hidden = false; };
+const note = (text) => { $("dragnote").textContent = text; };
 window.addEventListener("error", (e) => banner(`panelnav error: ${e.message}`));
 window.addEventListener("unhandledrejection", (e) => banner(`panelnav error: ${e.reason}`));
 
-try {
+const call = (f, ...args) => {
+  try { f(...args); note(""); return true; } catch (err) { note(String(err?.message ?? err)); return false; }
+};
+
+// --- scene <-> URL -------------------------------------------------------------------------
+const HASH_KEY = "#s=";
+let hashTimer = 0;
+function saveToUrl() {
+  clearTimeout(hashTimer);
+  hashTimer = setTimeout(() => {
+    try { history.replaceState(null, "", HASH_KEY + encodeURIComponent(pn.scenario_json(false))); } catch { /* not started */ }
+  }, 150);
+}
+function sceneFromUrl() {
+  return location.hash.startsWith(HASH_KEY) ? decodeURIComponent(location.hash.slice(HASH_KEY.length)) : null;
+}
+
+// --- parameter inputs ----------------------------------------------------------------------
+const paramInputs = [...document.querySelectorAll("[data-path]")];
+function valueAt(obj, path) {
+  return path.replace(/\]/g, "").split(/[.[]/).reduce((o, k) => (o == null ? o : o[k]), obj);
+}
+function refreshInputs() {
+  const sc = JSON.parse(pn.scenario_json(false));
+  for (const el of paramInputs) {
+    const v = valueAt(sc, el.dataset.path);
+    el.disabled = v === undefined;
+    if (v === undefined) continue;
+    if (el.type === "checkbox") el.checked = !!v; else el.value = typeof v === "object" ? JSON.stringify(v) : v;
+  }
+  $("preset").value = [...$("preset").options].some((o) => o.value === sc.name) ? sc.name : "";
+}
+for (const el of paramInputs) {
+  el.addEventListener("change", () => {
+    const raw = el.type === "checkbox" ? String(el.checked) : el.dataset.json === "string" ? JSON.stringify(el.value) : el.value;
+    if (call(pn.set_param, el.dataset.path, raw)) saveToUrl();
+    refreshInputs();
+  });
+}
+
+// --- live plot -----------------------------------------------------------------------------
+const COLORS = ["#3aa0ff", "#5cd07a", "#c890ff", "#ffb020"];
+function drawPlot() {
+  const cv = $("plot"), g = cv.getContext("2d");
+  const d = JSON.parse(pn.plot_data());
+  g.clearRect(0, 0, cv.width, cv.height);
+  g.font = "12px system-ui, sans-serif";
+  const L = 40, R = 8, T = 8, B = 22, W = cv.width - L - R, H = cv.height - T - B;
+  const tMax = Math.max(1, d.t.at(-1) ?? 1);
+  const yMax = Math.max(0.1, ...d.series.flatMap((s) => [s.desired, ...s.values])) * 1.15;
+  const X = (t) => L + (t / tMax) * W, Y = (v) => T + H - (v / yMax) * H;
+  g.strokeStyle = "#39414f"; g.fillStyle = "#9aa3b2"; g.lineWidth = 1;
+  g.strokeRect(L, T, W, H);
+  for (let k = 0; k <= 4; k++) { const v = (yMax * k) / 4; g.fillText(v.toFixed(2), 2, Y(v) + 4); }
+  g.fillText(`${tMax.toFixed(0)} s`, L + W - 30, T + H + 16);
+  g.fillText("m", 2, T + 10);
+  d.series.forEach((s, k) => {
+    g.strokeStyle = COLORS[k % COLORS.length];
+    g.setLineDash([5, 4]); g.beginPath(); g.moveTo(X(0), Y(s.desired)); g.lineTo(X(tMax), Y(s.desired)); g.stroke();
+    g.setLineDash([]); g.beginPath();
+    s.values.forEach((v, i) => (i ? g.lineTo(X(d.t[i]), Y(v)) : g.moveTo(X(d.t[i]), Y(v))));
+    g.stroke();
+    g.fillStyle = COLORS[k % COLORS.length]; g.fillText(s.label, L + 8 + 40 * k, T + 14);
+  });
+  if (!d.series.length) { g.fillStyle = "#9aa3b2"; g.fillText("one robot: no formation", L + 10, T + 20); }
+}
+
+// --- files ---------------------------------------------------------------------------------
+function download(name, blob) {
+  const a = document.createElement("a");
+  a.href = URL.createObjectURL(blob); a.download = name; a.click();
+  setTimeout(() => URL.revokeObjectURL(a.href), 1000);
+}
+
+async function main() {
   await init({ module_or_path: new URL("./pkg/panelnav_bg.wasm", import.meta.url) });
   const preset = new URLSearchParams(location.search).get("preset") ?? undefined;
-  await start(preset);
+  await pn.start(preset);
+  $("loading").hidden = true;
+  const shared = sceneFromUrl();
+  if (shared && !call(pn.load_scenario_json, shared)) banner(`the scene in this link could not be loaded: ${$("dragnote").textContent}`);
+
+  const select = $("preset");
+  select.append(new Option("(edited)", ""));
+  for (const name of pn.preset_names()) select.append(new Option(name, name));
+  select.addEventListener("change", () => { if (select.value && call(pn.load_preset, select.value)) { refreshInputs(); saveToUrl(); } });
+  $("play").addEventListener("click", () => { pn.set_paused(!pn.is_paused()); });
+  $("step").addEventListener("click", () => { pn.set_paused(true); call(pn.step_once); });
+  $("reset").addEventListener("click", () => call(pn.reset));
+  $("speed").addEventListener("change", (e) => pn.set_steps_per_frame(Number(e.target.value)));
+  for (const el of document.querySelectorAll("[data-layer]")) el.addEventListener("change", () => call(pn.set_layer, el.dataset.layer, el.checked));
+  $("export").addEventListener("click", () => download("panelnav-scenario.json", new Blob([pn.scenario_json(true)], { type: "application/json" })));
+  $("csv").addEventListener("click", () => download("panelnav-trajectories.csv", new Blob([pn.trajectories_csv()], { type: "text/csv" })));
+  // Read the canvas in the frame after the demo drew it, while its contents are still current.
+  $("png").addEventListener("click", () => requestAnimationFrame(() => $("view").toBlob((b) => b ? download("panelnav.png", b) : note("the browser did not return the canvas image"))));
+  $("import").addEventListener("change", async (e) => {
+    const file = e.target.files?.[0];
+    if (!file) return;
+    if (call(pn.load_scenario_json, await file.text())) { refreshInputs(); saveToUrl(); }
+    e.target.value = "";
+  });
+  const canvas = $("view");
+  canvas.addEventListener("pointerup", saveToUrl);
+  canvas.addEventListener("pointermove", (e) => {
+    const f = pn.field_at(e.offsetX, e.offsetY);
+    if (f) $("probe").textContent = `(${f[0].toFixed(2)}, ${f[1].toFixed(2)}) m   u ${f[2].toFixed(3)}  v ${f[3].toFixed(3)} m/s   psi ${f[4].toFixed(3)} m²/s`;
+  });
+  $("panel-toggle").addEventListener("click", (e) => {
+    const collapsed = $("side").classList.toggle("collapsed");
+    e.target.setAttribute("aria-expanded", String(!collapsed));
+  });
+  setInterval(() => { $("play").textContent = pn.is_paused() ? "Play" : "Pause"; drawPlot(); }, 400);
+  refreshInputs();
+  saveToUrl();
   // A small handle for tests and guided tours.
-  window.panelnav = { obstacleScreenPosition: (k) => obstacle_screen_position(k) };
-  document.getElementById("loading").hidden = true;
-} catch (err) {
-  document.getElementById("loading").hidden = true;
-  banner(`panelnav could not start: ${err?.message ?? err}`);
+  window.panelnav = { ...pn, obstacleScreenPosition: (k) => pn.obstacle_screen_position(k) };
 }
+
+main().catch((err) => {
+  $("loading").hidden = true;
+  banner(`panelnav could not start: ${err?.message ?? err}`);
+});

@@ -11,13 +11,52 @@ pub const ELEMENT_TEXTURE_WIDTH: u32 = 1024;
 /// WebGPU, Vulkan and WebGL2 (with `EXT_color_buffer_float`/half float).
 pub const FIELD_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 
-/// WGSL of the field evaluation pass (shared flow math first).
-pub fn field_eval_source() -> String {
+/// How the field texture is filled.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum FieldPath {
+    /// A compute shader writes a storage texture (native, WebGPU).
+    #[default]
+    Compute,
+    /// A fragment shader renders into the texture (WebGL2, which has no compute; selectable natively).
+    Fragment,
+}
+
+impl FieldPath {
+    /// The best path `device` supports: compute when it has compute shaders.
+    pub fn best_for(adapter_flags: wgpu::DownlevelFlags) -> Self {
+        if adapter_flags.contains(wgpu::DownlevelFlags::COMPUTE_SHADERS) {
+            FieldPath::Compute
+        } else {
+            FieldPath::Fragment
+        }
+    }
+
+    /// Name for read-outs.
+    pub fn name(self) -> &'static str {
+        match self {
+            FieldPath::Compute => "compute",
+            FieldPath::Fragment => "fragment",
+        }
+    }
+}
+
+fn field_source(pass: &str) -> String {
     format!(
-        "{}\n{}",
+        "{}\n{}\n{}",
         include_str!("../../shaders/flow.wgsl"),
-        include_str!("../../shaders/field_eval.wgsl")
+        include_str!("../../shaders/field_common.wgsl"),
+        pass
     )
+}
+
+/// WGSL of the fragment field evaluation pass.
+pub fn field_eval_source() -> String {
+    field_source(include_str!("../../shaders/field_eval.wgsl"))
+}
+
+/// WGSL of the compute field evaluation pass.
+pub fn field_compute_source() -> String {
+    field_source(include_str!("../../shaders/field_compute.wgsl"))
 }
 
 #[repr(C)]
@@ -39,7 +78,9 @@ struct CompositeUniforms {
 
 /// Evaluates the flow per texel of a field texture whenever the flow or the view changes.
 pub struct FieldPass {
-    pipeline: wgpu::RenderPipeline,
+    path: FieldPath,
+    render_pipeline: Option<wgpu::RenderPipeline>,
+    compute_pipeline: Option<wgpu::ComputePipeline>,
     layout: wgpu::BindGroupLayout,
     uniforms: wgpu::Buffer,
     elements: wgpu::Texture,
@@ -70,7 +111,11 @@ fn element_texture(device: &wgpu::Device, texels: u32) -> wgpu::Texture {
     })
 }
 
-fn field_texture(device: &wgpu::Device, size: (u32, u32)) -> wgpu::Texture {
+fn field_texture(device: &wgpu::Device, size: (u32, u32), path: FieldPath) -> wgpu::Texture {
+    let target = match path {
+        FieldPath::Compute => wgpu::TextureUsages::STORAGE_BINDING,
+        FieldPath::Fragment => wgpu::TextureUsages::RENDER_ATTACHMENT,
+    };
     device.create_texture(&wgpu::TextureDescriptor {
         label: Some("field"),
         size: wgpu::Extent3d {
@@ -82,9 +127,7 @@ fn field_texture(device: &wgpu::Device, size: (u32, u32)) -> wgpu::Texture {
         sample_count: 1,
         dimension: wgpu::TextureDimension::D2,
         format: FIELD_FORMAT,
-        usage: wgpu::TextureUsages::RENDER_ATTACHMENT
-            | wgpu::TextureUsages::TEXTURE_BINDING
-            | wgpu::TextureUsages::COPY_SRC,
+        usage: target | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC,
         view_formats: &[],
     })
 }
@@ -145,10 +188,14 @@ fn uniform_entry(binding: u32, visibility: wgpu::ShaderStages) -> wgpu::BindGrou
     }
 }
 
-fn texture_entry(binding: u32, filterable: bool) -> wgpu::BindGroupLayoutEntry {
+fn texture_entry(
+    binding: u32,
+    filterable: bool,
+    visibility: wgpu::ShaderStages,
+) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
         binding,
-        visibility: wgpu::ShaderStages::FRAGMENT,
+        visibility,
         ty: wgpu::BindingType::Texture {
             sample_type: wgpu::TextureSampleType::Float { filterable },
             view_dimension: wgpu::TextureViewDimension::D2,
@@ -159,22 +206,59 @@ fn texture_entry(binding: u32, filterable: bool) -> wgpu::BindGroupLayoutEntry {
 }
 
 impl FieldPass {
-    /// Create the pass with a field texture of `size` texels.
-    pub fn new(device: &wgpu::Device, size: (u32, u32)) -> Self {
+    /// Create the pass with a field texture of `size` texels filled by `path`.
+    pub fn new(device: &wgpu::Device, size: (u32, u32), path: FieldPath) -> Self {
+        let stages = wgpu::ShaderStages::VERTEX_FRAGMENT | wgpu::ShaderStages::COMPUTE;
+        let mut entries = vec![uniform_entry(0, stages), texture_entry(1, false, stages)];
+        if path == FieldPath::Compute {
+            entries.push(wgpu::BindGroupLayoutEntry {
+                binding: 2,
+                visibility: wgpu::ShaderStages::COMPUTE,
+                ty: wgpu::BindingType::StorageTexture {
+                    access: wgpu::StorageTextureAccess::WriteOnly,
+                    format: FIELD_FORMAT,
+                    view_dimension: wgpu::TextureViewDimension::D2,
+                },
+                count: None,
+            });
+        }
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("field eval"),
-            entries: &[
-                uniform_entry(0, wgpu::ShaderStages::VERTEX_FRAGMENT),
-                texture_entry(1, false),
-            ],
+            entries: &entries,
         });
-        let pipeline = fullscreen_pipeline(
-            device,
-            "field eval",
-            &field_eval_source(),
-            &layout,
-            FIELD_FORMAT,
-        );
+        let (render_pipeline, compute_pipeline) = match path {
+            FieldPath::Fragment => (
+                Some(fullscreen_pipeline(
+                    device,
+                    "field eval",
+                    &field_eval_source(),
+                    &layout,
+                    FIELD_FORMAT,
+                )),
+                None,
+            ),
+            FieldPath::Compute => {
+                let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                    label: Some("field compute"),
+                    source: wgpu::ShaderSource::Wgsl(field_compute_source().into()),
+                });
+                let pipeline_layout =
+                    device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                        label: Some("field compute"),
+                        bind_group_layouts: &[Some(&layout)],
+                        immediate_size: 0,
+                    });
+                let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                    label: Some("field compute"),
+                    layout: Some(&pipeline_layout),
+                    module: &module,
+                    entry_point: Some("cs_main"),
+                    compilation_options: Default::default(),
+                    cache: None,
+                });
+                (None, Some(pipeline))
+            }
+        };
         let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("field uniforms"),
             size: std::mem::size_of::<FieldUniforms>() as u64,
@@ -183,11 +267,13 @@ impl FieldPass {
         });
         let element_capacity = ELEMENT_TEXTURE_WIDTH;
         let elements = element_texture(device, element_capacity);
-        let bind_group = Self::bind(device, &layout, &uniforms, &elements);
-        let field = field_texture(device, size);
+        let field = field_texture(device, size, path);
         let field_view = field.create_view(&Default::default());
+        let bind_group = Self::bind(device, &layout, &uniforms, &elements, path, &field_view);
         FieldPass {
-            pipeline,
+            path,
+            render_pipeline,
+            compute_pipeline,
             layout,
             uniforms,
             elements,
@@ -205,35 +291,61 @@ impl FieldPass {
         layout: &wgpu::BindGroupLayout,
         uniforms: &wgpu::Buffer,
         elements: &wgpu::Texture,
+        path: FieldPath,
+        field_view: &wgpu::TextureView,
     ) -> wgpu::BindGroup {
         let view = elements.create_view(&Default::default());
+        let mut entries = vec![
+            wgpu::BindGroupEntry {
+                binding: 0,
+                resource: uniforms.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 1,
+                resource: wgpu::BindingResource::TextureView(&view),
+            },
+        ];
+        if path == FieldPath::Compute {
+            entries.push(wgpu::BindGroupEntry {
+                binding: 2,
+                resource: wgpu::BindingResource::TextureView(field_view),
+            });
+        }
         device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("field eval"),
             layout,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: uniforms.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: wgpu::BindingResource::TextureView(&view),
-                },
-            ],
+            entries: &entries,
         })
+    }
+
+    fn rebind(&mut self, device: &wgpu::Device) {
+        self.bind_group = Self::bind(
+            device,
+            &self.layout,
+            &self.uniforms,
+            &self.elements,
+            self.path,
+            &self.field_view,
+        );
+    }
+
+    /// Which path fills the field.
+    pub fn path(&self) -> FieldPath {
+        self.path
     }
 
     /// Resize the field texture (marks the field for re-evaluation).
     pub fn resize(&mut self, device: &wgpu::Device, size: (u32, u32)) {
         if size != self.size {
             self.size = size;
-            self.field = field_texture(device, size);
+            self.field = field_texture(device, size, self.path);
             self.field_view = self.field.create_view(&Default::default());
+            self.rebind(device);
             self.dirty = true;
         }
     }
 
-    /// The field texture.
+    /// The field texture's view.
     pub fn field_view(&self) -> &wgpu::TextureView {
         &self.field_view
     }
@@ -256,7 +368,7 @@ impl FieldPass {
         if texels > self.element_capacity {
             self.element_capacity = texels.div_ceil(ELEMENT_TEXTURE_WIDTH) * ELEMENT_TEXTURE_WIDTH;
             self.elements = element_texture(device, self.element_capacity);
-            self.bind_group = Self::bind(device, &self.layout, &self.uniforms, &self.elements);
+            self.rebind(device);
         }
         if !packed.is_empty() {
             let rows = texels.div_ceil(ELEMENT_TEXTURE_WIDTH);
@@ -283,7 +395,11 @@ impl FieldPass {
             );
         }
         let flow = &frame.flow;
-        let spacing = scene::psi_spacing(flow, frame.arena.1.y - frame.arena.0.y, 28.0);
+        let spacing = scene::psi_spacing(
+            flow,
+            frame.arena.1.y - frame.arena.0.y,
+            scene::ISOLINES_ACROSS_ARENA,
+        );
         let sink = flow.sink.map_or([0.0; 4], |s| {
             [
                 s.position.x as f32,
@@ -301,7 +417,12 @@ impl FieldPass {
                 flow.elements.len() as f32,
             ],
             sink,
-            params: [ELEMENT_TEXTURE_WIDTH as f32, 0.0, 0.0, 0.0],
+            params: [
+                ELEMENT_TEXTURE_WIDTH as f32,
+                self.size.0 as f32,
+                self.size.1 as f32,
+                0.0,
+            ],
         };
         queue.write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&u));
         self.dirty = true;
@@ -313,22 +434,32 @@ impl FieldPass {
             return;
         }
         self.dirty = false;
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("field eval"),
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: &self.field_view,
-                depth_slice: None,
-                resolve_target: None,
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
-                    store: wgpu::StoreOp::Store,
-                },
-            })],
-            ..Default::default()
-        });
-        pass.set_pipeline(&self.pipeline);
-        pass.set_bind_group(0, &self.bind_group, &[]);
-        pass.draw(0..3, 0..1);
+        if let Some(pipeline) = &self.compute_pipeline {
+            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("field compute"),
+                timestamp_writes: None,
+            });
+            pass.set_pipeline(pipeline);
+            pass.set_bind_group(0, &self.bind_group, &[]);
+            pass.dispatch_workgroups(self.size.0.div_ceil(8), self.size.1.div_ceil(8), 1);
+        } else if let Some(pipeline) = &self.render_pipeline {
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("field eval"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &self.field_view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                ..Default::default()
+            });
+            pass.set_pipeline(pipeline);
+            pass.set_bind_group(0, &self.bind_group, &[]);
+            pass.draw(0..3, 0..1);
+        }
     }
 }
 
@@ -349,7 +480,7 @@ impl CompositePass {
             label: Some("composite"),
             entries: &[
                 uniform_entry(0, wgpu::ShaderStages::FRAGMENT),
-                texture_entry(1, true),
+                texture_entry(1, true, wgpu::ShaderStages::FRAGMENT),
                 wgpu::BindGroupLayoutEntry {
                     binding: 2,
                     visibility: wgpu::ShaderStages::FRAGMENT,
@@ -399,7 +530,11 @@ impl CompositePass {
         layers: &Layers,
         field: &wgpu::TextureView,
     ) {
-        let spacing = scene::psi_spacing(&frame.flow, frame.arena.1.y - frame.arena.0.y, 28.0);
+        let spacing = scene::psi_spacing(
+            &frame.flow,
+            frame.arena.1.y - frame.arena.0.y,
+            scene::ISOLINES_ACROSS_ARENA,
+        );
         let u = CompositeUniforms {
             world_from_clip: view.world_from_clip(),
             style: [

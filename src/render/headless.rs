@@ -1,9 +1,9 @@
 //! Native headless rendering: an adapter without a window (lavapipe in CI), render to a
 //! texture, read it back, write PNG.
 
-use super::Renderer;
 use super::scene::{self, Frame, Layers};
 use super::view::View;
+use super::{FieldPath, Renderer};
 use crate::error::{Error, Result};
 use crate::sim::Simulation;
 use std::path::Path;
@@ -83,6 +83,8 @@ pub struct HeadlessGpu {
     pub adapter: String,
     /// Whether the adapter is a CPU (software) implementation.
     pub is_software: bool,
+    /// The best field path this adapter supports.
+    pub best_path: FieldPath,
 }
 
 impl HeadlessGpu {
@@ -128,17 +130,61 @@ impl HeadlessGpu {
             queue,
             adapter: format!("{} ({:?}, {:?})", info.name, info.backend, info.device_type),
             is_software: info.device_type == wgpu::DeviceType::Cpu,
+            best_path: FieldPath::best_for(adapter.get_downlevel_capabilities().flags),
         })
     }
 
-    /// Render `frame` at `width` x `height` and read it back.
-    pub fn render(&self, frame: &Frame, width: u32, height: u32, layers: &Layers) -> Result<Image> {
-        let view = frame_view(frame, width, height);
+    fn renderer(&self, width: u32, height: u32, path: FieldPath) -> Result<Renderer> {
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let mut renderer = Renderer::new(&self.device, TARGET_FORMAT, (width, height), 1);
+        let renderer = Renderer::new(&self.device, TARGET_FORMAT, (width, height), 1, path);
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(Error::Gpu(format!("creating the render pipelines: {e}")));
         }
+        Ok(renderer)
+    }
+
+    /// Evaluate the field of `frame` at `width` x `height` by `path` and read back
+    /// `(u, v, cos phase, sin phase)` per texel, top row first.
+    pub fn field(
+        &self,
+        frame: &Frame,
+        width: u32,
+        height: u32,
+        path: FieldPath,
+    ) -> Result<Vec<[f32; 4]>> {
+        let view = frame_view(frame, width, height);
+        let mut renderer = self.renderer(width, height, path)?;
+        renderer.update(
+            &self.device,
+            &self.queue,
+            frame,
+            &view,
+            &Layers::default(),
+            true,
+        );
+        let mut encoder = self.device.create_command_encoder(&Default::default());
+        renderer.render_field(&mut encoder);
+        self.read_texture(encoder, renderer.field_pass().field_texture(), 8, |row| {
+            row.chunks_exact(8)
+                .map(|t| {
+                    let h = |k: usize| f16_to_f32(u16::from_le_bytes([t[2 * k], t[2 * k + 1]]));
+                    [h(0), h(1), h(2), h(3)]
+                })
+                .collect()
+        })
+    }
+
+    /// Render `frame` at `width` x `height` (field filled by `path`) and read it back.
+    pub fn render(
+        &self,
+        frame: &Frame,
+        width: u32,
+        height: u32,
+        layers: &Layers,
+        path: FieldPath,
+    ) -> Result<Image> {
+        let view = frame_view(frame, width, height);
+        let mut renderer = self.renderer(width, height, path)?;
         renderer.update(&self.device, &self.queue, frame, &view, layers, true);
         let target = self.device.create_texture(&wgpu::TextureDescriptor {
             label: Some("headless target"),
@@ -233,14 +279,39 @@ impl HeadlessGpu {
     }
 }
 
+/// IEEE half to single precision.
+pub fn f16_to_f32(h: u16) -> f32 {
+    let sign = if h & 0x8000 != 0 { -1.0 } else { 1.0 };
+    let exp = ((h >> 10) & 0x1f) as i32;
+    let frac = (h & 0x3ff) as f32;
+    match exp {
+        0 => sign * frac * 2f32.powi(-24),
+        31 => {
+            if frac == 0.0 {
+                sign * f32::INFINITY
+            } else {
+                f32::NAN
+            }
+        }
+        e => sign * (1.0 + frac / 1024.0) * 2f32.powi(e - 15),
+    }
+}
+
 /// The view a headless frame uses: the arena with a 2 % margin.
 pub fn frame_view(frame: &Frame, width: u32, height: u32) -> View {
     View::fit(frame.arena.0, frame.arena.1, width, height, 0.02)
 }
 
-/// Render the simulation's current state (all layers) on the first adapter found.
-pub async fn render_simulation(sim: &Simulation, width: u32, height: u32) -> Result<Image> {
+/// Render the simulation's current state on the first adapter found (`path`: the adapter's
+/// best when `None`).
+pub async fn render_simulation(
+    sim: &Simulation,
+    width: u32,
+    height: u32,
+    layers: &Layers,
+    path: Option<FieldPath>,
+) -> Result<Image> {
     let gpu = HeadlessGpu::new().await?;
     let frame = Frame::from_simulation(sim, scene::predicted_path(sim));
-    gpu.render(&frame, width, height, &Layers::default())
+    gpu.render(&frame, width, height, layers, path.unwrap_or(gpu.best_path))
 }

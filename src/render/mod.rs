@@ -12,6 +12,7 @@ pub mod overlay_pass;
 pub mod scene;
 pub mod view;
 
+pub use field_pass::FieldPath;
 use field_pass::{CompositePass, FieldPass};
 use overlay_pass::OverlayPass;
 use scene::{Frame, Layers};
@@ -36,16 +37,17 @@ pub struct Renderer {
 impl Renderer {
     /// A renderer drawing into targets of `format` and `size` pixels. The field is evaluated at
     /// `1 / field_divisor` of the target resolution and filtered up (software rasterisers in
-    /// browsers cannot afford one full panel sum per screen pixel).
+    /// browsers cannot afford one full panel sum per screen pixel), by `path`.
     pub fn new(
         device: &wgpu::Device,
         format: wgpu::TextureFormat,
         size: (u32, u32),
         field_divisor: u32,
+        path: FieldPath,
     ) -> Self {
         let field_divisor = field_divisor.max(1);
         Renderer {
-            field: FieldPass::new(device, field_size(size, field_divisor)),
+            field: FieldPass::new(device, field_size(size, field_divisor), path),
             composite: CompositePass::new(device, format),
             overlay: OverlayPass::new(device, format),
             field_divisor,
@@ -95,6 +97,11 @@ impl Renderer {
         });
         self.composite.render(&mut pass);
         self.overlay.render(&mut pass);
+    }
+
+    /// Only (re-)evaluate the field, without drawing a frame (for readback and benchmarks).
+    pub fn render_field(&mut self, encoder: &mut wgpu::CommandEncoder) {
+        self.field.render(encoder);
     }
 
     /// The field pass (for readback and tests).

@@ -152,6 +152,9 @@ pub fn pack_elements(flow: &Flow) -> Vec<[f32; 4]> {
     out
 }
 
+/// Number of streamlines across the arena's height in the freestream.
+pub const ISOLINES_ACROSS_ARENA: f64 = 28.0;
+
 /// Isoline spacing of the stream function (m^2/s): about `lines` lines across the arena's
 /// height in the freestream, adjusted so it divides the sink strength exactly (then the sink's
 /// branch cut jumps by a whole number of spacings and leaves no seam).

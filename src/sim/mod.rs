@@ -6,6 +6,7 @@ pub mod metrics;
 pub mod presets;
 pub mod random;
 pub mod scenario;
+pub mod shortest;
 
 use crate::error::{Error, Result};
 use crate::geometry;
@@ -239,6 +240,16 @@ impl Simulation {
             .obstacles
             .get_mut(k)
             .ok_or_else(|| Error::InvalidArgument(format!("no obstacle {k}")))?;
+        let shape = obstacle.shape();
+        if let Some(r) = self
+            .robots
+            .iter()
+            .position(|r| shape.signed_distance(r.position) < self.scenario.robot_radius)
+        {
+            return Err(Error::InvalidArgument(format!(
+                "obstacle {k} would overlap robot {r}"
+            )));
+        }
         let old = std::mem::replace(slot, obstacle);
         let check = self.scenario.validate().and_then(|_| {
             self.world_dirty = true;

@@ -1,9 +1,9 @@
 //! The browser entry (wasm32 only): canvas surface, WebGPU-or-WebGL2 device, the animation loop,
 //! pointer dragging and the DOM read-outs. App logic stays in the library; this is glue.
 
-use crate::render::scene::{self, Frame, Layers};
-use crate::render::{Renderer, view::View};
-use crate::sim::{PlannerKind, Simulation, Status, presets, scenario::Scenario};
+use crate::render::{FieldPath, Renderer, view::View};
+use crate::session::Session;
+use crate::sim::presets;
 use glam::DVec2;
 use std::cell::RefCell;
 use std::rc::Rc;
@@ -55,28 +55,18 @@ struct Gpu {
     queue: wgpu::Queue,
     config: wgpu::SurfaceConfiguration,
     backend: &'static str,
-}
-
-struct Drag {
-    obstacle: usize,
-    last_world: DVec2,
+    path: FieldPath,
 }
 
 struct App {
     gpu: Gpu,
     renderer: Renderer,
     canvas: web_sys::HtmlCanvasElement,
-    sim: Simulation,
-    initial: Scenario,
+    session: Session,
     view: View,
-    layers: Layers,
-    drag: Option<Drag>,
-    flow_version: usize,
-    predicted: Vec<DVec2>,
-    paused: bool,
-    finished_at: Option<f64>,
     frame_ms: f64,
     last_frame: f64,
+    force_field: bool,
 }
 
 fn backend_name(b: wgpu::Backend) -> &'static str {
@@ -148,27 +138,18 @@ async fn init_gpu(canvas: &web_sys::HtmlCanvasElement) -> Result<Gpu, String> {
         color_space: Default::default(),
     };
     surface.configure(&device, &config);
+    let path = FieldPath::best_for(adapter.get_downlevel_capabilities().flags);
     Ok(Gpu {
         surface,
         device,
         queue,
         config,
         backend: backend_name(info.backend),
+        path,
     })
 }
 
 impl App {
-    fn reset(&mut self) -> Result<(), String> {
-        let mut sc = self.initial.clone();
-        sc.obstacles = self.sim.scenario().obstacles.clone();
-        self.sim = Simulation::new(sc, PlannerKind::Flow)
-            .map_err(|e| e.to_string())?
-            .with_clock(now_ms);
-        self.flow_version = usize::MAX;
-        self.finished_at = None;
-        Ok(())
-    }
-
     /// Match the canvas's backing store to its CSS size times the device pixel ratio.
     fn fit_canvas(&mut self) {
         let dpr = window()
@@ -190,9 +171,9 @@ impl App {
                 .surface
                 .configure(&self.gpu.device, &self.gpu.config);
             self.renderer.resize(&self.gpu.device, (w, h));
-            self.flow_version = usize::MAX;
+            self.force_field = true;
         }
-        let sc = self.sim.scenario();
+        let sc = self.session.sim.scenario();
         self.view = View::fit(sc.arena.min.0, sc.arena.max.0, w, h, 0.02);
     }
 
@@ -201,42 +182,23 @@ impl App {
         self.frame_ms = t - self.last_frame;
         self.last_frame = t;
         self.fit_canvas();
-        if !self.paused {
-            match self.sim.status() {
-                Status::Running => {
-                    for _ in 0..2 {
-                        if let Err(e) = self.sim.step() {
-                            show_error(&format!("simulation error: {e}"));
-                            self.paused = true;
-                            break;
-                        }
-                    }
-                }
-                _ => {
-                    let since = *self.finished_at.get_or_insert(t);
-                    if t - since > 2500.0
-                        && let Err(e) = self.reset()
-                    {
-                        show_error(&e);
-                        self.paused = true;
-                    }
-                }
+        let flow_changed = match self.session.tick(t) {
+            Ok(changed) => changed,
+            Err(e) => {
+                show_error(&format!("simulation error: {e}"));
+                self.session.paused = true;
+                false
             }
-        }
-        let solves = self.sim.planner().solves;
-        let flow_changed = solves != self.flow_version;
-        if flow_changed {
-            self.flow_version = solves;
-            self.predicted = scene::predicted_path(&self.sim);
-        }
-        let frame = Frame::from_simulation(&self.sim, self.predicted.clone());
+        };
+        let frame = self.session.frame();
+        let redraw_field = flow_changed || std::mem::take(&mut self.force_field);
         self.renderer.update(
             &self.gpu.device,
             &self.gpu.queue,
             &frame,
             &self.view,
-            &self.layers,
-            flow_changed,
+            &self.session.layers,
+            redraw_field,
         );
         let texture = match self.gpu.surface.get_current_texture() {
             wgpu::CurrentSurfaceTexture::Success(t)
@@ -246,6 +208,7 @@ impl App {
                 self.gpu
                     .surface
                     .configure(&self.gpu.device, &self.gpu.config);
+                self.force_field = true;
                 return;
             }
         };
@@ -258,22 +221,17 @@ impl App {
     }
 
     fn update_dom(&self) {
+        let sim = &self.session.sim;
         set_text("backend", self.gpu.backend);
-        set_text("replans", &self.sim.events.len().to_string());
-        set_text("simtime", &format!("{:.1} s", self.sim.time_s()));
-        let panels: usize = self.sim.bodies().iter().map(|b| b.panel_count()).sum();
+        set_text("fieldpath", self.gpu.path.name());
+        set_text("replans", &sim.events.len().to_string());
+        set_text("simtime", &format!("{:.1} s", sim.time_s()));
+        let panels: usize = sim.bodies().iter().map(|b| b.panel_count()).sum();
         set_text("panels", &panels.to_string());
-        let last = self.sim.events.last().map_or(0.0, |e| e.solve_ms);
+        let last = sim.events.last().map_or(0.0, |e| e.solve_ms);
         set_text("solvems", &format!("{last:.2} ms"));
         set_text("framems", &format!("{:.1} ms", self.frame_ms));
-        let status = match self.sim.status() {
-            Status::Running if self.paused => "paused",
-            Status::Running => "running",
-            Status::Reached => "reached the target",
-            Status::Stalled => "stalled",
-            Status::Timeout => "out of time",
-        };
-        set_text("status", status);
+        set_text("status", self.session.status_text());
     }
 
     fn world_from_event(&self, e: &web_sys::PointerEvent) -> DVec2 {
@@ -283,38 +241,6 @@ impl App {
             e.offset_x() as f64 * sx,
             e.offset_y() as f64 * sy,
         ))
-    }
-
-    fn pick(&self, p: DVec2) -> Option<usize> {
-        let slack = 0.03;
-        self.sim
-            .scenario()
-            .obstacles
-            .iter()
-            .enumerate()
-            .map(|(k, o)| (k, o.shape().signed_distance(p)))
-            .filter(|(_, d)| *d < slack)
-            .min_by(|a, b| a.1.total_cmp(&b.1))
-            .map(|(k, _)| k)
-    }
-
-    fn drag_to(&mut self, p: DVec2) {
-        let Some(drag) = &mut self.drag else { return };
-        let delta = p - drag.last_world;
-        if delta.length() < 1e-6 {
-            return;
-        }
-        let k = drag.obstacle;
-        let mut moved = self.sim.scenario().obstacles[k].clone();
-        moved.translate(delta);
-        match self.sim.set_obstacle(k, moved) {
-            Ok(()) => {
-                drag.last_world = p;
-                set_text("dragnote", "");
-            }
-            // Refused edits (a robot or the target would end up inside): keep the old world.
-            Err(e) => set_text("dragnote", &e.to_string()),
-        }
     }
 }
 
@@ -362,10 +288,10 @@ pub async fn start(preset: Option<String>) -> Result<(), JsValue> {
         gpu.config.format,
         (gpu.config.width, gpu.config.height),
         divisor,
+        gpu.path,
     );
-    let sim = Simulation::new(scenario.clone(), PlannerKind::Flow)
-        .map_err(|e| JsValue::from_str(&e.to_string()))?
-        .with_clock(now_ms);
+    let session = Session::new(scenario.clone(), Some(now_ms))
+        .map_err(|e| JsValue::from_str(&e.to_string()))?;
     let view = View::fit(
         scenario.arena.min.0,
         scenario.arena.max.0,
@@ -377,17 +303,11 @@ pub async fn start(preset: Option<String>) -> Result<(), JsValue> {
         gpu,
         renderer,
         canvas: canvas.clone(),
-        sim,
-        initial: scenario,
+        session,
         view,
-        layers: Layers::default(),
-        drag: None,
-        flow_version: usize::MAX,
-        predicted: Vec::new(),
-        paused: false,
-        finished_at: None,
         frame_ms: 0.0,
         last_frame: now_ms(),
+        force_field: true,
     }));
     let target: &web_sys::EventTarget = canvas.as_ref();
     listen(
@@ -396,11 +316,7 @@ pub async fn start(preset: Option<String>) -> Result<(), JsValue> {
         &app,
         |a, e: web_sys::PointerEvent| {
             let p = a.world_from_event(&e);
-            if let Some(k) = a.pick(p) {
-                a.drag = Some(Drag {
-                    obstacle: k,
-                    last_world: p,
-                });
+            if a.session.begin_drag(p) {
                 let _ = a.canvas.set_pointer_capture(e.pointer_id());
                 e.prevent_default();
             }
@@ -411,13 +327,22 @@ pub async fn start(preset: Option<String>) -> Result<(), JsValue> {
         "pointermove",
         &app,
         |a, e: web_sys::PointerEvent| {
-            let p = a.world_from_event(&e);
-            a.drag_to(p);
+            if a.session.dragging() {
+                let p = a.world_from_event(&e);
+                // A refused edit (a robot or the target would end up inside) keeps the old world.
+                let note = a
+                    .session
+                    .drag_to(p)
+                    .err()
+                    .map(|e| e.to_string())
+                    .unwrap_or_default();
+                set_text("dragnote", &note);
+            }
         },
     )?;
     for name in ["pointerup", "pointercancel"] {
         listen(target, name, &app, |a, _e: web_sys::PointerEvent| {
-            a.drag = None
+            a.session.end_drag()
         })?;
     }
     let win = window()?;
@@ -425,17 +350,19 @@ pub async fn start(preset: Option<String>) -> Result<(), JsValue> {
         win.as_ref(),
         "keydown",
         &app,
-        |a, e: web_sys::KeyboardEvent| match e.key().as_str() {
-            " " => a.paused = !a.paused,
-            "r" => {
-                if let Err(err) = a.reset() {
-                    show_error(&err);
+        |a, e: web_sys::KeyboardEvent| {
+            let result = match e.key().as_str() {
+                " " => {
+                    a.session.paused = !a.session.paused;
+                    Ok(())
                 }
+                "r" => a.session.reset(),
+                "s" if a.session.paused => a.session.single_step(),
+                _ => Ok(()),
+            };
+            if let Err(err) = result {
+                show_error(&err.to_string());
             }
-            "s" if a.paused => {
-                let _ = a.sim.step();
-            }
-            _ => {}
         },
     )?;
     // The animation loop: a closure that re-schedules itself.
@@ -469,14 +396,187 @@ pub fn obstacle_screen_position(k: usize) -> Option<Vec<f64>> {
     APP.with(|slot| {
         let slot = slot.borrow();
         let app = slot.as_ref()?.try_borrow().ok()?;
-        let o = app.sim.scenario().obstacles.get(k)?;
-        let c = match o.shape() {
-            crate::panel::Shape::Circle { center, .. } => center,
-            crate::panel::Shape::Polygon(p) => crate::geometry::centroid(&p),
-        };
-        let px = app.view.pixel_from_world(c);
+        let px = app.view.pixel_from_world(app.session.obstacle_center(k)?);
         let sx = app.canvas.client_width() as f64 / app.canvas.width().max(1) as f64;
         let sy = app.canvas.client_height() as f64 / app.canvas.height().max(1) as f64;
         Some(vec![px.x * sx, px.y * sy])
     })
+}
+
+fn with_app<T>(f: impl FnOnce(&mut App) -> T) -> Result<T, JsValue> {
+    APP.with(|slot| {
+        let slot = slot.borrow();
+        let app = slot.as_ref().ok_or("the demo has not started")?;
+        let mut a = app
+            .try_borrow_mut()
+            .map_err(|_| JsValue::from_str("the demo is busy"))?;
+        Ok(f(&mut a))
+    })
+}
+
+fn js_err(e: crate::Error) -> JsValue {
+    JsValue::from_str(&e.to_string())
+}
+
+/// Names of the built-in scenarios.
+#[wasm_bindgen]
+pub fn preset_names() -> Vec<String> {
+    presets::names().into_iter().map(String::from).collect()
+}
+
+/// Load a preset (the current scene stays on error).
+#[wasm_bindgen]
+pub fn load_preset(name: &str) -> Result<(), JsValue> {
+    let sc = presets::preset(name).map_err(js_err)?;
+    with_app(|a| {
+        a.force_field = true;
+        a.session.load(sc)
+    })?
+    .map_err(js_err)
+}
+
+/// Load a scenario from JSON text; a malformed one is refused with a message naming the JSON
+/// path and the current scene is kept.
+#[wasm_bindgen]
+pub fn load_scenario_json(text: &str) -> Result<(), JsValue> {
+    let sc = crate::sim::scenario::Scenario::from_json(text).map_err(js_err)?;
+    with_app(|a| {
+        a.force_field = true;
+        a.session.load(sc)
+    })?
+    .map_err(js_err)
+}
+
+/// The current scenario (initial poses, obstacles as edited) as JSON.
+#[wasm_bindgen]
+pub fn scenario_json(pretty: bool) -> Result<String, JsValue> {
+    with_app(|a| {
+        let sc = a.session.current_scenario();
+        if pretty {
+            sc.to_json()
+        } else {
+            serde_json::to_string(&sc).unwrap_or_default()
+        }
+    })
+}
+
+/// Set one scenario value by JSON path (e.g. `control.k_leader`, `formation.distances[0][2]`)
+/// to a JSON value, and restart. Refused values keep the scene.
+#[wasm_bindgen]
+pub fn set_param(path: &str, value: &str) -> Result<(), JsValue> {
+    with_app(|a| {
+        a.force_field = true;
+        a.session.set_param(path, value)
+    })?
+    .map_err(js_err)
+}
+
+/// Pause or resume.
+#[wasm_bindgen]
+pub fn set_paused(paused: bool) -> Result<(), JsValue> {
+    with_app(|a| a.session.paused = paused)
+}
+
+/// Whether the simulation is paused.
+#[wasm_bindgen]
+pub fn is_paused() -> bool {
+    with_app(|a| a.session.paused).unwrap_or(false)
+}
+
+/// One simulation step (while paused).
+#[wasm_bindgen]
+pub fn step_once() -> Result<(), JsValue> {
+    with_app(|a| a.session.single_step())?.map_err(js_err)
+}
+
+/// Restart from the initial poses.
+#[wasm_bindgen]
+pub fn reset() -> Result<(), JsValue> {
+    with_app(|a| a.session.reset())?.map_err(js_err)
+}
+
+/// Simulation steps per displayed frame (time scale).
+#[wasm_bindgen]
+pub fn set_steps_per_frame(steps: u32) -> Result<(), JsValue> {
+    with_app(|a| a.session.steps_per_frame = steps.clamp(0, 50))
+}
+
+/// Switch a render layer on or off.
+#[wasm_bindgen]
+pub fn set_layer(name: &str, on: bool) -> Result<(), JsValue> {
+    with_app(|a| {
+        let l = &mut a.session.layers;
+        let slot = match name {
+            "speed" => &mut l.speed,
+            "streamlines" => &mut l.streamlines,
+            "obstacles" => &mut l.obstacles,
+            "contours" => &mut l.contours,
+            "laser" => &mut l.laser,
+            "robots" => &mut l.robots,
+            "trails" => &mut l.trails,
+            "target" => &mut l.target,
+            "path" => &mut l.predicted_path,
+            other => return Err(JsValue::from_str(&format!("unknown layer '{other}'"))),
+        };
+        *slot = on;
+        Ok(())
+    })?
+}
+
+/// Trajectories of the run so far as CSV.
+#[wasm_bindgen]
+pub fn trajectories_csv() -> Result<String, JsValue> {
+    with_app(|a| crate::session::trajectories_csv(&a.session.sim))
+}
+
+/// Inter-agent distances for the live plot, as JSON
+/// `{"t": [...], "series": [{"label", "desired", "values": [...]}], "speed": [...]}`, at most 600 samples.
+#[wasm_bindgen]
+pub fn plot_data() -> Result<String, JsValue> {
+    with_app(|a| {
+        let sim = &a.session.sim;
+        let log = &sim.log;
+        let stride = log.len().div_ceil(600).max(1);
+        let t: Vec<f64> = log.iter().step_by(stride).map(|r| r.time_s).collect();
+        let series: Vec<serde_json::Value> = sim
+            .scenario()
+            .formation
+            .distances
+            .iter()
+            .enumerate()
+            .map(|(k, &(i, j, want))| {
+                let values: Vec<f64> = log
+                    .iter()
+                    .step_by(stride)
+                    .map(|r| r.distances_m[k])
+                    .collect();
+                serde_json::json!({"label": format!("d{i}{j}"), "desired": want, "values": values})
+            })
+            .collect();
+        let speed: Vec<f64> = log
+            .iter()
+            .step_by(stride)
+            .map(|r| r.commands[0][0])
+            .collect();
+        serde_json::json!({"t": t, "series": series, "speed": speed}).to_string()
+    })
+}
+
+/// `[x, y, u, v, psi]` of the flow under a CSS-pixel position on the canvas.
+#[wasm_bindgen]
+pub fn field_at(css_x: f64, css_y: f64) -> Option<Vec<f64>> {
+    with_app(|a| {
+        let sx = a.canvas.width() as f64 / a.canvas.client_width().max(1) as f64;
+        let sy = a.canvas.height() as f64 / a.canvas.client_height().max(1) as f64;
+        let p = a.view.world_from_pixel(DVec2::new(css_x * sx, css_y * sy));
+        let (v, psi) = a.session.sim.flow().eval(p);
+        vec![p.x, p.y, v.x, v.y, psi]
+    })
+    .ok()
+}
+
+/// Bytes held by the renderer's growable GPU buffers (for leak checks).
+#[wasm_bindgen]
+pub fn gpu_bytes() -> f64 {
+    with_app(|a| a.renderer.allocated_bytes() as f64).unwrap_or(0.0)
 }

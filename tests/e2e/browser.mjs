@@ -14,7 +14,7 @@ if (!url || !["webgpu", "webgl2"].includes(mode) || !executablePath) {
 const expected = mode === "webgpu" ? "WebGPU" : "WebGL2";
 const args = [
   "--no-sandbox", "--disable-background-networking", "--disable-component-update", "--disable-sync",
-  "--no-first-run", "--enable-unsafe-swiftshader",
+  "--no-first-run", "--enable-unsafe-swiftshader", "--enable-precise-memory-info",
 ];
 if (mode === "webgpu") {
   args.push("--enable-unsafe-webgpu", "--enable-features=Vulkan", "--use-vulkan=swiftshader", "--use-angle=swiftshader");
@@ -135,6 +135,64 @@ try {
   writeFileSync(new URL(`${mode}-dragged.png`, outDir), after);
   const dragChange = changedFraction(before, decodePng(after));
   check(dragChange > 0.01, `the drag changes the picture (${(dragChange * 100).toFixed(1)} % of pixels)`);
+  // Changing a parameter changes the simulation: the desired side on the plot follows.
+  await page.fill('[data-path="formation.distances[2][2]"]', "0.4");
+  await page.dispatchEvent('[data-path="formation.distances[2][2]"]', "change");
+  await page.waitForTimeout(300);
+  const plotted = await page.evaluate(() => JSON.parse(window.panelnav.plot_data()).series.map((s) => s.desired));
+  check(plotted[2] === 0.4, `editing D12 changes the plotted desired side (${plotted})`);
+
+  // The URL restores the edited scene (the drag above and the D12 edit).
+  await page.waitForTimeout(400);
+  const sharedUrl = page.url();
+  const edited = await page.evaluate(() => JSON.parse(window.panelnav.scenario_json(false)));
+  const page2 = await browser.newPage({ viewport: { width: 1100, height: 800 } });
+  page2.on("console", (m) => { if (m.type() === "error") errors.push(`(reload) ${m.text()}`); });
+  await page2.goto(sharedUrl);
+  await page2.waitForFunction(() => window.panelnav !== undefined, null, { timeout: 90_000 });
+  const restored = await page2.evaluate(() => JSON.parse(window.panelnav.scenario_json(false)));
+  check(JSON.stringify(restored.obstacles) === JSON.stringify(edited.obstacles) && restored.formation.distances[2][2] === 0.4,
+    "the URL round-trip restores the edited scene");
+  await page2.close();
+
+  // A malformed import shows what is wrong and keeps the scene.
+  const beforeImport = await page.evaluate(() => window.panelnav.scenario_json(false));
+  await page.setInputFiles("#import", { name: "bad.json", mimeType: "application/json",
+    buffer: Buffer.from('{"target": [1, 3], "robots": [[1, 0.3, 0]], "obstacles": [{"polygon": [[0, 0], [1]]}]}') });
+  await page.waitForTimeout(300);
+  const importNote = await page.textContent("#dragnote");
+  const afterImport = await page.evaluate(() => window.panelnav.scenario_json(false));
+  check(importNote.includes("obstacles[0].polygon[1]"), `a malformed import names the bad value (${importNote})`);
+  check(afterImport === beforeImport, "a malformed import keeps the current scene");
+
+  // Soak: repeated random drags; GPU buffers and the JS heap stay bounded.
+  const soakMs = Number(process.env.PANELNAV_SOAK_MS ?? 60000);
+  const heap = () => page.evaluate(() => performance.memory?.usedJSHeapSize ?? 0);
+  const gpuBytes = () => page.evaluate(() => window.panelnav.gpu_bytes());
+  const heap0 = await heap(), gpu0 = await gpuBytes();
+  const tSoak = Date.now();
+  let drags = 0;
+  let seed = 12345;
+  const rand = () => ((seed = (seed * 1103515245 + 12345) % 2147483648) / 2147483648);
+  while (Date.now() - tSoak < soakMs) {
+    const k = Math.floor(rand() * 2);
+    const p = await page.evaluate((k) => window.panelnav.obstacleScreenPosition(k), k);
+    if (!p) break;
+    const sx = box.x + p[0], sy = box.y + p[1];
+    await page.mouse.move(sx, sy);
+    await page.mouse.down();
+    await page.mouse.move(sx + (rand() - 0.5) * 120, sy + (rand() - 0.5) * 120, { steps: 4 });
+    await page.mouse.up();
+    drags++;
+  }
+  const heap1 = await heap(), gpu1 = await gpuBytes();
+  console.log(`info [${mode}] soak: ${drags} drags in ${((Date.now() - tSoak) / 1000).toFixed(0)} s, JS heap ${(heap0 / 1e6).toFixed(1)} -> ${(heap1 / 1e6).toFixed(1)} MB, GPU buffers ${gpu0} -> ${gpu1} B`);
+  check(drags > 5, `the soak made drags (${drags})`);
+  check(gpu1 <= Math.max(gpu0 * 2, gpu0 + (1 << 20)), `GPU buffers stay bounded (${gpu0} -> ${gpu1} B)`);
+  check(heap1 < heap0 + 32e6, `JS heap stays bounded (${(heap0 / 1e6).toFixed(1)} -> ${(heap1 / 1e6).toFixed(1)} MB)`);
+  const banner2 = await page.$eval("#error", (e) => (e.hidden ? "" : e.textContent));
+  check(!banner2, `no error banner after the soak${banner2 ? `: ${banner2}` : ""}`);
+
   const solve = await page.textContent("#solvems");
   const frame = await page.textContent("#framems");
   const panels = await page.textContent("#panels");
