@@ -2,7 +2,7 @@
 //! cached by geometry so that moving robots and targets only cost a right-hand side.
 
 use super::body::Body;
-use super::elements::{self, PanelFrame};
+use super::elements;
 use super::flow::{Element, Flow, Sink};
 use crate::error::{Error, Result};
 use faer::Mat;
@@ -85,40 +85,99 @@ fn control_point(method: Method, a: DVec2, b: DVec2) -> (DVec2, DVec2) {
 
 /// Dense influence matrix of `bodies` for `method` (row = condition, column = unknown).
 pub fn assemble(method: Method, bodies: &[Body]) -> Mat<f64> {
+    match method {
+        Method::SourceVortex => assemble_source_vortex(bodies).0,
+        Method::LumpedVortex => assemble_lumped(bodies),
+    }
+}
+
+/// Source-panel influence matrix and, per body, the normal velocity its unit vortex sheet
+/// induces at every control point, in one pass.
+///
+/// Row by row, `ln r^2` and the angle of every vertex seen from the control point are computed
+/// once and shared by the two panels meeting there; a panel's subtended angle is then the
+/// difference of its end angles. This halves the transcendental calls of a per-entry
+/// [`elements::PanelFrame`] and yields the vortex columns for free.
+pub fn assemble_source_vortex(bodies: &[Body]) -> (Mat<f64>, Vec<Vec<f64>>) {
+    use std::f64::consts::{PI, TAU};
+    let panels = flatten(bodies);
+    let n = panels.len();
+    let controls: Vec<_> = panels
+        .iter()
+        .map(|&(a, b, _)| control_point(Method::SourceVortex, a, b))
+        .collect();
+    let tangents: Vec<DVec2> = panels
+        .iter()
+        .map(|&(a, b, _)| (b - a).normalize())
+        .collect();
+    let mut matrix = Mat::<f64>::zeros(n, n);
+    let mut vortex = vec![vec![0.0; n]; bodies.len()];
+    let max_vertices = bodies.iter().map(Body::panel_count).max().unwrap_or(0);
+    let mut ln_r2 = vec![0.0; max_vertices + 1];
+    let mut theta = vec![0.0; max_vertices + 1];
+    for (i, &(c, nrm)) in controls.iter().enumerate() {
+        let mut j = 0;
+        for (bi, body) in bodies.iter().enumerate() {
+            let m = body.panel_count();
+            for k in 0..=m {
+                let d = body.contour[k % m] - c;
+                ln_r2[k] = d.length_squared().max(elements::CORE_RADIUS2).ln();
+                theta[k] = d.y.atan2(d.x);
+            }
+            let mut vortex_sum = 0.0;
+            for k in 0..m {
+                if j == i {
+                    // Self-influence seen from outside: sigma/2 normal, no normal vortex part.
+                    matrix[(i, j)] = 0.5;
+                    j += 1;
+                    continue;
+                }
+                let t = tangents[j];
+                let mut beta = theta[k + 1] - theta[k];
+                if beta > PI {
+                    beta -= TAU;
+                } else if beta <= -PI {
+                    beta += TAU;
+                }
+                let u_s = (ln_r2[k] - ln_r2[k + 1]) / (4.0 * PI);
+                let v_s = beta / TAU;
+                let nt = nrm.dot(t);
+                let np = nrm.dot(DVec2::new(-t.y, t.x));
+                matrix[(i, j)] = u_s * nt + v_s * np;
+                vortex_sum += -v_s * nt + u_s * np;
+                j += 1;
+            }
+            vortex[bi][i] = vortex_sum;
+        }
+    }
+    (matrix, vortex)
+}
+
+fn assemble_lumped(bodies: &[Body]) -> Mat<f64> {
     let panels = flatten(bodies);
     let n = panels.len();
     let b = bodies.len();
     let controls: Vec<_> = panels
         .iter()
-        .map(|&(a, bb, _)| control_point(method, a, bb))
+        .map(|&(a, bb, _)| control_point(Method::LumpedVortex, a, bb))
         .collect();
-    match method {
-        Method::SourceVortex => Mat::from_fn(n, n, |i, j| {
-            if i == j {
-                return 0.5;
-            }
+    Mat::from_fn(n + b, n + b, |i, j| {
+        if i < n {
             let (c, nrm) = controls[i];
-            let (a, bb, _) = panels[j];
-            PanelFrame::new(c, a, bb).source_velocity().dot(nrm)
-        }),
-        Method::LumpedVortex => Mat::from_fn(n + b, n + b, |i, j| {
-            if i < n {
-                let (c, nrm) = controls[i];
-                if j < n {
-                    let (a, bb, _) = panels[j];
-                    elements::point_vortex(c, a.lerp(bb, 0.25), 1.0).0.dot(nrm)
-                } else {
-                    elements::point_source(c, bodies[j - n].interior, 1.0)
-                        .0
-                        .dot(nrm)
-                }
-            } else if j < n && panels[j].2 == i - n {
-                1.0
+            if j < n {
+                let (a, bb, _) = panels[j];
+                elements::point_vortex(c, a.lerp(bb, 0.25), 1.0).0.dot(nrm)
             } else {
-                0.0
+                elements::point_source(c, bodies[j - n].interior, 1.0)
+                    .0
+                    .dot(nrm)
             }
-        }),
-    }
+        } else if j < n && panels[j].2 == i - n {
+            1.0
+        } else {
+            0.0
+        }
+    })
 }
 
 fn flatten(bodies: &[Body]) -> Vec<(DVec2, DVec2, usize)> {
@@ -177,35 +236,15 @@ impl PanelSystem {
             .iter()
             .map(|&(a, b, _)| control_point(method, a, b))
             .collect();
-        let matrix = assemble(method, &bodies);
-        let n = matrix.nrows();
-        let vortex_normal = match method {
-            Method::SourceVortex => bodies
-                .iter()
-                .enumerate()
-                .map(|(bi, _)| {
-                    controls
-                        .iter()
-                        .enumerate()
-                        .map(|(i, &(c, nrm))| {
-                            panels
-                                .iter()
-                                .enumerate()
-                                .filter(|(j, p)| p.2 == bi && *j != i)
-                                .map(|(_, &(a, b, _))| {
-                                    PanelFrame::new(c, a, b).vortex_velocity().dot(nrm)
-                                })
-                                .sum()
-                        })
-                        .collect()
-                })
-                .collect(),
-            Method::LumpedVortex => Vec::new(),
+        let (matrix, vortex_normal) = match method {
+            Method::SourceVortex => assemble_source_vortex(&bodies),
+            Method::LumpedVortex => (assemble_lumped(&bodies), Vec::new()),
         };
+        let n = matrix.nrows();
+        let lu = matrix.partial_piv_lu();
         let condition = if n == 0 {
             1.0
         } else {
-            let lu = matrix.partial_piv_lu();
             norm1(&matrix) * inverse_norm1_estimate(&lu, n)
         };
         if !(condition.is_finite() && condition < MAX_CONDITION) {
@@ -214,7 +253,6 @@ impl PanelSystem {
                 condition,
             });
         }
-        let lu = matrix.partial_piv_lu();
         Ok(PanelSystem {
             method,
             bodies,

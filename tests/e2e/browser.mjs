@@ -144,15 +144,17 @@ try {
 
   // The URL restores the edited scene (the drag above and the D12 edit).
   await page.waitForTimeout(400);
-  const sharedUrl = page.url();
+  const sharedUrl = await page.evaluate(() => location.href);
   const edited = await page.evaluate(() => JSON.parse(window.panelnav.scenario_json(false)));
   const page2 = await browser.newPage({ viewport: { width: 1100, height: 800 } });
   page2.on("console", (m) => { if (m.type() === "error") errors.push(`(reload) ${m.text()}`); });
   await page2.goto(sharedUrl);
   await page2.waitForFunction(() => window.panelnav !== undefined, null, { timeout: 90_000 });
   const restored = await page2.evaluate(() => JSON.parse(window.panelnav.scenario_json(false)));
+  const banner3 = await page2.$eval("#error", (e) => (e.hidden ? "" : e.textContent));
+  if (banner3) console.log(`info [${mode}] reload banner: ${banner3}; url length ${sharedUrl.length}`);
   check(JSON.stringify(restored.obstacles) === JSON.stringify(edited.obstacles) && restored.formation.distances[2][2] === 0.4,
-    "the URL round-trip restores the edited scene");
+    `the URL round-trip restores the edited scene${JSON.stringify(restored.obstacles) === JSON.stringify(edited.obstacles) ? "" : `: ${JSON.stringify(restored.obstacles[0])} vs ${JSON.stringify(edited.obstacles[0])}`} (D12 ${restored.formation.distances[2][2]})`);
   await page2.close();
 
   // A malformed import shows what is wrong and keeps the scene.
