@@ -179,35 +179,11 @@ fn parse_layers(spec: Option<&str>) -> Result<Layers> {
     let Some(spec) = spec else {
         return Ok(Layers::default());
     };
-    let mut l = Layers {
-        speed: false,
-        streamlines: false,
-        obstacles: false,
-        contours: false,
-        laser: false,
-        robots: false,
-        trails: false,
-        target: false,
-        predicted_path: false,
-    };
+    let mut layers = Layers::none();
     for name in spec.split(',').map(str::trim).filter(|s| !s.is_empty()) {
-        let slot = match name {
-            "speed" => &mut l.speed,
-            "streamlines" => &mut l.streamlines,
-            "obstacles" => &mut l.obstacles,
-            "contours" => &mut l.contours,
-            "laser" => &mut l.laser,
-            "robots" => &mut l.robots,
-            "trails" => &mut l.trails,
-            "target" => &mut l.target,
-            "path" => &mut l.predicted_path,
-            other => bail!(
-                "--layers: unknown layer '{other}' (speed, streamlines, obstacles, contours, laser, robots, trails, target, path)"
-            ),
-        };
-        *slot = true;
+        layers.set(name, true).context("--layers")?;
     }
-    Ok(l)
+    Ok(layers)
 }
 
 /// `panelnav render`.
@@ -492,20 +468,7 @@ pub fn bench_render(width: u32, height: u32) -> Result<()> {
                 1,
                 path,
             );
-            let target = gpu.device.create_texture(&wgpu::TextureDescriptor {
-                label: Some("bench target"),
-                size: wgpu::Extent3d {
-                    width,
-                    height,
-                    depth_or_array_layers: 1,
-                },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: panelnav::render::headless::TARGET_FORMAT,
-                usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
-                view_formats: &[],
-            });
+            let target = panelnav::render::headless::target_texture(&gpu.device, width, height);
             let target_view = target.create_view(&Default::default());
             let layers = Layers::default();
             let mut run = |full: bool| -> Result<f64> {

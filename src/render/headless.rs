@@ -186,20 +186,7 @@ impl HeadlessGpu {
         let view = frame_view(frame, width, height);
         let mut renderer = self.renderer(width, height, path)?;
         renderer.update(&self.device, &self.queue, frame, &view, layers, true);
-        let target = self.device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("headless target"),
-            size: wgpu::Extent3d {
-                width,
-                height,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: TARGET_FORMAT,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-            view_formats: &[],
-        });
+        let target = target_texture(&self.device, width, height);
         let mut encoder = self.device.create_command_encoder(&Default::default());
         renderer.render(&mut encoder, &target.create_view(&Default::default()));
         let rgba = self.read_texture(encoder, &target, 4, |row| row.to_vec())?;
@@ -277,6 +264,24 @@ impl HeadlessGpu {
         buffer.unmap();
         Ok(out)
     }
+}
+
+/// A render target for headless frames that can be copied back to the CPU.
+pub fn target_texture(device: &wgpu::Device, width: u32, height: u32) -> wgpu::Texture {
+    device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("headless target"),
+        size: wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: TARGET_FORMAT,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+        view_formats: &[],
+    })
 }
 
 /// IEEE half to single precision.

@@ -47,6 +47,59 @@ impl Default for Layers {
     }
 }
 
+impl Layers {
+    /// Names accepted by [`Layers::set`], in drawing order.
+    pub const NAMES: [&'static str; 9] = [
+        "speed",
+        "streamlines",
+        "obstacles",
+        "contours",
+        "laser",
+        "robots",
+        "trails",
+        "target",
+        "path",
+    ];
+
+    /// Every layer off.
+    pub fn none() -> Self {
+        Layers {
+            speed: false,
+            streamlines: false,
+            obstacles: false,
+            contours: false,
+            laser: false,
+            robots: false,
+            trails: false,
+            target: false,
+            predicted_path: false,
+        }
+    }
+
+    /// Switch the layer called `name` (one of [`Layers::NAMES`]).
+    pub fn set(&mut self, name: &str, on: bool) -> crate::Result<()> {
+        let slot = match name {
+            "speed" => &mut self.speed,
+            "streamlines" => &mut self.streamlines,
+            "obstacles" => &mut self.obstacles,
+            "contours" => &mut self.contours,
+            "laser" => &mut self.laser,
+            "robots" => &mut self.robots,
+            "trails" => &mut self.trails,
+            "target" => &mut self.target,
+            "path" => &mut self.predicted_path,
+            other => {
+                return Err(crate::Error::InvalidArgument(format!(
+                    "unknown layer '{other}' (known: {})",
+                    Self::NAMES.join(", ")
+                )));
+            }
+        };
+        *slot = on;
+        Ok(())
+    }
+}
+
 /// One overlay vertex: world position (m) and sRGB colour with alpha.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]

@@ -86,14 +86,17 @@ impl Perception {
             .collect()
     }
 
+    /// The convex hull of the cluster grown by the inflation radius: the hull of discs around
+    /// the hull's vertices (the Minkowski sum with a disc, arcs sampled at the arc step). Unlike
+    /// an offset polygon this is valid for any input, a single point or a straight wall included.
     fn inflated_hull(&self, pts: &[DVec2]) -> Vec<DVec2> {
-        let hull = geometry::convex_hull(pts);
         let r = self.inflation_m.max(1e-3);
-        if hull.len() == 1 {
-            let n = crate::panel::body::circle_segments(r, self.arc_step_m);
-            return geometry::circle_polygon(hull[0], r, n, 0.0);
-        }
-        geometry::inflate(&hull, r, self.arc_step_m).unwrap_or(hull)
+        let n = crate::panel::body::circle_segments(r, self.arc_step_m);
+        let discs: Vec<DVec2> = geometry::convex_hull(pts)
+            .iter()
+            .flat_map(|&c| geometry::circle_polygon(c, r, n, 0.0))
+            .collect();
+        geometry::convex_hull(&discs)
     }
 }
 

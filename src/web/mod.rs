@@ -504,23 +504,7 @@ pub fn set_steps_per_frame(steps: u32) -> Result<(), JsValue> {
 /// Switch a render layer on or off.
 #[wasm_bindgen]
 pub fn set_layer(name: &str, on: bool) -> Result<(), JsValue> {
-    with_app(|a| {
-        let l = &mut a.session.layers;
-        let slot = match name {
-            "speed" => &mut l.speed,
-            "streamlines" => &mut l.streamlines,
-            "obstacles" => &mut l.obstacles,
-            "contours" => &mut l.contours,
-            "laser" => &mut l.laser,
-            "robots" => &mut l.robots,
-            "trails" => &mut l.trails,
-            "target" => &mut l.target,
-            "path" => &mut l.predicted_path,
-            other => return Err(JsValue::from_str(&format!("unknown layer '{other}'"))),
-        };
-        *slot = on;
-        Ok(())
-    })?
+    with_app(|a| a.session.layers.set(name, on))?.map_err(js_err)
 }
 
 /// Trajectories of the run so far as CSV.
