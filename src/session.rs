@@ -13,10 +13,26 @@ pub const PICK_SLACK_M: f64 = 0.03;
 /// Pause after the goal is reached before the run restarts (ms).
 pub const RESTART_AFTER_MS: f64 = 2500.0;
 
+/// What a pointer drag moves.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DragTarget {
+    /// True obstacle `k`.
+    Obstacle(usize),
+    /// The target.
+    Target,
+    /// Robot `k` (only while paused).
+    Robot(usize),
+}
+
 struct Drag {
-    obstacle: usize,
+    what: DragTarget,
     last_world: DVec2,
 }
+
+/// Size of the box a double-click adds (m).
+pub const NEW_BOX_HALF_M: f64 = 0.12;
+/// Radius of the circle a shift-double-click adds (m).
+pub const NEW_CIRCLE_M: f64 = 0.12;
 
 /// A simulation being watched and edited.
 pub struct Session {
@@ -31,6 +47,8 @@ pub struct Session {
     /// Simulation steps per displayed frame.
     pub steps_per_frame: u32,
     drag: Option<Drag>,
+    /// The obstacle last picked (for keyboard rotate and delete).
+    pub selected: Option<usize>,
     flow_version: usize,
     predicted: Vec<DVec2>,
     finished_at: Option<f64>,
@@ -48,6 +66,7 @@ impl Session {
             paused: false,
             steps_per_frame: 2,
             drag: None,
+            selected: None,
             flow_version: usize::MAX,
             predicted: Vec::new(),
             finished_at: None,
@@ -73,13 +92,15 @@ impl Session {
         self.flow_version = usize::MAX;
         self.finished_at = None;
         self.drag = None;
+        self.selected = None;
         Ok(())
     }
 
-    /// The scenario as it is now: the initial poses with the obstacles as edited.
+    /// The scenario as it is now: the initial poses with the obstacles and target as edited.
     pub fn current_scenario(&self) -> Scenario {
         let mut sc = self.initial.clone();
         sc.obstacles = self.sim.scenario().obstacles.clone();
+        sc.target = self.sim.scenario().target;
         sc
     }
 
@@ -98,11 +119,9 @@ impl Session {
         self.load(sc)
     }
 
-    /// Restart from the initial poses, keeping the current obstacles.
+    /// Restart from the initial poses, keeping the current obstacles and target.
     pub fn reset(&mut self) -> Result<()> {
-        let mut sc = self.initial.clone();
-        sc.obstacles = self.sim.scenario().obstacles.clone();
-        self.sim = Self::simulation(sc, self.clock)?;
+        self.sim = Self::simulation(self.current_scenario(), self.clock)?;
         self.flow_version = usize::MAX;
         self.finished_at = None;
         Ok(())
@@ -140,6 +159,11 @@ impl Session {
         changed
     }
 
+    /// The leader's predicted path (the streamline from its position) as last traced.
+    pub fn predicted(&self) -> &[DVec2] {
+        &self.predicted
+    }
+
     /// The frame to draw now.
     pub fn frame(&self) -> Frame {
         Frame::from_simulation(&self.sim, self.predicted.clone())
@@ -158,10 +182,32 @@ impl Session {
             .map(|(k, _)| k)
     }
 
-    /// Start dragging the obstacle under `p`; returns whether one was picked.
+    /// What a press at `p` would drag: the target, a robot (while paused), or an obstacle.
+    pub fn pick_drag(&self, p: DVec2) -> Option<DragTarget> {
+        let sc = self.sim.scenario();
+        if sc.target.0.distance(p) < 1.5 * sc.robot_radius.max(0.04) {
+            return Some(DragTarget::Target);
+        }
+        if self.paused
+            && let Some(k) = self
+                .sim
+                .robots()
+                .iter()
+                .position(|r| r.position.distance(p) < sc.robot_radius)
+        {
+            return Some(DragTarget::Robot(k));
+        }
+        self.pick(p).map(DragTarget::Obstacle)
+    }
+
+    /// Start a drag at `p`; returns whether something was picked.
     pub fn begin_drag(&mut self, p: DVec2) -> bool {
-        self.drag = self.pick(p).map(|obstacle| Drag {
-            obstacle,
+        let what = self.pick_drag(p);
+        if let Some(DragTarget::Obstacle(k)) = what {
+            self.selected = Some(k);
+        }
+        self.drag = what.map(|what| Drag {
+            what,
             last_world: p,
         });
         self.drag.is_some()
@@ -172,28 +218,32 @@ impl Session {
         self.drag.is_some()
     }
 
-    /// Move the dragged obstacle with the pointer to `p`; the world edit re-plans at once. An
-    /// edit the scenario rules refuse (a robot or the target would end up inside) leaves the
-    /// world as it was and returns the reason.
+    /// Move what is being dragged with the pointer to `p`; the world edit re-plans at once. An
+    /// edit the scenario rules refuse (a robot or the target would end up inside an obstacle)
+    /// leaves the world as it was and returns the reason.
     pub fn drag_to(&mut self, p: DVec2) -> Result<()> {
-        let Some(drag) = &mut self.drag else {
+        let Some(drag) = &self.drag else {
             return Ok(());
         };
         let delta = p - drag.last_world;
         if delta.length() < 1e-6 {
             return Ok(());
         }
-        let k = drag.obstacle;
-        let mut moved = self
-            .sim
-            .scenario()
-            .obstacles
-            .get(k)
-            .cloned()
-            .ok_or_else(|| Error::InvalidArgument(format!("no obstacle {k}")))?;
-        moved.translate(delta);
-        self.sim.set_obstacle(k, moved)?;
-        drag.last_world = p;
+        match drag.what {
+            DragTarget::Obstacle(k) => {
+                let mut moved = self.obstacle(k)?;
+                moved.translate(delta);
+                self.sim.set_obstacle(k, moved)?;
+            }
+            DragTarget::Target => self.sim.set_target(self.sim.scenario().target.0 + delta)?,
+            DragTarget::Robot(k) => {
+                let pos = self.sim.robots()[k].position + delta;
+                self.sim.set_robot_position(k, pos)?;
+            }
+        }
+        if let Some(d) = &mut self.drag {
+            d.last_world = p;
+        }
         self.refresh();
         Ok(())
     }
@@ -201,6 +251,57 @@ impl Session {
     /// End the drag.
     pub fn end_drag(&mut self) {
         self.drag = None;
+    }
+
+    fn obstacle(&self, k: usize) -> Result<crate::sim::scenario::ObstacleSpec> {
+        self.sim
+            .scenario()
+            .obstacles
+            .get(k)
+            .cloned()
+            .ok_or_else(|| Error::InvalidArgument(format!("no obstacle {k}")))
+    }
+
+    /// Rotate obstacle `k` by `angle` (rad) about its centroid.
+    pub fn rotate_obstacle(&mut self, k: usize, angle: f64) -> Result<()> {
+        let mut o = self.obstacle(k)?;
+        o.rotate(angle);
+        self.sim.set_obstacle(k, o)?;
+        self.selected = Some(k);
+        self.refresh();
+        Ok(())
+    }
+
+    /// Add a box (or a circle) centred at `p`.
+    pub fn add_obstacle_at(&mut self, p: DVec2, circle: bool) -> Result<()> {
+        use crate::sim::scenario::{CircleSpec, ObstacleSpec, P2};
+        let o = if circle {
+            ObstacleSpec::Circle(CircleSpec {
+                center: P2(p),
+                radius: NEW_CIRCLE_M,
+            })
+        } else {
+            let h = NEW_BOX_HALF_M;
+            ObstacleSpec::Polygon(
+                [(-h, -h), (h, -h), (h, h), (-h, h)]
+                    .iter()
+                    .map(|&(x, y)| P2(p + DVec2::new(x, y)))
+                    .collect(),
+            )
+        };
+        self.sim.add_obstacle(o)?;
+        self.selected = Some(self.sim.scenario().obstacles.len() - 1);
+        self.refresh();
+        Ok(())
+    }
+
+    /// Delete obstacle `k`.
+    pub fn delete_obstacle(&mut self, k: usize) -> Result<()> {
+        self.sim.remove_obstacle(k)?;
+        self.selected = None;
+        self.drag = None;
+        self.refresh();
+        Ok(())
     }
 
     /// The world-space centre of obstacle `k`.
@@ -294,6 +395,53 @@ mod tests {
         assert!(s.set_param("control.k_leader", "-1").is_err());
         assert!(s.set_param("control.no_such", "1").is_err());
         assert_eq!(s.sim.scenario().control.k_leader, 1.0);
+    }
+
+    #[test]
+    fn add_rotate_delete_and_drag_target_and_robot() {
+        let mut s = Session::new(presets::preset("paper-fig4").unwrap(), None).unwrap();
+        s.add_obstacle_at(DVec2::new(0.4, 2.8), false).unwrap();
+        assert_eq!(s.sim.scenario().obstacles.len(), 3);
+        s.rotate_obstacle(2, 0.3).unwrap();
+        let c = s.obstacle_center(2).unwrap();
+        assert!(
+            c.distance(DVec2::new(0.4, 2.8)) < 1e-9,
+            "rotation keeps the centroid"
+        );
+        s.delete_obstacle(2).unwrap();
+        assert_eq!(s.sim.scenario().obstacles.len(), 2);
+        // Adding a box on the leader is refused.
+        assert!(
+            s.add_obstacle_at(s.sim.robots()[0].position, false)
+                .is_err()
+        );
+        assert_eq!(s.sim.scenario().obstacles.len(), 2);
+        // The target follows the pointer; a robot only while paused.
+        let t = s.sim.scenario().target.0;
+        assert_eq!(s.pick_drag(t), Some(DragTarget::Target));
+        assert!(s.begin_drag(t));
+        s.drag_to(t + DVec2::new(0.3, -0.2)).unwrap();
+        s.end_drag();
+        assert!(
+            s.sim
+                .scenario()
+                .target
+                .0
+                .distance(t + DVec2::new(0.3, -0.2))
+                < 1e-12
+        );
+        let r = s.sim.robots()[1].position;
+        assert_ne!(s.pick_drag(r), Some(DragTarget::Robot(1)));
+        s.paused = true;
+        assert_eq!(s.pick_drag(r), Some(DragTarget::Robot(1)));
+        s.begin_drag(r);
+        s.drag_to(r + DVec2::new(-0.1, 0.05)).unwrap();
+        assert!(
+            s.sim.robots()[1]
+                .position
+                .distance(r + DVec2::new(-0.1, 0.05))
+                < 1e-12
+        );
     }
 
     #[test]

@@ -73,6 +73,12 @@ function drawPlot() {
     g.fillStyle = COLORS[k % COLORS.length]; g.fillText(s.label, L + 8 + 40 * k, T + 14);
   });
   if (!d.series.length) { g.fillStyle = "#9aa3b2"; g.fillText("one robot: no formation", L + 10, T + 20); }
+  // Leader speed on its own scale (right edge), in grey.
+  const vMax = Math.max(1e-3, ...d.speed) * 1.15;
+  g.strokeStyle = "#8a93a3"; g.setLineDash([]); g.beginPath();
+  d.speed.forEach((v, i) => { const y = T + H - (v / vMax) * H; i ? g.lineTo(X(d.t[i]), y) : g.moveTo(X(d.t[i]), y); });
+  g.stroke();
+  g.fillStyle = "#8a93a3"; g.fillText(`leader speed (max ${(vMax / 1.15 * 100).toFixed(1)} cm/s)`, L + W - 190, T + 14);
 }
 
 // --- files ---------------------------------------------------------------------------------
@@ -110,7 +116,8 @@ async function main() {
     e.target.value = "";
   });
   const canvas = $("view");
-  canvas.addEventListener("pointerup", saveToUrl);
+  for (const ev of ["pointerup", "wheel", "dblclick", "contextmenu"]) canvas.addEventListener(ev, saveToUrl);
+  window.addEventListener("keydown", (e) => { if (["Delete", "Backspace", "q", "e"].includes(e.key)) saveToUrl(); });
   canvas.addEventListener("pointermove", (e) => {
     const f = pn.field_at(e.offsetX, e.offsetY);
     if (f) $("probe").textContent = `(${f[0].toFixed(2)}, ${f[1].toFixed(2)}) m   u ${f[2].toFixed(3)}  v ${f[3].toFixed(3)} m/s   psi ${f[4].toFixed(3)} m²/s`;

@@ -232,36 +232,96 @@ impl Simulation {
         &self.planner
     }
 
-    /// Replace obstacle `k` (an edit of the true world: re-plans at once). On a geometry error
-    /// the edit is rolled back and the previous world kept.
-    pub fn set_obstacle(&mut self, k: usize, obstacle: scenario::ObstacleSpec) -> Result<()> {
-        let slot = self
-            .scenario
-            .obstacles
-            .get_mut(k)
-            .ok_or_else(|| Error::InvalidArgument(format!("no obstacle {k}")))?;
-        let shape = obstacle.shape();
-        if let Some(r) = self
-            .robots
-            .iter()
-            .position(|r| shape.signed_distance(r.position) < self.scenario.robot_radius)
-        {
-            return Err(Error::InvalidArgument(format!(
-                "obstacle {k} would overlap robot {r}"
-            )));
-        }
-        let old = std::mem::replace(slot, obstacle);
-        let check = self.scenario.validate().and_then(|_| {
-            self.world_dirty = true;
-            self.sense_and_plan()
-        });
-        if let Err(e) = check {
-            self.scenario.obstacles[k] = old;
+    /// Apply an edit of the true world (obstacles, target, robot positions) and re-plan at once.
+    /// The result must satisfy the scenario rules and keep every robot's current body clear of
+    /// every obstacle; otherwise the world is restored and the reason returned.
+    pub fn edit_world(
+        &mut self,
+        edit: impl FnOnce(&mut Scenario, &mut [Unicycle]) -> Result<()>,
+    ) -> Result<()> {
+        let saved = (self.scenario.clone(), self.robots.clone());
+        let result = edit(&mut self.scenario, &mut self.robots)
+            .and_then(|()| self.check_world())
+            .and_then(|()| {
+                self.world_dirty = true;
+                self.sense_and_plan()
+            });
+        if let Err(e) = result {
+            (self.scenario, self.robots) = saved;
             self.world_dirty = true;
             let _ = self.sense_and_plan();
             return Err(e);
         }
         Ok(())
+    }
+
+    fn check_world(&self) -> Result<()> {
+        self.scenario.validate()?;
+        for (r, robot) in self.robots.iter().enumerate() {
+            if !self.scenario.arena.contains(robot.position) {
+                return Err(Error::InvalidArgument(format!(
+                    "robot {r} would leave the arena"
+                )));
+            }
+            for (k, o) in self.scenario.obstacles.iter().enumerate() {
+                if o.shape().signed_distance(robot.position) < self.scenario.robot_radius {
+                    return Err(Error::InvalidArgument(format!(
+                        "obstacle {k} would overlap robot {r}"
+                    )));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Replace obstacle `k` (see [`Simulation::edit_world`]).
+    pub fn set_obstacle(&mut self, k: usize, obstacle: scenario::ObstacleSpec) -> Result<()> {
+        self.edit_world(|sc, _| {
+            let slot = sc
+                .obstacles
+                .get_mut(k)
+                .ok_or_else(|| Error::InvalidArgument(format!("no obstacle {k}")))?;
+            *slot = obstacle;
+            Ok(())
+        })
+    }
+
+    /// Add an obstacle (see [`Simulation::edit_world`]).
+    pub fn add_obstacle(&mut self, obstacle: scenario::ObstacleSpec) -> Result<()> {
+        self.edit_world(|sc, _| {
+            sc.obstacles.push(obstacle);
+            Ok(())
+        })
+    }
+
+    /// Remove obstacle `k` (see [`Simulation::edit_world`]).
+    pub fn remove_obstacle(&mut self, k: usize) -> Result<()> {
+        self.edit_world(|sc, _| {
+            if k >= sc.obstacles.len() {
+                return Err(Error::InvalidArgument(format!("no obstacle {k}")));
+            }
+            sc.obstacles.remove(k);
+            Ok(())
+        })
+    }
+
+    /// Move the target (see [`Simulation::edit_world`]).
+    pub fn set_target(&mut self, target: DVec2) -> Result<()> {
+        self.edit_world(|sc, _| {
+            sc.target = scenario::P2(target);
+            Ok(())
+        })
+    }
+
+    /// Move robot `k` to `position` (see [`Simulation::edit_world`]).
+    pub fn set_robot_position(&mut self, k: usize, position: DVec2) -> Result<()> {
+        self.edit_world(|_, robots| {
+            let r = robots
+                .get_mut(k)
+                .ok_or_else(|| Error::InvalidArgument(format!("no robot {k}")))?;
+            r.position = position;
+            Ok(())
+        })
     }
 
     fn now_ms(&self) -> f64 {

@@ -151,6 +151,16 @@ impl ObstacleSpec {
         }
     }
 
+    /// Rotate the obstacle by `angle` (rad) about its centroid (a circle is unchanged).
+    pub fn rotate(&mut self, angle: f64) {
+        if let ObstacleSpec::Polygon(p) = self {
+            let pts: Vec<DVec2> = p.iter().map(|q| q.0).collect();
+            let c = crate::geometry::centroid(&pts);
+            let rot = DVec2::from_angle(angle);
+            p.iter_mut().for_each(|q| q.0 = c + rot.rotate(q.0 - c));
+        }
+    }
+
     /// Move the obstacle by `delta` (m).
     pub fn translate(&mut self, delta: DVec2) {
         match self {

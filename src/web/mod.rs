@@ -26,6 +26,14 @@ fn set_text(id: &str, text: &str) {
     }
 }
 
+/// Show the outcome of an edit in the note line: empty when it worked, the reason when refused.
+fn report(result: crate::Result<()>) {
+    set_text(
+        "dragnote",
+        &result.err().map(|e| e.to_string()).unwrap_or_default(),
+    );
+}
+
 /// Show a message in the page's error banner (and keep it there).
 pub fn show_error(message: &str) {
     if let Some(el) = document().ok().and_then(|d| d.get_element_by_id("error")) {
@@ -114,6 +122,12 @@ async fn init_gpu(canvas: &web_sys::HtmlCanvasElement) -> Result<Gpu, String> {
     device.on_uncaptured_error(std::sync::Arc::new(|e| {
         show_error(&format!("GPU error: {e}"))
     }));
+    device.set_device_lost_callback(|reason, message| {
+        show_error(&format!(
+            "The GPU device was lost ({reason:?}: {message}). Reload the page to start again; \
+             the scene is kept in the address bar."
+        ));
+    });
     let caps = surface.get_capabilities(&adapter);
     let format = caps
         .formats
@@ -229,12 +243,18 @@ impl App {
         let panels: usize = sim.bodies().iter().map(|b| b.panel_count()).sum();
         set_text("panels", &panels.to_string());
         let last = sim.events.last().map_or(0.0, |e| e.solve_ms);
-        set_text("solvems", &format!("{last:.2} ms"));
+        set_text(
+            "solvems",
+            &format!(
+                "{last:.2} ms (mean {:.2} ms)",
+                sim.timing(0.0).mean_replan_ms
+            ),
+        );
         set_text("framems", &format!("{:.1} ms", self.frame_ms));
         set_text("status", self.session.status_text());
     }
 
-    fn world_from_event(&self, e: &web_sys::PointerEvent) -> DVec2 {
+    fn world_from_mouse(&self, e: &web_sys::MouseEvent) -> DVec2 {
         let sx = self.canvas.width() as f64 / (self.canvas.client_width().max(1) as f64);
         let sy = self.canvas.height() as f64 / (self.canvas.client_height().max(1) as f64);
         self.view.world_from_pixel(DVec2::new(
@@ -315,7 +335,7 @@ pub async fn start(preset: Option<String>) -> Result<(), JsValue> {
         "pointerdown",
         &app,
         |a, e: web_sys::PointerEvent| {
-            let p = a.world_from_event(&e);
+            let p = a.world_from_mouse(&e);
             if a.session.begin_drag(p) {
                 let _ = a.canvas.set_pointer_capture(e.pointer_id());
                 e.prevent_default();
@@ -328,7 +348,7 @@ pub async fn start(preset: Option<String>) -> Result<(), JsValue> {
         &app,
         |a, e: web_sys::PointerEvent| {
             if a.session.dragging() {
-                let p = a.world_from_event(&e);
+                let p = a.world_from_mouse(&e);
                 // A refused edit (a robot or the target would end up inside) keeps the old world.
                 let note = a
                     .session
@@ -345,6 +365,30 @@ pub async fn start(preset: Option<String>) -> Result<(), JsValue> {
             a.session.end_drag()
         })?;
     }
+    // Wheel over an obstacle rotates it (5 degrees a notch).
+    listen(target, "wheel", &app, |a, e: web_sys::WheelEvent| {
+        let p = a.world_from_mouse(&e);
+        if let Some(k) = a.session.pick(p) {
+            e.prevent_default();
+            let angle = 5f64.to_radians() * e.delta_y().signum();
+            report(a.session.rotate_obstacle(k, angle));
+        }
+    })?;
+    // Double-click on free space adds a box (with shift: a circle).
+    listen(target, "dblclick", &app, |a, e: web_sys::MouseEvent| {
+        let p = a.world_from_mouse(&e);
+        if a.session.pick(p).is_none() {
+            report(a.session.add_obstacle_at(p, e.shift_key()));
+        }
+    })?;
+    // Right-click on an obstacle deletes it.
+    listen(target, "contextmenu", &app, |a, e: web_sys::MouseEvent| {
+        let p = a.world_from_mouse(&e);
+        if let Some(k) = a.session.pick(p) {
+            e.prevent_default();
+            report(a.session.delete_obstacle(k));
+        }
+    })?;
     let win = window()?;
     listen(
         win.as_ref(),
@@ -358,11 +402,19 @@ pub async fn start(preset: Option<String>) -> Result<(), JsValue> {
                 }
                 "r" => a.session.reset(),
                 "s" if a.session.paused => a.session.single_step(),
+                "Delete" | "Backspace" => match a.session.selected {
+                    Some(k) => a.session.delete_obstacle(k),
+                    None => Ok(()),
+                },
+                "q" | "e" => match a.session.selected {
+                    Some(k) => a
+                        .session
+                        .rotate_obstacle(k, if e.key() == "q" { 0.087 } else { -0.087 }),
+                    None => Ok(()),
+                },
                 _ => Ok(()),
             };
-            if let Err(err) = result {
-                show_error(&err.to_string());
-            }
+            report(result);
         },
     )?;
     // The animation loop: a closure that re-schedules itself.
@@ -563,4 +615,16 @@ pub fn field_at(css_x: f64, css_y: f64) -> Option<Vec<f64>> {
 #[wasm_bindgen]
 pub fn gpu_bytes() -> f64 {
     with_app(|a| a.renderer.allocated_bytes() as f64).unwrap_or(0.0)
+}
+
+/// The leader's predicted path as a flat `[x0, y0, x1, y1, ...]` list (m).
+#[wasm_bindgen]
+pub fn predicted_path() -> Result<Vec<f64>, JsValue> {
+    with_app(|a| {
+        a.session
+            .predicted()
+            .iter()
+            .flat_map(|p| [p.x, p.y])
+            .collect()
+    })
 }

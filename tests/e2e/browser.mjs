@@ -118,6 +118,7 @@ try {
   const pos = await page.evaluate(() => window.panelnav?.obstacleScreenPosition(0) ?? null);
   const box = await canvas.boundingBox();
   check(pos && pos.length === 2, `obstacle 0 has a screen position (${pos ? Array.from(pos).map((v) => v.toFixed(0)) : pos})`);
+  const pathBefore = Array.from(await page.evaluate(() => window.panelnav.predicted_path()));
   const before = decodePng(await canvas.screenshot());
   const [px, py] = pos && pos.length === 2 ? Array.from(pos) : [box.width / 2, box.height / 2];
   const x0 = box.x + px, y0 = box.y + py;
@@ -131,6 +132,9 @@ try {
   await page.waitForTimeout(800);
   const replansAfter = Number(await page.textContent("#replans"));
   check(replansAfter > replansBefore, `dragging obstacle 0 re-plans (${replansBefore} -> ${replansAfter})`);
+  const pathAfter = Array.from(await page.evaluate(() => window.panelnav.predicted_path()));
+  check(pathAfter.length > 0 && JSON.stringify(pathAfter) !== JSON.stringify(pathBefore),
+    `the drag changes the leader's predicted path (${pathBefore.length / 2} -> ${pathAfter.length / 2} points)`);
   const after = await canvas.screenshot();
   writeFileSync(new URL(`${mode}-dragged.png`, outDir), after);
   const dragChange = changedFraction(before, decodePng(after));
@@ -194,6 +198,13 @@ try {
   check(heap1 < heap0 + 32e6, `JS heap stays bounded (${(heap0 / 1e6).toFixed(1)} -> ${(heap1 / 1e6).toFixed(1)} MB)`);
   const banner2 = await page.$eval("#error", (e) => (e.hidden ? "" : e.textContent));
   check(!banner2, `no error banner after the soak${banner2 ? `: ${banner2}` : ""}`);
+
+  // Timing of a 682-panel scene (measured and reported, not asserted).
+  await page.evaluate(() => { window.panelnav.set_param("sensor.known_map", "true"); window.panelnav.set_param("flow.panel_length", "0.0063"); });
+  await page.waitForTimeout(4000);
+  console.log(`info [${mode}] dense scene: panels ${await page.textContent("#panels")}, re-plan ${await page.textContent("#solvems")}, frame ${await page.textContent("#framems")}`);
+  await page.evaluate(() => window.panelnav.load_preset("paper-fig4"));
+  await page.waitForTimeout(2000);
 
   const solve = await page.textContent("#solvems");
   const frame = await page.textContent("#framems");
