@@ -15,9 +15,8 @@ use std::path::Path;
 /// `panelnav sim`.
 pub fn sim(scenario: Scenario, kind: PlannerKind, json: bool, out: Option<&Path>) -> Result<()> {
     let t0 = wall_ms();
-    let mut sim = Simulation::new(scenario, kind)
-        .context("setting up the simulation")?
-        .with_clock(wall_ms);
+    let mut sim =
+        Simulation::new_timed(scenario, kind, wall_ms).context("setting up the simulation")?;
     sim.record = out.is_some();
     let progress = std::io::stderr().is_terminal();
     let max_time = sim.scenario().sim.max_time;

@@ -74,12 +74,12 @@ impl Session {
     }
 
     fn simulation(scenario: Scenario, clock: Option<Clock>) -> Result<Simulation> {
-        let mut sim = Simulation::new(scenario, PlannerKind::Flow)?;
+        let mut sim = match clock {
+            Some(c) => Simulation::new_timed(scenario, PlannerKind::Flow, c)?,
+            None => Simulation::new(scenario, PlannerKind::Flow)?,
+        };
         sim.record = true;
-        Ok(match clock {
-            Some(c) => sim.with_clock(c),
-            None => sim,
-        })
+        Ok(sim)
     }
 
     /// Replace the scenario (a preset, an import, an edited parameter) and restart. On error the

@@ -115,6 +115,15 @@ pub struct Simulation {
 impl Simulation {
     /// A simulation of `scenario` (validated again here) driven by `planner_kind`.
     pub fn new(scenario: Scenario, planner_kind: PlannerKind) -> Result<Self> {
+        Self::build(scenario, planner_kind, None)
+    }
+
+    /// As [`Simulation::new`], timing every re-plan (the first one included) with `clock` (ms).
+    pub fn new_timed(scenario: Scenario, planner_kind: PlannerKind, clock: Clock) -> Result<Self> {
+        Self::build(scenario, planner_kind, Some(clock))
+    }
+
+    fn build(scenario: Scenario, planner_kind: PlannerKind, clock: Option<Clock>) -> Result<Self> {
         scenario.validate()?;
         let robots: Vec<Unicycle> = scenario
             .robots
@@ -149,7 +158,7 @@ impl Simulation {
             time_s: 0.0,
             world_dirty: true,
             status: Status::Running,
-            clock: None,
+            clock,
             events: Vec::new(),
             log: Vec::new(),
             record: false,
@@ -169,12 +178,6 @@ impl Simulation {
         };
         sim.sense_and_plan()?;
         Ok(sim)
-    }
-
-    /// Supply a wall clock (ms) so re-plans are timed.
-    pub fn with_clock(mut self, clock: Clock) -> Self {
-        self.clock = Some(clock);
-        self
     }
 
     /// The scenario being simulated (with any edits).
