@@ -5,7 +5,7 @@
 struct CompositeUniforms {
     // world = clip.xy * world_from_clip.xy + world_from_clip.zw
     world_from_clip: vec4<f32>,
-    // (reference speed for the colour map, psi spacing, metres per pixel, line width px)
+    // (speed at the top of the colour map, psi spacing, metres per pixel, line width px)
     style: vec4<f32>,
     // (show speed colours, show isolines, output needs sRGB decode, unused)
     layers: vec4<f32>,
@@ -32,18 +32,22 @@ fn vs_main(@builtin(vertex_index) index: u32) -> VsOut {
     return out;
 }
 
-// A dark-blue -> teal -> green -> pale-yellow ramp, roughly uniform in lightness.
+// Viridis (perceptually uniform, colour-blind safe), as nine sRGB samples at t = k / 8.
 fn ramp(t: f32) -> vec3<f32> {
-    let c0 = vec3<f32>(0.10, 0.07, 0.28);
-    let c1 = vec3<f32>(0.13, 0.35, 0.55);
-    let c2 = vec3<f32>(0.15, 0.62, 0.55);
-    let c3 = vec3<f32>(0.55, 0.82, 0.33);
-    let c4 = vec3<f32>(0.98, 0.92, 0.55);
-    let s = clamp(t, 0.0, 1.0) * 4.0;
-    if (s < 1.0) { return mix(c0, c1, s); }
-    if (s < 2.0) { return mix(c1, c2, s - 1.0); }
-    if (s < 3.0) { return mix(c2, c3, s - 2.0); }
-    return mix(c3, c4, s - 3.0);
+    var stops = array<vec3<f32>, 9>(
+        vec3<f32>(0.267, 0.005, 0.329),
+        vec3<f32>(0.283, 0.141, 0.458),
+        vec3<f32>(0.254, 0.265, 0.530),
+        vec3<f32>(0.191, 0.407, 0.556),
+        vec3<f32>(0.150, 0.510, 0.557),
+        vec3<f32>(0.122, 0.620, 0.537),
+        vec3<f32>(0.208, 0.718, 0.473),
+        vec3<f32>(0.431, 0.808, 0.345),
+        vec3<f32>(0.993, 0.906, 0.144),
+    );
+    let s = clamp(t, 0.0, 1.0) * 8.0;
+    let k = min(u32(s), 7u);
+    return mix(stops[k], stops[k + 1u], s - f32(k));
 }
 
 fn srgb_to_linear(c: vec3<f32>) -> vec3<f32> {
@@ -56,7 +60,7 @@ fn fs_main(in: VsOut) -> @location(0) vec4<f32> {
     let speed = length(f.xy);
     var color = vec3<f32>(0.06, 0.07, 0.10);
     if (c.layers.x > 0.5) {
-        color = ramp(sqrt(speed / (2.0 * c.style.x)));
+        color = ramp(sqrt(speed / c.style.x));
     }
     if (c.layers.y > 0.5) {
         // Distance to the nearest isoline in spacing units, and its rate per pixel.

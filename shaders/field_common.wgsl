@@ -18,6 +18,15 @@ struct FieldUniforms {
 @group(0) @binding(0) var<uniform> u: FieldUniforms;
 @group(0) @binding(1) var elements: texture_2d<f32>;
 
+// Stream function of a point source of strength q at c, used to cancel a body's cut.
+fn cancel_cut(p: vec2<f32>, c: vec2<f32>, q: f32) -> f32 {
+    if (q == 0.0) {
+        return 0.0;
+    }
+    let d = p - c;
+    return q / TAU * atan2(d.y, d.x);
+}
+
 fn eval_flow(p: vec2<f32>) -> vec3<f32> {
     var acc = vec3<f32>(u.freestream.xy, u.freestream.x * p.y - u.freestream.y * p.x);
     if (u.sink.w > 0.5) {
@@ -29,24 +38,37 @@ fn eval_flow(p: vec2<f32>) -> vec3<f32> {
     // the angle branch of its stream function (see flow.wgsl).
     var branch = -1000.0;
     var prev_end = vec2<f32>(1e30, 1e30);
+    // First vertex and net source of the body being summed: its stream-function cut is
+    // cancelled when the body ends (see Flow::eval).
+    var first = vec2<f32>(0.0, 0.0);
+    var net_source = 0.0;
     for (var i = 0; i < count; i++) {
         let texel = 2 * i;
         let t0 = textureLoad(elements, vec2<i32>(texel % width, texel / width), 0);
         let t1 = textureLoad(elements, vec2<i32>((texel + 1) % width, (texel + 1) / width), 0);
+        let continues = t1.z == KIND_PANEL && all(t0.xy == prev_end);
+        if (!continues) {
+            acc.z -= cancel_cut(p, first, net_source);
+            net_source = 0.0;
+            branch = -1000.0;
+            first = t0.xy;
+        }
         if (t1.z == KIND_PANEL) {
-            if (any(t0.xy != prev_end)) {
-                branch = -1000.0;
-            }
             let r = panel_element(p, t0.xy, t0.zw, t1.x, t1.y, branch);
             acc += r.xyz;
             branch = r.w;
             prev_end = t0.zw;
-        } else if (t1.z == KIND_POINT_VORTEX) {
-            acc += point_vortex(p, t0.xy, t1.y);
+            net_source += t1.x * distance(t0.xy, t0.zw);
         } else {
-            acc += point_source(p, t0.xy, t1.x);
+            prev_end = vec2<f32>(1e30, 1e30);
+            if (t1.z == KIND_POINT_VORTEX) {
+                acc += point_vortex(p, t0.xy, t1.y);
+            } else {
+                acc += point_source(p, t0.xy, t1.x);
+            }
         }
     }
+    acc.z -= cancel_cut(p, first, net_source);
     return acc;
 }
 

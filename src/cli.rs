@@ -225,6 +225,10 @@ pub fn render(
         h,
         image.adapter
     );
+    let arena = &sim.scenario().arena;
+    let legend =
+        panelnav::render::scene::Legend::of_flow(sim.flow(), arena.max.0.y - arena.min.0.y);
+    eprintln!("legend: {}", legend.describe());
     Ok(())
 }
 
@@ -426,14 +430,16 @@ pub fn bench_render(width: u32, height: u32) -> Result<()> {
         gpu.adapter
     );
     println!(
-        "{:>7} {:>10} {:>14} {:>14} {:>12} {:>15} {:>15} {:>10}",
+        "{:>7} {:>9} {:>9} {:>11} {:>10} {:>10} {:>9} {:>11} {:>11} {:>10}",
         "panels",
         "path",
-        "field ms (GPU)",
-        "frame ms (GPU)",
+        "field ms",
+        "replan fr.",
+        "steady fr.",
+        "particles",
         "Mevals/s",
-        "CPU 1 thread ms",
-        "CPU all thr. ms",
+        "CPU 1thr ms",
+        "CPU all ms",
         "GPU/CPUall"
     );
     for n in [100usize, 682, 2000] {
@@ -460,24 +466,37 @@ pub fn bench_render(width: u32, height: u32) -> Result<()> {
             vec![FieldPath::Fragment]
         };
         for path in paths {
+            let particles =
+                panelnav::render::particle_pass::particles_supported(&gpu.wgpu_adapter, path);
             let mut renderer = panelnav::render::Renderer::new(
                 &gpu.device,
                 panelnav::render::headless::TARGET_FORMAT,
                 (width, height),
                 1,
                 path,
+                particles,
             );
             let target = panelnav::render::headless::target_texture(&gpu.device, width, height);
             let target_view = target.create_view(&Default::default());
             let layers = Layers::default();
-            let mut run = |full: bool| -> Result<f64> {
-                renderer.update(&gpu.device, &gpu.queue, &frame, &view, &layers, true);
+            #[derive(Clone, Copy, PartialEq)]
+            enum Work {
+                Field,
+                ReplanFrame,
+                SteadyFrame,
+                ParticleStep,
+            }
+            let mut run = |work: Work| -> Result<f64> {
+                let replan = matches!(work, Work::Field | Work::ReplanFrame);
+                renderer.update(&gpu.device, &gpu.queue, &frame, &view, &layers, replan);
                 let t0 = wall_ms();
                 let mut encoder = gpu.device.create_command_encoder(&Default::default());
-                if full {
-                    renderer.render(&mut encoder, &target_view);
-                } else {
-                    renderer.render_field(&mut encoder);
+                match work {
+                    Work::Field => renderer.render_field(&mut encoder),
+                    Work::ReplanFrame | Work::SteadyFrame => {
+                        renderer.render(&mut encoder, &target_view)
+                    }
+                    Work::ParticleStep => renderer.step_particles(&mut encoder, 1),
                 }
                 gpu.queue.submit([encoder.finish()]);
                 gpu.device
@@ -488,24 +507,47 @@ pub fn bench_render(width: u32, height: u32) -> Result<()> {
                     .map_err(|e| anyhow::anyhow!("waiting for the GPU: {e}"))?;
                 Ok(wall_ms() - t0)
             };
-            let field_ms = (0..3)
-                .map(|_| run(false))
-                .collect::<Result<Vec<_>>>()?
-                .into_iter()
-                .fold(f64::INFINITY, f64::min);
-            let frame_ms = (0..3)
-                .map(|_| run(true))
-                .collect::<Result<Vec<_>>>()?
-                .into_iter()
-                .fold(f64::INFINITY, f64::min);
+            let mut best = |work: Work| -> Result<f64> {
+                let mut ms = f64::INFINITY;
+                for _ in 0..3 {
+                    ms = ms.min(run(work)?);
+                }
+                Ok(ms)
+            };
+            let field_ms = best(Work::Field)?;
+            let replan_ms = best(Work::ReplanFrame)?;
+            let steady_ms = best(Work::SteadyFrame)?;
+            let particle_ms = best(Work::ParticleStep)?;
+            let particle_col = if particles {
+                format!("{particle_ms:.2}")
+            } else {
+                "n/a".to_string()
+            };
             let mevals = (width as f64 * height as f64 * n as f64) / (field_ms * 1e-3) / 1e6;
             println!(
-                "{n:>7} {:>10} {field_ms:>14.1} {frame_ms:>14.1} {mevals:>12.0} {cpu1:>15.0} {cpun:>15.0} {:>9.1}x",
+                "{n:>7} {:>9} {field_ms:>9.1} {replan_ms:>11.1} {steady_ms:>10.1} {particle_col:>10} {mevals:>9.0} {cpu1:>11.0} {cpun:>11.0} {:>9.1}x",
                 path.name(),
                 cpun / field_ms
             );
         }
     }
+    println!(
+        "field: the panel sum per pixel alone; replan fr.: a frame that re-evaluates the field; \
+         steady fr.: a frame that reuses it (composite, particle step, trails, overlay); \
+         particles: one step of the particles in use ({} here, of {}) with its trail pass",
+        panelnav::render::particle_pass::particles_in_use(
+            (DVec2::ZERO, DVec2::new(2.4, 3.4)),
+            &frame_view(
+                &Frame {
+                    arena: (DVec2::ZERO, DVec2::new(2.4, 3.4)),
+                    ..Default::default()
+                },
+                width,
+                height
+            )
+        ),
+        panelnav::render::particle_pass::PARTICLE_COUNT
+    );
     println!(
         "CPU columns: f64 evaluation of every 10th pixel in x and y, scaled to the full frame; {} threads",
         rayon::current_num_threads()

@@ -84,6 +84,7 @@ impl Gpu {
             (config.width, config.height),
             1,
             path,
+            crate::render::particle_pass::particles_supported(&adapter, path),
         );
         Ok(Gpu {
             window,

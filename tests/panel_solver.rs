@@ -53,6 +53,40 @@ fn no_penetration_residual_below_1e_10_for_random_polygon_sets() {
     println!("worst relative boundary-condition residual over 40 systems: {worst:.2e}");
 }
 
+/// The stream function has no seam outside the bodies: just above and just below the ray in -x
+/// from each body's first vertex (where a source panel's angle branch would cut), psi agrees.
+/// Without the cut correction the jump is the body's net discrete source, about 1e-3.
+#[test]
+fn stream_function_has_no_branch_cut_outside_bodies() {
+    let mut rng = Rng::new(11);
+    let mut worst: f64 = 0.0;
+    for trial in 0..10 {
+        let polys = common::random_polygons(&mut rng, 1 + trial % 4, 4.0);
+        let bodies = build_bodies(&named(&polys), 0.0, 0.05).expect("valid random polygons");
+        let system = PanelSystem::new(Method::SourceVortex, bodies.clone()).expect("solvable");
+        let flow = system.solve(&conditions(&bodies, &mut rng)).expect("solve");
+        for body in &flow.bodies {
+            let first = body.contour[0];
+            for d in [0.3, 1.0, 2.5] {
+                let above = first + DVec2::new(-d, 1e-7);
+                let below = first + DVec2::new(-d, -1e-7);
+                if flow.bodies.iter().any(|b| {
+                    geometry::contains(&b.contour, above) || geometry::contains(&b.contour, below)
+                }) {
+                    continue;
+                }
+                let jump = (flow.eval(above).1 - flow.eval(below).1).abs();
+                worst = worst.max(jump);
+                assert!(
+                    jump < 1e-5,
+                    "trial {trial}: psi jumps by {jump:e} at {above}"
+                );
+            }
+        }
+    }
+    println!("largest psi jump across the would-be cuts: {worst:.2e}");
+}
+
 #[test]
 fn rhs_only_resolve_reuses_the_factorisation() {
     let mut rng = Rng::new(3);

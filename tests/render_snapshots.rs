@@ -205,6 +205,112 @@ fn gpu_field_matches_cpu_on_both_paths() {
     }
 }
 
+/// Particles on: paper-fig4 after 20 s with speed colours, particles and the world, no isolines.
+#[test]
+fn snapshot_particles_paper_fig4() {
+    let Some(gpu) = gpu() else { return };
+    let layers = Layers {
+        streamlines: false,
+        ..Layers::default()
+    };
+    let img = render_with(&gpu, "paper-fig4", 20.0, (360, 480), &layers, gpu.best_path);
+    compare("paper-fig4-20s-particles", &img);
+}
+
+/// GPU particles follow the CPU flow on both paths: after 60 steps nearly every particle in use
+/// is moving, almost none is inside a planning contour, each step points along the CPU velocity
+/// at its midpoint, and its length is the configured time step times the local speed.
+#[test]
+fn gpu_particles_follow_the_flow_on_both_paths() {
+    use panelnav::render::particle_pass::{self, MAX_STEP_PX, STEP_PX_AT_REFERENCE_SPEED};
+    let Some(gpu) = gpu() else { return };
+    let mut sc = presets::preset("cluttered").unwrap();
+    sc.sensor.known_map = true;
+    let sim = Simulation::new(sc, PlannerKind::Flow).unwrap();
+    let frame = Frame::from_simulation(&sim, Vec::new());
+    let flow = sim.flow();
+    let (w, h) = (300, 400);
+    let view = frame_view(&frame, w, h);
+    let m_per_px = view.meters_per_pixel();
+    let dt = STEP_PX_AT_REFERENCE_SPEED * m_per_px / flow.freestream.length();
+    let in_use = particle_pass::particles_in_use(frame.arena, &view) as usize;
+    for path in [FieldPath::Compute, FieldPath::Fragment] {
+        if path == FieldPath::Compute && gpu.best_path != FieldPath::Compute {
+            continue;
+        }
+        let states = gpu.particles(&frame, w, h, path, 60).expect("particles");
+        let moving: Vec<(DVec2, DVec2)> = states
+            .iter()
+            .filter(|s| s[0].abs() < 1e8)
+            .map(|s| {
+                (
+                    DVec2::new(s[2] as f64, s[3] as f64),
+                    DVec2::new(s[0] as f64, s[1] as f64),
+                )
+            })
+            .filter(|(a, b)| a != b)
+            .collect();
+        let inside = moving
+            .iter()
+            .filter(|(_, b)| {
+                flow.bodies
+                    .iter()
+                    .any(|body| panelnav::geometry::contains(&body.contour, *b))
+            })
+            .count();
+        let (mut checked, mut aligned, mut length_ok) = (0, 0, 0);
+        for &(a, b) in &moving {
+            let mid = 0.5 * (a + b);
+            let clear = flow.bodies.iter().all(|body| {
+                panelnav::geometry::signed_distance(&body.contour, mid) > 4.0 * m_per_px
+            }) && flow
+                .sink
+                .is_none_or(|s| s.position.distance(mid) > 20.0 * m_per_px);
+            let (v, _) = flow.eval(mid);
+            let step = b - a;
+            if !clear || v.length() * dt > MAX_STEP_PX * m_per_px * 0.9 {
+                continue;
+            }
+            checked += 1;
+            if step.dot(v) > 0.97 * step.length() * v.length() {
+                aligned += 1;
+            }
+            if (step.length() / (v.length() * dt) - 1.0).abs() < 0.1 {
+                length_ok += 1;
+            }
+        }
+        println!(
+            "{path:?}: {} of {in_use} particles moving, {inside} inside contours, {aligned}/{checked} aligned, {length_ok}/{checked} with the expected step",
+            moving.len()
+        );
+        assert!(
+            moving.len() as f64 > 0.9 * in_use as f64,
+            "{path:?}: only {} of {in_use} particles move",
+            moving.len()
+        );
+        assert!(
+            moving.len() <= in_use,
+            "{path:?}: more particles than in use"
+        );
+        assert!(
+            (inside as f64) < 0.01 * moving.len() as f64,
+            "{path:?}: {inside} particles inside contours"
+        );
+        assert!(
+            checked > in_use / 2,
+            "{path:?}: too few checked ({checked})"
+        );
+        assert!(
+            aligned as f64 > 0.97 * checked as f64,
+            "{path:?}: {aligned}/{checked} steps along the flow"
+        );
+        assert!(
+            length_ok as f64 > 0.95 * checked as f64,
+            "{path:?}: {length_ok}/{checked} steps of the expected length"
+        );
+    }
+}
+
 #[test]
 fn snapshot_paper_fig4_start() {
     let Some(gpu) = gpu() else { return };

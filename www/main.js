@@ -81,6 +81,26 @@ function drawPlot() {
   g.fillStyle = "#8a93a3"; g.fillText(`leader speed (max ${(vMax / 1.15 * 100).toFixed(1)} cm/s)`, L + W - 190, T + 14);
 }
 
+// --- colour legend -------------------------------------------------------------------------
+function ticks(el, marks) {
+  el.replaceChildren(...marks.map(([pos, text]) => {
+    const span = document.createElement("span");
+    span.style.left = `${(100 * pos).toFixed(1)}%`;
+    span.textContent = text;
+    return span;
+  }));
+}
+function drawLegend() {
+  const l = JSON.parse(pn.legend());
+  // The composite pass colours sqrt(speed / max): a tick at speed v sits at sqrt(v / max).
+  const m = l.speed_max_mps, fmt = (v) => (v >= 1 ? v.toFixed(1) : v.toPrecision(2));
+  ticks($("speed-ticks"), [[0, "0"], [0.25, fmt(m / 16)], [0.5, fmt(m / 4)], [1, fmt(m)]]);
+  $("panel-quantity").textContent = `Panels: ${l.panel_quantity}`;
+  const s = l.panel_max_abs;
+  ticks($("strength-ticks"), [[0, (-s).toPrecision(2)], [0.5, "0"], [1, s.toPrecision(2)]]);
+  $("particles").textContent = l.particles;
+}
+
 // --- files ---------------------------------------------------------------------------------
 function download(name, blob) {
   const a = document.createElement("a");
@@ -126,7 +146,9 @@ async function main() {
     const collapsed = $("side").classList.toggle("collapsed");
     e.target.setAttribute("aria-expanded", String(!collapsed));
   });
-  setInterval(() => { $("play").textContent = pn.is_paused() ? "Play" : "Pause"; drawPlot(); }, 400);
+  $("legend-toggle").addEventListener("change", (e) => { $("legend").hidden = !e.target.checked; });
+  setInterval(() => { $("play").textContent = pn.is_paused() ? "Play" : "Pause"; drawPlot(); drawLegend(); }, 400);
+  drawLegend();
   refreshInputs();
   saveToUrl();
   // A small handle for tests and guided tours.

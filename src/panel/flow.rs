@@ -110,26 +110,47 @@ impl Flow {
     }
 
     /// Velocity (m/s) and stream function (m^2/s) at `p`.
+    ///
+    /// The stream function is single-valued outside the bodies: a body's source panels leave a
+    /// branch cut (along -x from its first vertex) whose jump is the body's net source `Q`,
+    /// zero in the exact solution but about 1e-3 U m after discretisation, enough to shift
+    /// drawn isolines. A stream-function-only point source `-Q` at the first vertex cancels
+    /// that cut; velocities are untouched and `psi` changes by at most `|Q| / 2`.
     pub fn eval(&self, p: DVec2) -> (DVec2, f64) {
         let (mut v, mut psi) = self.external(p);
         // Panels of one body are stored in order around it; a panel that starts where the
         // previous one ended continues its angle branch.
         let mut branch: Option<f64> = None;
         let mut prev_end: Option<DVec2> = None;
+        // First vertex and net source of the body being summed.
+        let mut body: Option<(DVec2, f64)> = None;
+        let close = |body: &mut Option<(DVec2, f64)>, psi: &mut f64| {
+            if let Some((first, q)) = body.take() {
+                let d = p - first;
+                *psi -= q / std::f64::consts::TAU * d.y.atan2(d.x);
+            }
+        };
         for e in &self.elements {
             let continues = match (e, prev_end) {
                 (Element::Panel { a, .. }, Some(end)) => *a == end,
                 _ => false,
             };
+            if !continues {
+                close(&mut body, &mut psi);
+            }
             let (ve, pe, next) = e.eval_continuing(p, if continues { branch } else { None });
             v += ve;
             psi += pe;
             branch = next;
-            prev_end = match e {
-                Element::Panel { b, .. } => Some(*b),
+            prev_end = match *e {
+                Element::Panel { a, b, sigma, .. } => {
+                    body.get_or_insert((a, 0.0)).1 += sigma * a.distance(b);
+                    Some(b)
+                }
                 _ => None,
             };
         }
+        close(&mut body, &mut psi);
         (v, psi)
     }
 

@@ -1,6 +1,7 @@
 //! Field evaluation (fragment path) into an offscreen float texture, and the composite pass that
 //! draws speed colours and isolines from it every frame.
 
+use super::pipeline::{self, texture_entry, uniform_entry};
 use super::scene::{self, Frame, Layers};
 use super::view::View;
 use bytemuck::{Pod, Zeroable};
@@ -139,70 +140,10 @@ fn fullscreen_pipeline(
     layout: &wgpu::BindGroupLayout,
     format: wgpu::TextureFormat,
 ) -> wgpu::RenderPipeline {
-    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-        label: Some(label),
-        source: wgpu::ShaderSource::Wgsl(source.into()),
-    });
-    let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-        label: Some(label),
-        bind_group_layouts: &[Some(layout)],
-        immediate_size: 0,
-    });
-    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-        label: Some(label),
-        layout: Some(&pipeline_layout),
-        vertex: wgpu::VertexState {
-            module: &module,
-            entry_point: Some("vs_main"),
-            compilation_options: Default::default(),
-            buffers: &[],
-        },
-        primitive: wgpu::PrimitiveState::default(),
-        depth_stencil: None,
-        multisample: wgpu::MultisampleState::default(),
-        fragment: Some(wgpu::FragmentState {
-            module: &module,
-            entry_point: Some("fs_main"),
-            compilation_options: Default::default(),
-            targets: &[Some(wgpu::ColorTargetState {
-                format,
-                blend: None,
-                write_mask: wgpu::ColorWrites::ALL,
-            })],
-        }),
-        multiview_mask: None,
-        cache: None,
-    })
-}
-
-fn uniform_entry(binding: u32, visibility: wgpu::ShaderStages) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility,
-        ty: wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Uniform,
-            has_dynamic_offset: false,
-            min_binding_size: None,
-        },
-        count: None,
-    }
-}
-
-fn texture_entry(
-    binding: u32,
-    filterable: bool,
-    visibility: wgpu::ShaderStages,
-) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility,
-        ty: wgpu::BindingType::Texture {
-            sample_type: wgpu::TextureSampleType::Float { filterable },
-            view_dimension: wgpu::TextureViewDimension::D2,
-            multisampled: false,
-        },
-        count: None,
-    }
+    let module = pipeline::shader(device, label, source);
+    pipeline::render_pipeline(
+        device, label, &module, layout, "vs_main", "fs_main", format, None,
+    )
 }
 
 impl FieldPass {
@@ -211,16 +152,7 @@ impl FieldPass {
         let stages = wgpu::ShaderStages::VERTEX_FRAGMENT | wgpu::ShaderStages::COMPUTE;
         let mut entries = vec![uniform_entry(0, stages), texture_entry(1, false, stages)];
         if path == FieldPath::Compute {
-            entries.push(wgpu::BindGroupLayoutEntry {
-                binding: 2,
-                visibility: wgpu::ShaderStages::COMPUTE,
-                ty: wgpu::BindingType::StorageTexture {
-                    access: wgpu::StorageTextureAccess::WriteOnly,
-                    format: FIELD_FORMAT,
-                    view_dimension: wgpu::TextureViewDimension::D2,
-                },
-                count: None,
-            });
+            entries.push(pipeline::storage_entry(2, FIELD_FORMAT));
         }
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("field eval"),
@@ -238,24 +170,14 @@ impl FieldPass {
                 None,
             ),
             FieldPath::Compute => {
-                let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-                    label: Some("field compute"),
-                    source: wgpu::ShaderSource::Wgsl(field_compute_source().into()),
-                });
-                let pipeline_layout =
-                    device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                        label: Some("field compute"),
-                        bind_group_layouts: &[Some(&layout)],
-                        immediate_size: 0,
-                    });
-                let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                    label: Some("field compute"),
-                    layout: Some(&pipeline_layout),
-                    module: &module,
-                    entry_point: Some("cs_main"),
-                    compilation_options: Default::default(),
-                    cache: None,
-                });
+                let module = pipeline::shader(device, "field compute", &field_compute_source());
+                let pipeline = pipeline::compute_pipeline(
+                    device,
+                    "field compute",
+                    &module,
+                    &layout,
+                    "cs_main",
+                );
                 (None, Some(pipeline))
             }
         };
@@ -348,6 +270,11 @@ impl FieldPass {
     /// The field texture's view.
     pub fn field_view(&self) -> &wgpu::TextureView {
         &self.field_view
+    }
+
+    /// A view of the panel element texture (read by the particle pass's spawn test).
+    pub fn elements_view(&self) -> wgpu::TextureView {
+        self.elements.create_view(&Default::default())
     }
 
     /// The field texture itself (for readback in tests).
@@ -538,7 +465,7 @@ impl CompositePass {
         let u = CompositeUniforms {
             world_from_clip: view.world_from_clip(),
             style: [
-                scene::reference_speed(&frame.flow) as f32,
+                (scene::SPEED_COLOUR_RANGE * scene::reference_speed(&frame.flow)) as f32,
                 spacing as f32,
                 view.meters_per_pixel() as f32,
                 1.6,

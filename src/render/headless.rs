@@ -85,7 +85,12 @@ pub struct HeadlessGpu {
     pub is_software: bool,
     /// The best field path this adapter supports.
     pub best_path: FieldPath,
+    /// The adapter (for format capability queries).
+    pub wgpu_adapter: wgpu::Adapter,
 }
+
+/// Particle steps a headless frame runs before it is drawn, so that the trails have grown.
+pub const PARTICLE_WARMUP_STEPS: u32 = 120;
 
 impl HeadlessGpu {
     /// The first adapter wgpu finds (respects `WGPU_BACKEND` and friends). Fails with a message
@@ -131,12 +136,21 @@ impl HeadlessGpu {
             adapter: format!("{} ({:?}, {:?})", info.name, info.backend, info.device_type),
             is_software: info.device_type == wgpu::DeviceType::Cpu,
             best_path: FieldPath::best_for(adapter.get_downlevel_capabilities().flags),
+            wgpu_adapter: adapter,
         })
     }
 
     fn renderer(&self, width: u32, height: u32, path: FieldPath) -> Result<Renderer> {
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let renderer = Renderer::new(&self.device, TARGET_FORMAT, (width, height), 1, path);
+        let particles = super::particle_pass::particles_supported(&self.wgpu_adapter, path);
+        let renderer = Renderer::new(
+            &self.device,
+            TARGET_FORMAT,
+            (width, height),
+            1,
+            path,
+            particles,
+        );
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(Error::Gpu(format!("creating the render pipelines: {e}")));
         }
@@ -174,7 +188,46 @@ impl HeadlessGpu {
         })
     }
 
-    /// Render `frame` at `width` x `height` (field filled by `path`) and read it back.
+    /// Run the particles of `frame` (field at `width` x `height` by `path`) for `steps` steps
+    /// and read back their states `(x, y, previous x, previous y)` in metres.
+    pub fn particles(
+        &self,
+        frame: &Frame,
+        width: u32,
+        height: u32,
+        path: FieldPath,
+        steps: u32,
+    ) -> Result<Vec<[f32; 4]>> {
+        let view = frame_view(frame, width, height);
+        let mut renderer = self.renderer(width, height, path)?;
+        let layers = Layers {
+            particles: true,
+            ..Layers::none()
+        };
+        renderer.update(&self.device, &self.queue, frame, &view, &layers, true);
+        let mut encoder = self.device.create_command_encoder(&Default::default());
+        renderer.step_particles(&mut encoder, steps);
+        let pass = renderer.particle_pass().ok_or_else(|| {
+            Error::Gpu(format!(
+                "{} cannot run particles on the {} path (no RGBA32F target)",
+                self.adapter,
+                path.name()
+            ))
+        })?;
+        self.read_texture(encoder, pass.state_texture(), 16, |row| {
+            row.chunks_exact(16)
+                .map(|t| {
+                    let f = |k: usize| {
+                        f32::from_le_bytes([t[4 * k], t[4 * k + 1], t[4 * k + 2], t[4 * k + 3]])
+                    };
+                    [f(0), f(1), f(2), f(3)]
+                })
+                .collect()
+        })
+    }
+
+    /// Render `frame` at `width` x `height` (field filled by `path`) and read it back. With
+    /// the particle layer on, the particles first run [`PARTICLE_WARMUP_STEPS`] steps.
     pub fn render(
         &self,
         frame: &Frame,
@@ -188,6 +241,9 @@ impl HeadlessGpu {
         renderer.update(&self.device, &self.queue, frame, &view, layers, true);
         let target = target_texture(&self.device, width, height);
         let mut encoder = self.device.create_command_encoder(&Default::default());
+        if layers.particles {
+            renderer.step_particles(&mut encoder, PARTICLE_WARMUP_STEPS.saturating_sub(1));
+        }
         renderer.render(&mut encoder, &target.create_view(&Default::default()));
         let rgba = self.read_texture(encoder, &target, 4, |row| row.to_vec())?;
         Ok(Image {

@@ -2,19 +2,24 @@
 //! draws it with the world on top. It reads a [`scene::Frame`] and never owns simulation state.
 //!
 //! Passes, in order: [`field_pass::FieldPass`] (flow -> float field texture, only when the flow
-//! or view changed), [`field_pass::CompositePass`] (field texture -> speed colours + isolines),
-//! [`overlay_pass::OverlayPass`] (obstacles, contours, laser, robots, trails, target).
+//! or view changed), [`particle_pass::ParticlePass`] (particles advected through that texture,
+//! drawn into a fading trail image), [`field_pass::CompositePass`] (field texture -> speed
+//! colours + isolines), the trails screen-blended on top, and [`overlay_pass::OverlayPass`]
+//! (obstacles, contours and panels, laser, robots, trails, target).
 
 pub mod field_pass;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod headless;
 pub mod overlay_pass;
+pub mod particle_pass;
+mod pipeline;
 pub mod scene;
 pub mod view;
 
 pub use field_pass::FieldPath;
 use field_pass::{CompositePass, FieldPass};
 use overlay_pass::OverlayPass;
+use particle_pass::ParticlePass;
 use scene::{Frame, Layers};
 use view::View;
 
@@ -31,25 +36,30 @@ pub struct Renderer {
     field: FieldPass,
     composite: CompositePass,
     overlay: OverlayPass,
+    particles: Option<ParticlePass>,
     field_divisor: u32,
 }
 
 impl Renderer {
     /// A renderer drawing into targets of `format` and `size` pixels. The field is evaluated at
     /// `1 / field_divisor` of the target resolution and filtered up (software rasterisers in
-    /// browsers cannot afford one full panel sum per screen pixel), by `path`.
+    /// browsers cannot afford one full panel sum per screen pixel), by `path`. `particles`
+    /// says whether the adapter can run the particle layer (see
+    /// [`particle_pass::particles_supported`]); without it that layer draws nothing.
     pub fn new(
         device: &wgpu::Device,
         format: wgpu::TextureFormat,
         size: (u32, u32),
         field_divisor: u32,
         path: FieldPath,
+        particles: bool,
     ) -> Self {
         let field_divisor = field_divisor.max(1);
         Renderer {
             field: FieldPass::new(device, field_size(size, field_divisor), path),
             composite: CompositePass::new(device, format),
             overlay: OverlayPass::new(device, format),
+            particles: particles.then(|| ParticlePass::new(device, format, size, path)),
             field_divisor,
         }
     }
@@ -58,6 +68,9 @@ impl Renderer {
     pub fn resize(&mut self, device: &wgpu::Device, size: (u32, u32)) {
         self.field
             .resize(device, field_size(size, self.field_divisor));
+        if let Some(p) = &mut self.particles {
+            p.resize(device, size);
+        }
     }
 
     /// Upload the frame. `flow_changed` re-evaluates the field (also done after a resize or view change).
@@ -75,6 +88,9 @@ impl Renderer {
         }
         self.composite
             .update(device, queue, frame, view, layers, self.field.field_view());
+        if let Some(p) = &mut self.particles {
+            p.update(device, queue, frame, view, layers, &self.field);
+        }
         let verts = scene::overlay(frame, view, layers);
         self.overlay.update(device, queue, &verts, view);
     }
@@ -82,6 +98,9 @@ impl Renderer {
     /// Record the frame into `encoder`, drawing into `target`.
     pub fn render(&mut self, encoder: &mut wgpu::CommandEncoder, target: &wgpu::TextureView) {
         self.field.render(encoder);
+        if let Some(p) = &mut self.particles {
+            p.step(encoder);
+        }
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("frame"),
             color_attachments: &[Some(wgpu::RenderPassColorAttachment {
@@ -96,12 +115,38 @@ impl Renderer {
             ..Default::default()
         });
         self.composite.render(&mut pass);
+        if let Some(p) = &self.particles {
+            p.render(&mut pass);
+        }
         self.overlay.render(&mut pass);
     }
 
     /// Only (re-)evaluate the field, without drawing a frame (for readback and benchmarks).
     pub fn render_field(&mut self, encoder: &mut wgpu::CommandEncoder) {
         self.field.render(encoder);
+    }
+
+    /// Advance the particles `steps` times without drawing a frame (headless renders warm the
+    /// trails up this way). The field is evaluated first if it is out of date.
+    pub fn step_particles(&mut self, encoder: &mut wgpu::CommandEncoder, steps: u32) {
+        self.field.render(encoder);
+        if let Some(p) = &mut self.particles {
+            for _ in 0..steps {
+                p.step(encoder);
+            }
+        }
+    }
+
+    /// The particle pass, when the adapter supports it.
+    pub fn particle_pass(&self) -> Option<&ParticlePass> {
+        self.particles.as_ref()
+    }
+
+    /// Park every particle so that they spawn afresh (after loading another scenario).
+    pub fn reset_particles(&mut self) {
+        if let Some(p) = &mut self.particles {
+            p.reset();
+        }
     }
 
     /// The field pass (for readback and tests).

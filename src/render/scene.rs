@@ -15,10 +15,14 @@ pub struct Layers {
     pub speed: bool,
     /// Stream-function isolines.
     pub streamlines: bool,
+    /// Particles advected on the GPU, with fading trails.
+    pub particles: bool,
     /// True obstacles.
     pub obstacles: bool,
     /// Inflated planning contours.
     pub contours: bool,
+    /// Panels coloured by their solved strength.
+    pub panels: bool,
     /// Laser rays and cone.
     pub laser: bool,
     /// Robots and formation edges.
@@ -36,8 +40,10 @@ impl Default for Layers {
         Layers {
             speed: true,
             streamlines: true,
+            particles: true,
             obstacles: true,
             contours: true,
+            panels: true,
             laser: true,
             robots: true,
             trails: true,
@@ -49,11 +55,13 @@ impl Default for Layers {
 
 impl Layers {
     /// Names accepted by [`Layers::set`], in drawing order.
-    pub const NAMES: [&'static str; 9] = [
+    pub const NAMES: [&'static str; 11] = [
         "speed",
         "streamlines",
+        "particles",
         "obstacles",
         "contours",
+        "panels",
         "laser",
         "robots",
         "trails",
@@ -66,8 +74,10 @@ impl Layers {
         Layers {
             speed: false,
             streamlines: false,
+            particles: false,
             obstacles: false,
             contours: false,
+            panels: false,
             laser: false,
             robots: false,
             trails: false,
@@ -81,8 +91,10 @@ impl Layers {
         let slot = match name {
             "speed" => &mut self.speed,
             "streamlines" => &mut self.streamlines,
+            "particles" => &mut self.particles,
             "obstacles" => &mut self.obstacles,
             "contours" => &mut self.contours,
+            "panels" => &mut self.panels,
             "laser" => &mut self.laser,
             "robots" => &mut self.robots,
             "trails" => &mut self.trails,
@@ -239,6 +251,121 @@ pub fn reference_speed(flow: &Flow) -> f64 {
     }
 }
 
+/// Speed at which the colour map saturates, relative to the reference speed (the composite pass
+/// colours `sqrt(speed / (SPEED_COLOUR_RANGE * reference))`).
+pub const SPEED_COLOUR_RANGE: f64 = 2.0;
+
+/// The panels' solved strengths as the panels layer colours them.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PanelStrengths {
+    /// What the value is, with its unit, for legends.
+    pub quantity: &'static str,
+    /// `(start, end, value)` per panel.
+    pub panels: Vec<(DVec2, DVec2, f64)>,
+    /// Largest `|value|` (the colour map's range is `-max_abs ..= max_abs`); 0 without panels.
+    pub max_abs: f64,
+}
+
+/// Per-panel strengths of `flow`: the source strength `sigma` of source-vortex panels, or for
+/// the lumped-vortex method each panel's vortex divided by the panel's length (a sheet
+/// strength, so both read in m/s).
+pub fn panel_strengths(flow: &Flow) -> PanelStrengths {
+    let mut panels: Vec<(DVec2, DVec2, f64)> = flow
+        .elements
+        .iter()
+        .filter_map(|e| match *e {
+            Element::Panel { a, b, sigma, .. } => Some((a, b, sigma)),
+            _ => None,
+        })
+        .collect();
+    let mut quantity = "source strength sigma (m/s)";
+    if panels.is_empty() {
+        // Lumped vortices are stored in contour order, one per panel.
+        let vortices = flow.elements.iter().filter_map(|e| match *e {
+            Element::PointVortex { gamma, .. } => Some(gamma),
+            _ => None,
+        });
+        let edges = flow.bodies.iter().flat_map(|body| {
+            let c = &body.contour;
+            (0..c.len()).map(move |i| (c[i], c[(i + 1) % c.len()]))
+        });
+        panels = edges
+            .zip(vortices)
+            .map(|((a, b), gamma)| (a, b, gamma / a.distance(b).max(1e-12)))
+            .collect();
+        quantity = "vortex strength gamma / panel length (m/s)";
+    }
+    let max_abs = panels.iter().map(|p| p.2.abs()).fold(0.0, f64::max);
+    PanelStrengths {
+        quantity,
+        panels,
+        max_abs,
+    }
+}
+
+/// Diverging colour for a panel strength `t` in `[-1, 1]`: blue (negative), grey-white (zero),
+/// red (positive).
+pub fn strength_colour(t: f64) -> [f32; 4] {
+    let t = t.clamp(-1.0, 1.0) as f32;
+    let mid = [0.90, 0.90, 0.92];
+    let end = if t < 0.0 {
+        [0.20, 0.45, 1.0]
+    } else {
+        [1.0, 0.30, 0.20]
+    };
+    let a = t.abs();
+    [
+        mid[0] + (end[0] - mid[0]) * a,
+        mid[1] + (end[1] - mid[1]) * a,
+        mid[2] + (end[2] - mid[2]) * a,
+        1.0,
+    ]
+}
+
+/// What the colours of a frame mean, for legends next to the picture.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Legend {
+    /// Speed at which the speed colour map reaches its last colour (m/s); the scale is the
+    /// square root of speed.
+    pub speed_max_mps: f64,
+    /// What the panel colours show.
+    pub panel_quantity: &'static str,
+    /// Panel colours span `-panel_max_abs ..= panel_max_abs`.
+    pub panel_max_abs: f64,
+    /// Stream-function difference between neighbouring isolines (m^2/s).
+    pub psi_spacing: f64,
+}
+
+impl Legend {
+    /// The legend of `frame`.
+    pub fn of(frame: &Frame) -> Legend {
+        Legend::of_flow(&frame.flow, frame.arena.1.y - frame.arena.0.y)
+    }
+
+    /// The legend of `flow` drawn in an arena `arena_height_m` high.
+    pub fn of_flow(flow: &Flow, arena_height_m: f64) -> Legend {
+        let strengths = panel_strengths(flow);
+        Legend {
+            speed_max_mps: SPEED_COLOUR_RANGE * reference_speed(flow),
+            panel_quantity: strengths.quantity,
+            panel_max_abs: strengths.max_abs,
+            psi_spacing: psi_spacing(flow, arena_height_m, ISOLINES_ACROSS_ARENA),
+        }
+    }
+
+    /// One line for terminals.
+    pub fn describe(&self) -> String {
+        format!(
+            "speed colours 0..{:.3} m/s (square-root scale); panels: {} in [-{:.3}, {:.3}], blue negative; isolines every {:.4} m^2/s",
+            self.speed_max_mps,
+            self.panel_quantity,
+            self.panel_max_abs,
+            self.panel_max_abs,
+            self.psi_spacing
+        )
+    }
+}
+
 /// Overlay triangles builder with line widths in pixels.
 struct Painter {
     verts: Vec<OverlayVertex>,
@@ -369,6 +496,17 @@ pub fn overlay(frame: &Frame, view: &View, layers: &Layers) -> Vec<OverlayVertex
             p.polyline(&outline, true, 1.5, [0.55, 0.55, 0.60, 1.0]);
         }
     }
+    if layers.panels {
+        let strengths = panel_strengths(&frame.flow);
+        let scale = if strengths.max_abs > 0.0 {
+            1.0 / strengths.max_abs
+        } else {
+            0.0
+        };
+        for &(a, b, value) in &strengths.panels {
+            p.segment(a, b, 3.0, strength_colour(value * scale));
+        }
+    }
     if layers.laser
         && let Some(scan) = &frame.scan
     {
@@ -421,4 +559,96 @@ pub fn overlay(frame: &Frame, view: &View, layers: &Layers) -> Vec<OverlayVertex
         }
     }
     p.verts
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::panel::{FlowConditions, Method, PanelSystem, build_bodies};
+
+    fn solved(method: Method) -> Flow {
+        let shapes = vec![(
+            "box".to_string(),
+            Shape::Polygon(vec![
+                DVec2::new(0.0, 0.0),
+                DVec2::new(1.0, 0.0),
+                DVec2::new(1.0, 0.5),
+                DVec2::new(0.0, 0.5),
+            ]),
+        )];
+        let bodies = build_bodies(&shapes, 0.0, 0.1).expect("box");
+        let system = PanelSystem::new(method, bodies).expect("system");
+        system
+            .solve(&FlowConditions {
+                freestream: DVec2::new(1.0, 0.2),
+                sink: None,
+                circulations: vec![0.3],
+            })
+            .expect("solve")
+    }
+
+    #[test]
+    fn panel_strengths_show_sigma_or_sheet_gamma() {
+        let flow = solved(Method::SourceVortex);
+        let s = panel_strengths(&flow);
+        assert!(s.quantity.contains("sigma"));
+        assert_eq!(s.panels.len(), flow.bodies[0].panel_count());
+        let max_sigma = flow
+            .elements
+            .iter()
+            .filter_map(|e| match e {
+                Element::Panel { sigma, .. } => Some(sigma.abs()),
+                _ => None,
+            })
+            .fold(0.0, f64::max);
+        assert!((s.max_abs - max_sigma).abs() < 1e-12 && s.max_abs > 0.1);
+
+        let flow = solved(Method::LumpedVortex);
+        let s = panel_strengths(&flow);
+        assert!(s.quantity.contains("gamma"));
+        assert_eq!(s.panels.len(), flow.bodies[0].panel_count());
+        // The sheet strengths integrate back to the body's circulation.
+        let total: f64 = s.panels.iter().map(|(a, b, g)| g * a.distance(*b)).sum();
+        assert!((total - 0.3).abs() < 1e-9, "circulation {total}");
+    }
+
+    #[test]
+    fn panels_layer_draws_the_extremes_in_the_end_colours() {
+        let flow = solved(Method::SourceVortex);
+        let frame = Frame {
+            flow,
+            arena: (DVec2::new(-1.0, -1.0), DVec2::new(2.0, 1.5)),
+            ..Default::default()
+        };
+        let view = View::fit(frame.arena.0, frame.arena.1, 300, 250, 0.0);
+        let layers = Layers {
+            panels: true,
+            ..Layers::none()
+        };
+        let verts = overlay(&frame, &view, &layers);
+        let has = |c: [f32; 4]| verts.iter().any(|v| v.color == c);
+        let strengths = panel_strengths(&frame.flow);
+        let extreme = strengths
+            .panels
+            .iter()
+            .map(|p| p.2)
+            .fold(0.0, |m: f64, v| if v.abs() > m.abs() { v } else { m });
+        assert!(has(strength_colour(extreme.signum())));
+        assert_eq!(strength_colour(0.0), [0.90, 0.90, 0.92, 1.0]);
+        assert!(overlay(&frame, &view, &Layers::none()).len() < verts.len());
+    }
+
+    #[test]
+    fn legend_speed_range_is_twice_the_freestream() {
+        let frame = Frame {
+            flow: solved(Method::SourceVortex),
+            arena: (DVec2::ZERO, DVec2::new(2.0, 3.0)),
+            ..Default::default()
+        };
+        let legend = Legend::of(&frame);
+        let u = frame.flow.freestream.length();
+        assert!((legend.speed_max_mps - SPEED_COLOUR_RANGE * u).abs() < 1e-12);
+        assert!(legend.describe().contains("m/s"));
+        assert!(legend.psi_spacing > 0.0);
+    }
 }

@@ -64,6 +64,8 @@ struct Gpu {
     config: wgpu::SurfaceConfiguration,
     backend: &'static str,
     path: FieldPath,
+    /// Whether the particle layer can run on this adapter.
+    particles: bool,
 }
 
 struct App {
@@ -159,6 +161,7 @@ async fn init_gpu(canvas: &web_sys::HtmlCanvasElement) -> Result<Gpu, String> {
         queue,
         config,
         backend: backend_name(info.backend),
+        particles: crate::render::particle_pass::particles_supported(&adapter, path),
         path,
     })
 }
@@ -309,6 +312,7 @@ pub async fn start(preset: Option<String>) -> Result<(), JsValue> {
         (gpu.config.width, gpu.config.height),
         divisor,
         gpu.path,
+        gpu.particles,
     );
     let session = Session::new(scenario.clone(), Some(now_ms))
         .map_err(|e| JsValue::from_str(&e.to_string()))?;
@@ -482,6 +486,7 @@ pub fn load_preset(name: &str) -> Result<(), JsValue> {
     let sc = presets::preset(name).map_err(js_err)?;
     with_app(|a| {
         a.force_field = true;
+        a.renderer.reset_particles();
         a.session.load(sc)
     })?
     .map_err(js_err)
@@ -494,6 +499,7 @@ pub fn load_scenario_json(text: &str) -> Result<(), JsValue> {
     let sc = crate::sim::scenario::Scenario::from_json(text).map_err(js_err)?;
     with_app(|a| {
         a.force_field = true;
+        a.renderer.reset_particles();
         a.session.load(sc)
     })?
     .map_err(js_err)
@@ -551,6 +557,32 @@ pub fn reset() -> Result<(), JsValue> {
 #[wasm_bindgen]
 pub fn set_steps_per_frame(steps: u32) -> Result<(), JsValue> {
     with_app(|a| a.session.steps_per_frame = steps.clamp(0, 50))
+}
+
+/// What the colours mean, as JSON: `{"speed_max_mps", "panel_quantity", "panel_max_abs",
+/// "psi_spacing", "particles"}` (`particles` says where they run, or why they do not).
+#[wasm_bindgen]
+pub fn legend() -> Result<String, JsValue> {
+    with_app(|a| {
+        let sim = &a.session.sim;
+        let arena = &sim.scenario().arena;
+        let legend =
+            crate::render::scene::Legend::of_flow(sim.flow(), arena.max.0.y - arena.min.0.y);
+        let particles = if a.gpu.particles {
+            format!(
+                "{} on the GPU ({} path)",
+                crate::render::particle_pass::PARTICLE_COUNT,
+                a.gpu.path.name()
+            )
+        } else {
+            "unavailable: this adapter cannot render to RGBA32F textures".to_string()
+        };
+        let mut v = serde_json::to_value(&legend).unwrap_or_default();
+        if let Some(o) = v.as_object_mut() {
+            o.insert("particles".into(), particles.into());
+        }
+        v.to_string()
+    })
 }
 
 /// Switch a render layer on or off.

@@ -114,6 +114,26 @@ try {
   const moved = changedFraction(a, b);
   check(moved > 0.0005, `picture changes over time (${(moved * 100).toFixed(2)} % of pixels)`);
 
+  // Particles: they run on the GPU on both backends and keep moving while the simulation is
+  // paused; with the layer off a paused picture stands still.
+  const particles = await page.textContent("#particles");
+  check(/^\d+ on the GPU/.test(particles), `particles run (${particles})`);
+  const legend = await page.textContent("#speed-ticks");
+  check(/\d/.test(legend), `the speed legend has a range (${legend})`);
+  await page.evaluate(() => window.panelnav.set_paused(true));
+  await page.waitForTimeout(300);
+  const p0 = decodePng(await canvas.screenshot());
+  await page.waitForTimeout(700);
+  const particleMotion = changedFraction(p0, decodePng(await canvas.screenshot()));
+  check(particleMotion > 0.002, `particles animate while paused (${(particleMotion * 100).toFixed(2)} % of pixels)`);
+  await page.evaluate(() => window.panelnav.set_layer("particles", false));
+  await page.waitForTimeout(300);
+  const q0 = decodePng(await canvas.screenshot());
+  await page.waitForTimeout(700);
+  const still = changedFraction(q0, decodePng(await canvas.screenshot()));
+  check(still < particleMotion / 4, `without particles a paused picture stands still (${(still * 100).toFixed(3)} % of pixels)`);
+  await page.evaluate(() => { window.panelnav.set_layer("particles", true); window.panelnav.set_paused(false); });
+
   const replansBefore = Number(await page.textContent("#replans"));
   const pos = await page.evaluate(() => window.panelnav?.obstacleScreenPosition(0) ?? null);
   const box = await canvas.boundingBox();

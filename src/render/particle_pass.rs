@@ -1,0 +1,576 @@
+//! Animated particles advected through the field texture on the GPU, drawn with fading trails.
+//!
+//! The state of every particle lives in an RGBA32F texture, `(x, y, previous x, previous y)` in
+//! metres, ping-ponged between two textures: a compute shader steps it where the adapter has
+//! compute (native, WebGPU), a fragment shader renders the next state on WebGL2. Both run the
+//! same WGSL step (`shaders/particles_common.wgsl`). Each step then fades the trail image and
+//! draws every particle's latest segment into it; the frame pass screen-blends the trails over
+//! the field. Where the adapter cannot render to RGBA32F (WebGL2 without
+//! `EXT_color_buffer_float`) the layer is unavailable and says so ([`particles_supported`]).
+
+use super::field_pass::{ELEMENT_TEXTURE_WIDTH, FieldPass, FieldPath};
+use super::pipeline::{self, storage_entry, texture_entry, uniform_entry};
+use super::scene::{self, Frame, Layers};
+use super::view::View;
+use bytemuck::{Pod, Zeroable};
+
+/// Particles per side of the square state texture (64 x 64 = 4096 particles).
+pub const PARTICLE_STATE_WIDTH: u32 = 64;
+/// Format of the particle state textures.
+pub const STATE_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
+/// Format of the trail images (8-bit is plenty for a fading intensity and blends everywhere).
+const TRAIL_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+/// Distance a particle moves per step at the reference speed (px).
+pub const STEP_PX_AT_REFERENCE_SPEED: f64 = 1.6;
+/// Largest distance a particle moves per step (px); the sink's core is much faster.
+pub const MAX_STEP_PX: f64 = 8.0;
+/// Radius around the sink within which particles are absorbed and respawned (px).
+pub const SINK_CAPTURE_PX: f64 = 6.0;
+/// Chance per step that a particle is respawned elsewhere (mean life: 200 steps).
+const RESPAWN_PROBABILITY: f32 = 1.0 / 200.0;
+/// Trail intensity kept per step.
+const TRAIL_FADE: f32 = 0.93;
+/// Intensity of a new segment.
+const SEGMENT_INTENSITY: f32 = 0.8;
+/// Half width of a segment (px).
+const SEGMENT_HALF_WIDTH_PX: f32 = 0.8;
+/// Trail colour (sRGB), a warm white that stands apart from the white isolines.
+const TRAIL_TINT: [f32; 3] = [1.0, 0.93, 0.78];
+/// Parked particles wait here (see `PARTICLE_PARKED` in the shader) and spawn on the first step.
+const PARKED_M: f32 = 1e9;
+
+/// Most particles in use at once.
+pub const PARTICLE_COUNT: u32 = PARTICLE_STATE_WIDTH * PARTICLE_STATE_WIDTH;
+/// Arena area per particle (px^2): the density stays the same at any zoom or canvas size.
+const ARENA_PX2_PER_PARTICLE: f64 = 240.0;
+/// Fewest particles in use.
+const MIN_PARTICLES: u32 = 256;
+
+/// Particles in use for an arena `(min, max)` seen through `view`.
+pub fn particles_in_use(arena: (glam::DVec2, glam::DVec2), view: &View) -> u32 {
+    let m_per_px = view.meters_per_pixel().max(1e-12);
+    let size_px = (arena.1 - arena.0) / m_per_px;
+    let wanted = (size_px.x.max(0.0) * size_px.y.max(0.0) / ARENA_PX2_PER_PARTICLE).round();
+    (wanted as u32).clamp(MIN_PARTICLES, PARTICLE_COUNT)
+}
+
+/// Whether particles can run on an adapter whose field is filled by `path`: the compute path
+/// writes RGBA32F storage textures (core WebGPU); the fragment path must render to RGBA32F.
+pub fn particles_supported(adapter: &wgpu::Adapter, path: FieldPath) -> bool {
+    let usage = adapter
+        .get_texture_format_features(STATE_FORMAT)
+        .allowed_usages;
+    match path {
+        FieldPath::Compute => usage.contains(wgpu::TextureUsages::STORAGE_BINDING),
+        FieldPath::Fragment => usage.contains(wgpu::TextureUsages::RENDER_ATTACHMENT),
+    }
+}
+
+fn particle_source(pass: &str) -> String {
+    format!(
+        "{}\n{}\n{}",
+        include_str!("../../shaders/flow.wgsl"),
+        include_str!("../../shaders/particles_common.wgsl"),
+        pass
+    )
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Pod, Zeroable)]
+struct ParticleUniforms {
+    world_from_clip: [f32; 4],
+    arena: [f32; 4],
+    sink: [f32; 4],
+    params: [f32; 4],
+    sizes: [f32; 4],
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Pod, Zeroable)]
+struct TrailUniforms {
+    clip_from_world: [f32; 4],
+    target_px: [f32; 4],
+    tint: [f32; 4],
+    particles: [f32; 4],
+}
+
+/// The particle pass: GPU advection plus trail images.
+pub struct ParticlePass {
+    path: FieldPath,
+    step_render: Option<wgpu::RenderPipeline>,
+    step_compute: Option<wgpu::ComputePipeline>,
+    step_layout: wgpu::BindGroupLayout,
+    step_uniforms: wgpu::Buffer,
+    sampler: wgpu::Sampler,
+    states: [wgpu::Texture; 2],
+    state_views: [wgpu::TextureView; 2],
+    /// `step_binds[i]` reads state `i` (and writes state `1 - i` on the compute path).
+    step_binds: Option<[wgpu::BindGroup; 2]>,
+    current_state: usize,
+    fade_pipeline: wgpu::RenderPipeline,
+    segment_pipeline: wgpu::RenderPipeline,
+    blit_pipeline: wgpu::RenderPipeline,
+    trail_layout: wgpu::BindGroupLayout,
+    trail_uniforms: wgpu::Buffer,
+    trails: [wgpu::Texture; 2],
+    trail_views: [wgpu::TextureView; 2],
+    /// `trail_binds[i]` reads trail image `i`; `segment_binds[i]` reads state `i`.
+    trail_binds: [wgpu::BindGroup; 2],
+    segment_binds: [wgpu::BindGroup; 2],
+    current_trail: usize,
+    size: (u32, u32),
+    decode_srgb: bool,
+    needs_reset: bool,
+    clear_trails: bool,
+    last_view: Option<View>,
+    active: bool,
+    steps: u64,
+    in_use: u32,
+}
+
+fn state_textures(device: &wgpu::Device, path: FieldPath) -> [wgpu::Texture; 2] {
+    let target = match path {
+        FieldPath::Compute => wgpu::TextureUsages::STORAGE_BINDING,
+        FieldPath::Fragment => wgpu::TextureUsages::RENDER_ATTACHMENT,
+    };
+    let usage = target
+        | wgpu::TextureUsages::TEXTURE_BINDING
+        | wgpu::TextureUsages::COPY_DST
+        | wgpu::TextureUsages::COPY_SRC;
+    let size = (PARTICLE_STATE_WIDTH, PARTICLE_STATE_WIDTH);
+    [0, 1].map(|_| pipeline::texture_2d(device, "particle state", size, STATE_FORMAT, usage))
+}
+
+fn trail_textures(device: &wgpu::Device, size: (u32, u32)) -> [wgpu::Texture; 2] {
+    let usage = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING;
+    [0, 1].map(|_| pipeline::texture_2d(device, "particle trails", size, TRAIL_FORMAT, usage))
+}
+
+fn views(textures: &[wgpu::Texture; 2]) -> [wgpu::TextureView; 2] {
+    [0, 1].map(|i| textures[i].create_view(&Default::default()))
+}
+
+fn bind_source(
+    device: &wgpu::Device,
+    layout: &wgpu::BindGroupLayout,
+    uniforms: &wgpu::Buffer,
+    views: &[wgpu::TextureView; 2],
+) -> [wgpu::BindGroup; 2] {
+    [0, 1].map(|i| {
+        device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("particle trails"),
+            layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: uniforms.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::TextureView(&views[i]),
+                },
+            ],
+        })
+    })
+}
+
+impl ParticlePass {
+    /// Create the pass for frames of `size` pixels in `format`, stepping by `path`.
+    pub fn new(
+        device: &wgpu::Device,
+        format: wgpu::TextureFormat,
+        size: (u32, u32),
+        path: FieldPath,
+    ) -> Self {
+        let stages = wgpu::ShaderStages::VERTEX_FRAGMENT | wgpu::ShaderStages::COMPUTE;
+        let mut entries = vec![
+            uniform_entry(0, stages),
+            texture_entry(1, false, stages),
+            texture_entry(2, true, stages),
+            wgpu::BindGroupLayoutEntry {
+                binding: 3,
+                visibility: stages,
+                ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                count: None,
+            },
+            texture_entry(4, false, stages),
+        ];
+        if path == FieldPath::Compute {
+            entries.push(storage_entry(5, STATE_FORMAT));
+        }
+        let step_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("particle step"),
+            entries: &entries,
+        });
+        let (step_render, step_compute) = match path {
+            FieldPath::Compute => {
+                let source = particle_source(include_str!("../../shaders/particles_compute.wgsl"));
+                let module = pipeline::shader(device, "particle step", &source);
+                let p = pipeline::compute_pipeline(
+                    device,
+                    "particle step",
+                    &module,
+                    &step_layout,
+                    "cs_main",
+                );
+                (None, Some(p))
+            }
+            FieldPath::Fragment => {
+                let source = particle_source(include_str!("../../shaders/particles_step.wgsl"));
+                let module = pipeline::shader(device, "particle step", &source);
+                let p = pipeline::render_pipeline(
+                    device,
+                    "particle step",
+                    &module,
+                    &step_layout,
+                    "vs_main",
+                    "fs_main",
+                    STATE_FORMAT,
+                    None,
+                );
+                (Some(p), None)
+            }
+        };
+        let step_uniforms = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("particle uniforms"),
+            size: std::mem::size_of::<ParticleUniforms>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("particle field"),
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            address_mode_u: wgpu::AddressMode::ClampToEdge,
+            address_mode_v: wgpu::AddressMode::ClampToEdge,
+            ..Default::default()
+        });
+        let trail_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("particle trails"),
+            entries: &[
+                uniform_entry(0, wgpu::ShaderStages::VERTEX_FRAGMENT),
+                texture_entry(1, false, wgpu::ShaderStages::VERTEX_FRAGMENT),
+            ],
+        });
+        let module = pipeline::shader(device, "trails", include_str!("../../shaders/trails.wgsl"));
+        let trail = |label: &str, vs: &str, fs: &str, fmt, blend| {
+            pipeline::render_pipeline(device, label, &module, &trail_layout, vs, fs, fmt, blend)
+        };
+        let max_blend = wgpu::BlendComponent {
+            src_factor: wgpu::BlendFactor::One,
+            dst_factor: wgpu::BlendFactor::One,
+            operation: wgpu::BlendOperation::Max,
+        };
+        let fade_pipeline = trail("trail fade", "vs_fullscreen", "fs_fade", TRAIL_FORMAT, None);
+        let segment_pipeline = trail(
+            "trail segments",
+            "vs_segment",
+            "fs_segment",
+            TRAIL_FORMAT,
+            Some(wgpu::BlendState {
+                color: max_blend,
+                alpha: max_blend,
+            }),
+        );
+        let screen = wgpu::BlendComponent {
+            src_factor: wgpu::BlendFactor::One,
+            dst_factor: wgpu::BlendFactor::OneMinusSrc,
+            operation: wgpu::BlendOperation::Add,
+        };
+        let blit_pipeline = trail(
+            "trail blit",
+            "vs_fullscreen",
+            "fs_blit",
+            format,
+            Some(wgpu::BlendState {
+                color: screen,
+                alpha: wgpu::BlendComponent::OVER,
+            }),
+        );
+        let trail_uniforms = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("trail uniforms"),
+            size: std::mem::size_of::<TrailUniforms>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let states = state_textures(device, path);
+        let state_views = views(&states);
+        let trails = trail_textures(device, size);
+        let trail_views = views(&trails);
+        let trail_binds = bind_source(device, &trail_layout, &trail_uniforms, &trail_views);
+        let segment_binds = bind_source(device, &trail_layout, &trail_uniforms, &state_views);
+        ParticlePass {
+            path,
+            step_render,
+            step_compute,
+            step_layout,
+            step_uniforms,
+            sampler,
+            states,
+            state_views,
+            step_binds: None,
+            current_state: 0,
+            fade_pipeline,
+            segment_pipeline,
+            blit_pipeline,
+            trail_layout,
+            trail_uniforms,
+            trails,
+            trail_views,
+            trail_binds,
+            segment_binds,
+            current_trail: 0,
+            size,
+            decode_srgb: format.is_srgb(),
+            needs_reset: true,
+            clear_trails: true,
+            last_view: None,
+            active: false,
+            steps: 0,
+            in_use: PARTICLE_COUNT,
+        }
+    }
+
+    /// Follow a resized frame (the trails start again).
+    pub fn resize(&mut self, device: &wgpu::Device, size: (u32, u32)) {
+        if size == self.size {
+            return;
+        }
+        self.size = size;
+        self.trails = trail_textures(device, size);
+        self.trail_views = views(&self.trails);
+        self.trail_binds = bind_source(
+            device,
+            &self.trail_layout,
+            &self.trail_uniforms,
+            &self.trail_views,
+        );
+        self.clear_trails = true;
+    }
+
+    /// Park every particle; they spawn afresh at the next step.
+    pub fn reset(&mut self) {
+        self.needs_reset = true;
+        self.clear_trails = true;
+    }
+
+    /// Whether the layer is on (set by [`ParticlePass::update`]).
+    pub fn active(&self) -> bool {
+        self.active
+    }
+
+    /// Steps taken since creation.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// The texture holding the current particle states (for readback in tests).
+    pub fn state_texture(&self) -> &wgpu::Texture {
+        &self.states[self.current_state]
+    }
+
+    /// Upload this frame's parameters and bind the field of `field`.
+    pub fn update(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        frame: &Frame,
+        view: &View,
+        layers: &Layers,
+        field: &FieldPass,
+    ) {
+        if layers.particles && !self.active {
+            self.clear_trails = true;
+        }
+        self.active = layers.particles;
+        if !self.active {
+            return;
+        }
+        if self.last_view != Some(*view) {
+            self.last_view = Some(*view);
+            self.clear_trails = true;
+        }
+        if std::mem::take(&mut self.needs_reset) {
+            let parked = vec![[PARKED_M; 4]; PARTICLE_COUNT as usize];
+            queue.write_texture(
+                wgpu::TexelCopyTextureInfo {
+                    texture: &self.states[self.current_state],
+                    mip_level: 0,
+                    origin: wgpu::Origin3d::ZERO,
+                    aspect: wgpu::TextureAspect::All,
+                },
+                bytemuck::cast_slice(&parked),
+                wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(PARTICLE_STATE_WIDTH * 16),
+                    rows_per_image: Some(PARTICLE_STATE_WIDTH),
+                },
+                wgpu::Extent3d {
+                    width: PARTICLE_STATE_WIDTH,
+                    height: PARTICLE_STATE_WIDTH,
+                    depth_or_array_layers: 1,
+                },
+            );
+        }
+        self.in_use = particles_in_use(frame.arena, view);
+        let m_per_px = view.meters_per_pixel();
+        let reference = scene::reference_speed(&frame.flow);
+        let sink = frame.flow.sink.map_or([0.0; 4], |s| {
+            [
+                s.position.x as f32,
+                s.position.y as f32,
+                (SINK_CAPTURE_PX * m_per_px) as f32,
+                1.0,
+            ]
+        });
+        let (lo, hi) = frame.arena;
+        let u = ParticleUniforms {
+            world_from_clip: view.world_from_clip(),
+            arena: [lo.x as f32, lo.y as f32, hi.x as f32, hi.y as f32],
+            sink,
+            params: [
+                (STEP_PX_AT_REFERENCE_SPEED * m_per_px / reference) as f32,
+                (MAX_STEP_PX * m_per_px) as f32,
+                RESPAWN_PROBABILITY,
+                frame.flow.elements.len() as f32,
+            ],
+            sizes: [
+                PARTICLE_STATE_WIDTH as f32,
+                ELEMENT_TEXTURE_WIDTH as f32,
+                self.in_use as f32,
+                0.0,
+            ],
+        };
+        queue.write_buffer(&self.step_uniforms, 0, bytemuck::bytes_of(&u));
+        let t = TrailUniforms {
+            clip_from_world: view.clip_from_world(),
+            target_px: [
+                self.size.0 as f32,
+                self.size.1 as f32,
+                SEGMENT_HALF_WIDTH_PX,
+                TRAIL_FADE,
+            ],
+            tint: [
+                TRAIL_TINT[0],
+                TRAIL_TINT[1],
+                TRAIL_TINT[2],
+                f32::from(u8::from(self.decode_srgb)),
+            ],
+            particles: [PARTICLE_STATE_WIDTH as f32, SEGMENT_INTENSITY, 0.0, 0.0],
+        };
+        queue.write_buffer(&self.trail_uniforms, 0, bytemuck::bytes_of(&t));
+        // The field and element textures are replaced on resize and growth: bind them afresh.
+        let elements = field.elements_view();
+        self.step_binds = Some([0, 1].map(|i| {
+            let mut entries = vec![
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: self.step_uniforms.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::TextureView(&self.state_views[i]),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: wgpu::BindingResource::TextureView(field.field_view()),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 3,
+                    resource: wgpu::BindingResource::Sampler(&self.sampler),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 4,
+                    resource: wgpu::BindingResource::TextureView(&elements),
+                },
+            ];
+            if self.path == FieldPath::Compute {
+                entries.push(wgpu::BindGroupEntry {
+                    binding: 5,
+                    resource: wgpu::BindingResource::TextureView(&self.state_views[1 - i]),
+                });
+            }
+            device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("particle step"),
+                layout: &self.step_layout,
+                entries: &entries,
+            })
+        }));
+    }
+
+    /// Advance every particle one step and draw the step into the trail image.
+    pub fn step(&mut self, encoder: &mut wgpu::CommandEncoder) {
+        let Some(binds) = &self.step_binds else {
+            return;
+        };
+        if !self.active {
+            return;
+        }
+        let (from, to) = (self.current_state, 1 - self.current_state);
+        if let Some(pipeline) = &self.step_compute {
+            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("particle step"),
+                timestamp_writes: None,
+            });
+            pass.set_pipeline(pipeline);
+            pass.set_bind_group(0, &binds[from], &[]);
+            let groups = PARTICLE_STATE_WIDTH.div_ceil(8);
+            pass.dispatch_workgroups(groups, groups, 1);
+        } else if let Some(pipeline) = &self.step_render {
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("particle step"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &self.state_views[to],
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                ..Default::default()
+            });
+            pass.set_pipeline(pipeline);
+            pass.set_bind_group(0, &binds[from], &[]);
+            pass.draw(0..3, 0..1);
+        }
+        self.current_state = to;
+        self.steps += 1;
+
+        let (previous, next) = (self.current_trail, 1 - self.current_trail);
+        let clear = std::mem::take(&mut self.clear_trails);
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("particle trails"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: &self.trail_views[next],
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            ..Default::default()
+        });
+        if !clear {
+            pass.set_pipeline(&self.fade_pipeline);
+            pass.set_bind_group(0, &self.trail_binds[previous], &[]);
+            pass.draw(0..3, 0..1);
+        }
+        pass.set_pipeline(&self.segment_pipeline);
+        pass.set_bind_group(0, &self.segment_binds[to], &[]);
+        // Particles at and beyond `in_use` are parked (see the shader): no need to draw them.
+        pass.draw(0..6 * self.in_use, 0..1);
+        drop(pass);
+        self.current_trail = next;
+    }
+
+    /// Screen-blend the trails over the frame in an open render pass.
+    pub fn render(&self, pass: &mut wgpu::RenderPass<'_>) {
+        if self.active && self.steps > 0 {
+            pass.set_pipeline(&self.blit_pipeline);
+            pass.set_bind_group(0, &self.trail_binds[self.current_trail], &[]);
+            pass.draw(0..3, 0..1);
+        }
+    }
+}
