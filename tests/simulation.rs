@@ -147,3 +147,37 @@ fn unreachable_target_ends_cleanly_not_reached() {
     assert!(!s.reached, "{s:?}");
     assert_eq!(s.collisions, 0, "{s:?}");
 }
+
+/// The sensed layer shows laser hits: every remembered point lies on a true obstacle's boundary
+/// (paper-fig4 has no range noise) and every sensed hull vertex is one of those points.
+#[test]
+fn sensed_points_lie_on_obstacle_boundaries() {
+    let mut sim =
+        Simulation::new(presets::preset("paper-fig4").unwrap(), PlannerKind::Flow).unwrap();
+    while sim.time_s() < 30.0 {
+        sim.step().unwrap();
+    }
+    let points = sim.perceived_points().to_vec();
+    assert!(points.len() > 20, "only {} points sensed", points.len());
+    let outlines: Vec<Vec<glam::DVec2>> = sim
+        .scenario()
+        .obstacles
+        .iter()
+        .map(|o| o.shape().outline(720))
+        .collect();
+    for p in &points {
+        let d = outlines
+            .iter()
+            .map(|o| panelnav::geometry::signed_distance(o, *p).abs())
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            d < 2e-3,
+            "sensed point {p} is {d} m from every obstacle boundary"
+        );
+    }
+    let hulls = sim.sensed_hulls();
+    assert!(!hulls.is_empty());
+    for v in hulls.iter().flatten() {
+        assert!(points.contains(v), "hull vertex {v} is not a sensed point");
+    }
+}

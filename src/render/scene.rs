@@ -19,6 +19,8 @@ pub struct Layers {
     pub particles: bool,
     /// True obstacles.
     pub obstacles: bool,
+    /// What the laser has sensed: remembered hit points and their convex hulls.
+    pub sensed: bool,
     /// Inflated planning contours.
     pub contours: bool,
     /// Panels coloured by their solved strength.
@@ -42,6 +44,7 @@ impl Default for Layers {
             streamlines: true,
             particles: true,
             obstacles: true,
+            sensed: true,
             contours: true,
             panels: true,
             laser: true,
@@ -55,11 +58,12 @@ impl Default for Layers {
 
 impl Layers {
     /// Names accepted by [`Layers::set`], in drawing order.
-    pub const NAMES: [&'static str; 11] = [
+    pub const NAMES: [&'static str; 12] = [
         "speed",
         "streamlines",
         "particles",
         "obstacles",
+        "sensed",
         "contours",
         "panels",
         "laser",
@@ -76,6 +80,7 @@ impl Layers {
             streamlines: false,
             particles: false,
             obstacles: false,
+            sensed: false,
             contours: false,
             panels: false,
             laser: false,
@@ -93,6 +98,7 @@ impl Layers {
             "streamlines" => &mut self.streamlines,
             "particles" => &mut self.particles,
             "obstacles" => &mut self.obstacles,
+            "sensed" => &mut self.sensed,
             "contours" => &mut self.contours,
             "panels" => &mut self.panels,
             "laser" => &mut self.laser,
@@ -133,6 +139,10 @@ pub struct Frame {
     pub obstacles: Vec<Shape>,
     /// Inflated contours the flow was solved for.
     pub contours: Vec<Body>,
+    /// Remembered laser hits (m).
+    pub sensed_points: Vec<DVec2>,
+    /// Convex hulls of the remembered hits, before inflation.
+    pub sensed_hulls: Vec<Vec<DVec2>>,
     /// Latest laser scan.
     pub scan: Option<Scan>,
     /// Robot poses `(position, heading)`; the first is the leader.
@@ -158,6 +168,8 @@ impl Frame {
             arena: (sc.arena.min.0, sc.arena.max.0),
             obstacles: sc.obstacles.iter().map(|o| o.shape()).collect(),
             contours: sim.bodies().to_vec(),
+            sensed_points: sim.perceived_points().to_vec(),
+            sensed_hulls: sim.sensed_hulls(),
             scan: sim.last_scan().cloned(),
             robots: sim.robots().iter().map(|r| (r.position, r.theta)).collect(),
             robot_radius: sc.robot_radius,
@@ -505,6 +517,15 @@ pub fn overlay(frame: &Frame, view: &View, layers: &Layers) -> Vec<OverlayVertex
         };
         for &(a, b, value) in &strengths.panels {
             p.segment(a, b, 3.0, strength_colour(value * scale));
+        }
+    }
+    if layers.sensed {
+        let color = [1.0, 0.55, 0.45, 0.95];
+        for hull in &frame.sensed_hulls {
+            p.polyline(hull, hull.len() > 2, 1.2, color);
+        }
+        for &q in &frame.sensed_points {
+            p.disc(q, 1.5 * p.m_per_px, color);
         }
     }
     if layers.laser

@@ -70,6 +70,18 @@ impl Perception {
         self.contours()
     }
 
+    /// What was sensed, before inflation: the convex hull of each cluster of remembered points
+    /// (a single point or a segment for small clusters).
+    pub fn sensed_hulls(&self) -> Vec<Vec<DVec2>> {
+        cluster(&self.points, self.cluster_gap_m)
+            .iter()
+            .map(|idx| {
+                let pts: Vec<DVec2> = idx.iter().map(|&i| self.points[i]).collect();
+                geometry::convex_hull(&pts)
+            })
+            .collect()
+    }
+
     /// Contours of the remembered points.
     pub fn contours(&self) -> Vec<(String, Shape)> {
         let clusters = cluster(&self.points, self.cluster_gap_m);

@@ -210,6 +210,11 @@ impl Simulation {
         self.last_scan.as_ref()
     }
 
+    /// The sensed contours before inflation (convex hulls of the remembered clusters).
+    pub fn sensed_hulls(&self) -> Vec<Vec<DVec2>> {
+        self.perception.sensed_hulls()
+    }
+
     /// Points perception remembers.
     pub fn perceived_points(&self) -> &[DVec2] {
         self.perception.points()
