@@ -96,20 +96,13 @@ pub struct FieldPass {
 
 fn element_texture(device: &wgpu::Device, texels: u32) -> wgpu::Texture {
     let rows = texels.div_ceil(ELEMENT_TEXTURE_WIDTH).max(1);
-    device.create_texture(&wgpu::TextureDescriptor {
-        label: Some("panel elements"),
-        size: wgpu::Extent3d {
-            width: ELEMENT_TEXTURE_WIDTH,
-            height: rows,
-            depth_or_array_layers: 1,
-        },
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format: wgpu::TextureFormat::Rgba32Float,
-        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-        view_formats: &[],
-    })
+    pipeline::texture_2d(
+        device,
+        "panel elements",
+        (ELEMENT_TEXTURE_WIDTH, rows),
+        wgpu::TextureFormat::Rgba32Float,
+        wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+    )
 }
 
 fn field_texture(device: &wgpu::Device, size: (u32, u32), path: FieldPath) -> wgpu::Texture {
@@ -117,20 +110,8 @@ fn field_texture(device: &wgpu::Device, size: (u32, u32), path: FieldPath) -> wg
         FieldPath::Compute => wgpu::TextureUsages::STORAGE_BINDING,
         FieldPath::Fragment => wgpu::TextureUsages::RENDER_ATTACHMENT,
     };
-    device.create_texture(&wgpu::TextureDescriptor {
-        label: Some("field"),
-        size: wgpu::Extent3d {
-            width: size.0.max(1),
-            height: size.1.max(1),
-            depth_or_array_layers: 1,
-        },
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format: FIELD_FORMAT,
-        usage: target | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC,
-        view_formats: &[],
-    })
+    let usage = target | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC;
+    pipeline::texture_2d(device, "field", size, FIELD_FORMAT, usage)
 }
 
 fn fullscreen_pipeline(
@@ -181,12 +162,11 @@ impl FieldPass {
                 (None, Some(pipeline))
             }
         };
-        let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("field uniforms"),
-            size: std::mem::size_of::<FieldUniforms>() as u64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
+        let uniforms = pipeline::uniform_buffer(
+            device,
+            "field uniforms",
+            std::mem::size_of::<FieldUniforms>(),
+        );
         let element_capacity = ELEMENT_TEXTURE_WIDTH;
         let elements = element_texture(device, element_capacity);
         let field = field_texture(device, size, path);
@@ -370,19 +350,7 @@ impl FieldPass {
             pass.set_bind_group(0, &self.bind_group, &[]);
             pass.dispatch_workgroups(self.size.0.div_ceil(8), self.size.1.div_ceil(8), 1);
         } else if let Some(pipeline) = &self.render_pipeline {
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("field eval"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &self.field_view,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                ..Default::default()
-            });
+            let mut pass = pipeline::clear_pass(encoder, "field eval", &self.field_view);
             pass.set_pipeline(pipeline);
             pass.set_bind_group(0, &self.bind_group, &[]);
             pass.draw(0..3, 0..1);
@@ -423,20 +391,12 @@ impl CompositePass {
             &layout,
             format,
         );
-        let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("composite uniforms"),
-            size: std::mem::size_of::<CompositeUniforms>() as u64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
-            label: Some("field"),
-            mag_filter: wgpu::FilterMode::Linear,
-            min_filter: wgpu::FilterMode::Linear,
-            address_mode_u: wgpu::AddressMode::ClampToEdge,
-            address_mode_v: wgpu::AddressMode::ClampToEdge,
-            ..Default::default()
-        });
+        let uniforms = pipeline::uniform_buffer(
+            device,
+            "composite uniforms",
+            std::mem::size_of::<CompositeUniforms>(),
+        );
+        let sampler = pipeline::linear_clamp_sampler(device, "field");
         CompositePass {
             pipeline,
             layout,

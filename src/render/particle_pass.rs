@@ -231,20 +231,12 @@ impl ParticlePass {
                 (Some(p), None)
             }
         };
-        let step_uniforms = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("particle uniforms"),
-            size: std::mem::size_of::<ParticleUniforms>() as u64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
-            label: Some("particle field"),
-            mag_filter: wgpu::FilterMode::Linear,
-            min_filter: wgpu::FilterMode::Linear,
-            address_mode_u: wgpu::AddressMode::ClampToEdge,
-            address_mode_v: wgpu::AddressMode::ClampToEdge,
-            ..Default::default()
-        });
+        let step_uniforms = pipeline::uniform_buffer(
+            device,
+            "particle uniforms",
+            std::mem::size_of::<ParticleUniforms>(),
+        );
+        let sampler = pipeline::linear_clamp_sampler(device, "particle field");
         let trail_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("particle trails"),
             entries: &[
@@ -287,12 +279,11 @@ impl ParticlePass {
                 alpha: wgpu::BlendComponent::OVER,
             }),
         );
-        let trail_uniforms = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("trail uniforms"),
-            size: std::mem::size_of::<TrailUniforms>() as u64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
+        let trail_uniforms = pipeline::uniform_buffer(
+            device,
+            "trail uniforms",
+            std::mem::size_of::<TrailUniforms>(),
+        );
         let states = state_textures(device, path);
         let state_views = views(&states);
         let trails = trail_textures(device, size);
@@ -517,19 +508,7 @@ impl ParticlePass {
             let groups = PARTICLE_STATE_WIDTH.div_ceil(8);
             pass.dispatch_workgroups(groups, groups, 1);
         } else if let Some(pipeline) = &self.step_render {
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("particle step"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &self.state_views[to],
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                ..Default::default()
-            });
+            let mut pass = pipeline::clear_pass(encoder, "particle step", &self.state_views[to]);
             pass.set_pipeline(pipeline);
             pass.set_bind_group(0, &binds[from], &[]);
             pass.draw(0..3, 0..1);
@@ -539,19 +518,7 @@ impl ParticlePass {
 
         let (previous, next) = (self.current_trail, 1 - self.current_trail);
         let clear = std::mem::take(&mut self.clear_trails);
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("particle trails"),
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: &self.trail_views[next],
-                depth_slice: None,
-                resolve_target: None,
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
-                    store: wgpu::StoreOp::Store,
-                },
-            })],
-            ..Default::default()
-        });
+        let mut pass = pipeline::clear_pass(encoder, "particle trails", &self.trail_views[next]);
         if !clear {
             pass.set_pipeline(&self.fade_pipeline);
             pass.set_bind_group(0, &self.trail_binds[previous], &[]);
