@@ -350,6 +350,11 @@ impl ParticlePass {
         self.active
     }
 
+    /// Particles in use at the last update.
+    pub fn in_use(&self) -> u32 {
+        self.in_use
+    }
+
     /// Steps taken since creation.
     pub fn steps(&self) -> u64 {
         self.steps

@@ -290,7 +290,7 @@ pub fn panel_strengths(flow: &Flow) -> PanelStrengths {
             _ => None,
         })
         .collect();
-    let mut quantity = "source strength sigma (m/s)";
+    let mut quantity = "source strength σ (m/s)";
     if panels.is_empty() {
         // Lumped vortices are stored in contour order, one per panel.
         let vortices = flow.elements.iter().filter_map(|e| match *e {
@@ -305,7 +305,7 @@ pub fn panel_strengths(flow: &Flow) -> PanelStrengths {
             .zip(vortices)
             .map(|((a, b), gamma)| (a, b, gamma / a.distance(b).max(1e-12)))
             .collect();
-        quantity = "vortex strength gamma / panel length (m/s)";
+        quantity = "vortex strength γ / panel length (m/s)";
     }
     let max_abs = panels.iter().map(|p| p.2.abs()).fold(0.0, f64::max);
     PanelStrengths {
@@ -612,7 +612,7 @@ mod tests {
     fn panel_strengths_show_sigma_or_sheet_gamma() {
         let flow = solved(Method::SourceVortex);
         let s = panel_strengths(&flow);
-        assert!(s.quantity.contains("sigma"));
+        assert!(s.quantity.contains('σ'));
         assert_eq!(s.panels.len(), flow.bodies[0].panel_count());
         let max_sigma = flow
             .elements
@@ -626,7 +626,7 @@ mod tests {
 
         let flow = solved(Method::LumpedVortex);
         let s = panel_strengths(&flow);
-        assert!(s.quantity.contains("gamma"));
+        assert!(s.quantity.contains('γ'));
         assert_eq!(s.panels.len(), flow.bodies[0].panel_count());
         // The sheet strengths integrate back to the body's circulation.
         let total: f64 = s.panels.iter().map(|(a, b, g)| g * a.distance(*b)).sum();

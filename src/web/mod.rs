@@ -568,9 +568,10 @@ pub fn legend() -> Result<String, JsValue> {
         let arena = &sim.scenario().arena;
         let legend =
             crate::render::scene::Legend::of_flow(sim.flow(), arena.max.0.y - arena.min.0.y);
-        let particles = if a.gpu.particles {
+        let particles = if let Some(pass) = a.renderer.particle_pass() {
             format!(
-                "{} on the GPU ({} path)",
+                "{} of {} on the GPU ({} path)",
+                pass.in_use(),
                 crate::render::particle_pass::PARTICLE_COUNT,
                 a.gpu.path.name()
             )

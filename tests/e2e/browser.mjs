@@ -117,7 +117,7 @@ try {
   // Particles: they run on the GPU on both backends and keep moving while the simulation is
   // paused; with the layer off a paused picture stands still.
   const particles = await page.textContent("#particles");
-  check(/^\d+ on the GPU/.test(particles), `particles run (${particles})`);
+  check(/^\d+ of \d+ on the GPU/.test(particles), `particles run (${particles})`);
   const legend = await page.textContent("#speed-ticks");
   check(/\d/.test(legend), `the speed legend has a range (${legend})`);
   await page.evaluate(() => window.panelnav.set_paused(true));
