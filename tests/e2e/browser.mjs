@@ -183,9 +183,12 @@ try {
 
   // A malformed import shows what is wrong and keeps the scene.
   const beforeImport = await page.evaluate(() => window.panelnav.scenario_json(false));
+  await page.evaluate(() => { document.getElementById("dragnote").textContent = ""; });
   await page.setInputFiles("#import", { name: "bad.json", mimeType: "application/json",
     buffer: Buffer.from('{"target": [1, 3], "robots": [[1, 0.3, 0]], "obstacles": [{"polygon": [[0, 0], [1]]}]}') });
-  await page.waitForTimeout(300);
+  // The import reads the file asynchronously: wait for its verdict rather than a fixed delay.
+  await page.waitForFunction(() => document.getElementById("dragnote")?.textContent, null, { timeout: 10_000 })
+    .catch(() => {});
   const importNote = await page.textContent("#dragnote");
   const afterImport = await page.evaluate(() => window.panelnav.scenario_json(false));
   check(importNote.includes("obstacles[0].polygon[1]"), `a malformed import names the bad value (${importNote})`);
