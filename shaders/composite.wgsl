@@ -1,6 +1,6 @@
 // Composite pass: colours speed from the field texture and draws anti-aliased stream-function
 // isolines from its phase channels. Runs every frame; the field itself is re-evaluated only when
-// the flow changes.
+// the flow changes. Prepended: fullscreen.wgsl.
 
 struct CompositeUniforms {
     // world = clip.xy * world_from_clip.xy + world_from_clip.zw
@@ -24,11 +24,10 @@ struct VsOut {
 
 @vertex
 fn vs_main(@builtin(vertex_index) index: u32) -> VsOut {
-    let x = f32((index << 1u) & 2u) * 2.0 - 1.0;
-    let y = f32(index & 2u) * 2.0 - 1.0;
+    let clip = fullscreen_clip(index);
     var out: VsOut;
-    out.position = vec4<f32>(x, y, 0.0, 1.0);
-    out.uv = vec2<f32>(0.5 * x + 0.5, 0.5 - 0.5 * y);
+    out.position = vec4<f32>(clip, 0.0, 1.0);
+    out.uv = vec2<f32>(0.5 * clip.x + 0.5, 0.5 - 0.5 * clip.y);
     return out;
 }
 

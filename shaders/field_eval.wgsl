@@ -1,5 +1,5 @@
 // Field evaluation, fragment path (WebGL2 and selectable natively): one fragment per texel of
-// the field texture. Prepended: flow.wgsl, field_common.wgsl.
+// the field texture. Prepended: fullscreen.wgsl, flow.wgsl, field_common.wgsl.
 
 struct VsOut {
     @builtin(position) position: vec4<f32>,
@@ -8,12 +8,10 @@ struct VsOut {
 
 @vertex
 fn vs_main(@builtin(vertex_index) index: u32) -> VsOut {
-    // One triangle covering the viewport.
-    let x = f32((index << 1u) & 2u) * 2.0 - 1.0;
-    let y = f32(index & 2u) * 2.0 - 1.0;
+    let clip = fullscreen_clip(index);
     var out: VsOut;
-    out.position = vec4<f32>(x, y, 0.0, 1.0);
-    out.world = vec2<f32>(x, y) * u.world_from_clip.xy + u.world_from_clip.zw;
+    out.position = vec4<f32>(clip, 0.0, 1.0);
+    out.world = clip * u.world_from_clip.xy + u.world_from_clip.zw;
     return out;
 }
 

@@ -1,12 +1,10 @@
 // Particle step, fragment ping-pong path (WebGL2, which has no compute; selectable natively):
 // one fragment per particle renders the next state texture from the previous one.
-// Prepended: flow.wgsl, particles_common.wgsl.
+// Prepended: fullscreen.wgsl, flow.wgsl, particles_common.wgsl.
 
 @vertex
 fn vs_main(@builtin(vertex_index) index: u32) -> @builtin(position) vec4<f32> {
-    let x = f32((index << 1u) & 2u) * 2.0 - 1.0;
-    let y = f32(index & 2u) * 2.0 - 1.0;
-    return vec4<f32>(x, y, 0.0, 1.0);
+    return vec4<f32>(fullscreen_clip(index), 0.0, 1.0);
 }
 
 @fragment

@@ -1,6 +1,7 @@
 // Particle trails: each step fades the previous trail image (fs_fade), draws every particle's
 // latest segment on top as an anti-aliased quad (vs_segment / fs_segment, max-blended), and the
 // frame pass adds the result over the field with a screen blend (fs_blit).
+// Prepended: fullscreen.wgsl.
 
 struct TrailUniforms {
     // clip = world * clip_from_world.xy + clip_from_world.zw
@@ -19,9 +20,7 @@ struct TrailUniforms {
 
 @vertex
 fn vs_fullscreen(@builtin(vertex_index) index: u32) -> @builtin(position) vec4<f32> {
-    let x = f32((index << 1u) & 2u) * 2.0 - 1.0;
-    let y = f32(index & 2u) * 2.0 - 1.0;
-    return vec4<f32>(x, y, 0.0, 1.0);
+    return vec4<f32>(fullscreen_clip(index), 0.0, 1.0);
 }
 
 @fragment

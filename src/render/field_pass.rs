@@ -42,12 +42,12 @@ impl FieldPath {
 }
 
 fn field_source(pass: &str) -> String {
-    format!(
+    pipeline::with_fullscreen(&format!(
         "{}\n{}\n{}",
         include_str!("../../shaders/flow.wgsl"),
         include_str!("../../shaders/field_common.wgsl"),
         pass
-    )
+    ))
 }
 
 /// WGSL of the fragment field evaluation pass.
@@ -92,6 +92,8 @@ pub struct FieldPass {
     /// Field texture size (texels).
     pub size: (u32, u32),
     dirty: bool,
+    /// Bumped whenever the field or element texture is replaced (see [`FieldPass::textures_version`]).
+    textures_version: u64,
 }
 
 fn element_texture(device: &wgpu::Device, texels: u32) -> wgpu::Texture {
@@ -185,6 +187,7 @@ impl FieldPass {
             field_view,
             size,
             dirty: true,
+            textures_version: 0,
         }
     }
 
@@ -221,6 +224,7 @@ impl FieldPass {
     }
 
     fn rebind(&mut self, device: &wgpu::Device) {
+        self.textures_version += 1;
         self.bind_group = Self::bind(
             device,
             &self.layout,
@@ -250,6 +254,12 @@ impl FieldPass {
     /// The field texture's view.
     pub fn field_view(&self) -> &wgpu::TextureView {
         &self.field_view
+    }
+
+    /// Changes whenever the field or element texture is replaced: passes that bind them rebuild
+    /// their bind groups only then, not every frame.
+    pub fn textures_version(&self) -> u64 {
+        self.textures_version
     }
 
     /// A view of the panel element texture (read by the particle pass's spawn test).
@@ -366,6 +376,8 @@ pub struct CompositePass {
     sampler: wgpu::Sampler,
     bind_group: Option<wgpu::BindGroup>,
     decode_srgb: bool,
+    /// The field texture version the bind group was made for.
+    bound_version: Option<u64>,
 }
 
 impl CompositePass {
@@ -387,7 +399,7 @@ impl CompositePass {
         let pipeline = fullscreen_pipeline(
             device,
             "composite",
-            include_str!("../../shaders/composite.wgsl"),
+            &pipeline::with_fullscreen(include_str!("../../shaders/composite.wgsl")),
             &layout,
             format,
         );
@@ -404,10 +416,12 @@ impl CompositePass {
             sampler,
             bind_group: None,
             decode_srgb: format.is_srgb(),
+            bound_version: None,
         }
     }
 
-    /// Upload the style for `frame` and bind the field texture.
+    /// Upload the style for `frame` and bind the field texture of `field` (again only when it
+    /// was replaced).
     pub fn update(
         &mut self,
         device: &wgpu::Device,
@@ -415,7 +429,7 @@ impl CompositePass {
         frame: &Frame,
         view: &View,
         layers: &Layers,
-        field: &wgpu::TextureView,
+        field: &FieldPass,
     ) {
         let spacing = scene::psi_spacing(
             &frame.flow,
@@ -438,6 +452,10 @@ impl CompositePass {
             ],
         };
         queue.write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&u));
+        if self.bound_version == Some(field.textures_version()) {
+            return;
+        }
+        self.bound_version = Some(field.textures_version());
         self.bind_group = Some(device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("composite"),
             layout: &self.layout,
@@ -448,7 +466,7 @@ impl CompositePass {
                 },
                 wgpu::BindGroupEntry {
                     binding: 1,
-                    resource: wgpu::BindingResource::TextureView(field),
+                    resource: wgpu::BindingResource::TextureView(field.field_view()),
                 },
                 wgpu::BindGroupEntry {
                     binding: 2,

@@ -87,7 +87,7 @@ impl Renderer {
             self.field.update(device, queue, frame, view);
         }
         self.composite
-            .update(device, queue, frame, view, layers, self.field.field_view());
+            .update(device, queue, frame, view, layers, &self.field);
         if let Some(p) = &mut self.particles {
             p.update(device, queue, frame, view, layers, &self.field);
         }

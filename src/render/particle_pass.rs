@@ -67,12 +67,12 @@ pub fn particles_supported(adapter: &wgpu::Adapter, path: FieldPath) -> bool {
 }
 
 fn particle_source(pass: &str) -> String {
-    format!(
+    pipeline::with_fullscreen(&format!(
         "{}\n{}\n{}",
         include_str!("../../shaders/flow.wgsl"),
         include_str!("../../shaders/particles_common.wgsl"),
         pass
-    )
+    ))
 }
 
 #[repr(C)]
@@ -104,8 +104,10 @@ pub struct ParticlePass {
     sampler: wgpu::Sampler,
     states: [wgpu::Texture; 2],
     state_views: [wgpu::TextureView; 2],
-    /// `step_binds[i]` reads state `i` (and writes state `1 - i` on the compute path).
+    /// `step_binds[i]` reads state `i` (and writes state `1 - i` on the compute path), made for
+    /// the field pass's textures of version `bound_version`.
     step_binds: Option<[wgpu::BindGroup; 2]>,
+    bound_version: Option<u64>,
     current_state: usize,
     fade_pipeline: wgpu::RenderPipeline,
     segment_pipeline: wgpu::RenderPipeline,
@@ -244,7 +246,8 @@ impl ParticlePass {
                 texture_entry(1, false, wgpu::ShaderStages::VERTEX_FRAGMENT),
             ],
         });
-        let module = pipeline::shader(device, "trails", include_str!("../../shaders/trails.wgsl"));
+        let source = pipeline::with_fullscreen(include_str!("../../shaders/trails.wgsl"));
+        let module = pipeline::shader(device, "trails", &source);
         let trail = |label: &str, vs: &str, fs: &str, fmt, blend| {
             pipeline::render_pipeline(device, label, &module, &trail_layout, vs, fs, fmt, blend)
         };
@@ -300,6 +303,7 @@ impl ParticlePass {
             states,
             state_views,
             step_binds: None,
+            bound_version: None,
             current_state: 0,
             fade_pipeline,
             segment_pipeline,
@@ -455,7 +459,11 @@ impl ParticlePass {
             particles: [PARTICLE_STATE_WIDTH as f32, SEGMENT_INTENSITY, 0.0, 0.0],
         };
         queue.write_buffer(&self.trail_uniforms, 0, bytemuck::bytes_of(&t));
-        // The field and element textures are replaced on resize and growth: bind them afresh.
+        // The field and element textures are replaced on resize and growth: bind them afresh then.
+        if self.bound_version == Some(field.textures_version()) {
+            return;
+        }
+        self.bound_version = Some(field.textures_version());
         let elements = field.elements_view();
         self.step_binds = Some([0, 1].map(|i| {
             let mut entries = vec![

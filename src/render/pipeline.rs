@@ -47,6 +47,15 @@ pub fn storage_entry(binding: u32, format: wgpu::TextureFormat) -> wgpu::BindGro
     }
 }
 
+/// `source` with the shared fullscreen-triangle function (`shaders/fullscreen.wgsl`) prepended.
+pub fn with_fullscreen(source: &str) -> String {
+    format!(
+        "{}\n{}",
+        include_str!("../../shaders/fullscreen.wgsl"),
+        source
+    )
+}
+
 /// A WGSL shader module.
 pub fn shader(device: &wgpu::Device, label: &str, source: &str) -> wgpu::ShaderModule {
     device.create_shader_module(wgpu::ShaderModuleDescriptor {

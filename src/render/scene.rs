@@ -169,7 +169,7 @@ impl Frame {
             obstacles: sc.obstacles.iter().map(|o| o.shape()).collect(),
             contours: sim.bodies().to_vec(),
             sensed_points: sim.perceived_points().to_vec(),
-            sensed_hulls: sim.sensed_hulls(),
+            sensed_hulls: sim.sensed_hulls().to_vec(),
             scan: sim.last_scan().cloned(),
             robots: sim.robots().iter().map(|r| (r.position, r.theta)).collect(),
             robot_radius: sc.robot_radius,

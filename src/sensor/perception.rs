@@ -24,6 +24,8 @@ pub struct Perception {
     cluster_gap_m: f64,
     points: Vec<DVec2>,
     cells: HashSet<(i64, i64)>,
+    /// Convex hull of each cluster of `points`, kept in step with them.
+    hulls: Vec<Vec<DVec2>>,
 }
 
 impl Perception {
@@ -36,6 +38,7 @@ impl Perception {
             cluster_gap_m: inflation_m.max(0.05),
             points: Vec::new(),
             cells: HashSet::new(),
+            hulls: Vec::new(),
         }
     }
 
@@ -48,6 +51,7 @@ impl Perception {
     pub fn clear(&mut self) {
         self.points.clear();
         self.cells.clear();
+        self.hulls.clear();
     }
 
     /// Take in a scan and return the current inflated contours, named `sensed contour k`.
@@ -67,32 +71,31 @@ impl Perception {
                 }
             }
         }
-        self.contours()
-    }
-
-    /// What was sensed, before inflation: the convex hull of each cluster of remembered points
-    /// (a single point or a segment for small clusters).
-    pub fn sensed_hulls(&self) -> Vec<Vec<DVec2>> {
-        cluster(&self.points, self.cluster_gap_m)
+        self.hulls = cluster(&self.points, self.cluster_gap_m)
             .iter()
             .map(|idx| {
                 let pts: Vec<DVec2> = idx.iter().map(|&i| self.points[i]).collect();
                 geometry::convex_hull(&pts)
             })
-            .collect()
+            .collect();
+        self.contours()
     }
 
-    /// Contours of the remembered points.
+    /// What was sensed, before inflation: the convex hull of each cluster of remembered points
+    /// (a single point or a segment for small clusters).
+    pub fn sensed_hulls(&self) -> &[Vec<DVec2>] {
+        &self.hulls
+    }
+
+    /// Contours of the remembered points: their clusters' hulls, inflated.
     pub fn contours(&self) -> Vec<(String, Shape)> {
-        let clusters = cluster(&self.points, self.cluster_gap_m);
-        clusters
+        self.hulls
             .iter()
             .enumerate()
-            .map(|(k, idx)| {
-                let pts: Vec<DVec2> = idx.iter().map(|&i| self.points[i]).collect();
+            .map(|(k, hull)| {
                 (
                     format!("sensed contour {k}"),
-                    Shape::Polygon(self.inflated_hull(&pts)),
+                    Shape::Polygon(self.inflated_hull(hull)),
                 )
             })
             .collect()

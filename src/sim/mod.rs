@@ -211,7 +211,7 @@ impl Simulation {
     }
 
     /// The sensed contours before inflation (convex hulls of the remembered clusters).
-    pub fn sensed_hulls(&self) -> Vec<Vec<DVec2>> {
+    pub fn sensed_hulls(&self) -> &[Vec<DVec2>] {
         self.perception.sensed_hulls()
     }
 

@@ -483,24 +483,23 @@ pub fn preset_names() -> Vec<String> {
 /// Load a preset (the current scene stays on error).
 #[wasm_bindgen]
 pub fn load_preset(name: &str) -> Result<(), JsValue> {
-    let sc = presets::preset(name).map_err(js_err)?;
-    with_app(|a| {
-        a.force_field = true;
-        a.renderer.reset_particles();
-        a.session.load(sc)
-    })?
-    .map_err(js_err)
+    load_scene(presets::preset(name).map_err(js_err)?)
 }
 
 /// Load a scenario from JSON text; a malformed one is refused with a message naming the JSON
 /// path and the current scene is kept.
 #[wasm_bindgen]
 pub fn load_scenario_json(text: &str) -> Result<(), JsValue> {
-    let sc = crate::sim::scenario::Scenario::from_json(text).map_err(js_err)?;
+    load_scene(crate::sim::scenario::Scenario::from_json(text).map_err(js_err)?)
+}
+
+/// Replace the scene; on success the field is redrawn and the particles start afresh.
+fn load_scene(sc: crate::sim::scenario::Scenario) -> Result<(), JsValue> {
     with_app(|a| {
+        a.session.load(sc)?;
         a.force_field = true;
         a.renderer.reset_particles();
-        a.session.load(sc)
+        Ok::<(), crate::Error>(())
     })?
     .map_err(js_err)
 }
