@@ -61,8 +61,12 @@ fn eval_flow(p: vec2<f32>) -> vec3<f32> {
             net_source += t1.x * distance(t0.xy, t0.zw);
         } else {
             prev_end = vec2<f32>(1e30, 1e30);
-            if (t1.z == KIND_POINT_VORTEX) {
+            if (t1.z == KIND_LINEAR_VORTEX) {
+                acc += linear_vortex_element(p, t0.xy, t0.zw, t1.x, t1.y);
+            } else if (t1.z == KIND_POINT_VORTEX) {
                 acc += point_vortex(p, t0.xy, t1.y);
+            } else if (t1.z == KIND_FLUX_SOURCE) {
+                acc += vec3<f32>(point_source(p, t0.xy, t1.x).xy, 0.0);
             } else {
                 acc += point_source(p, t0.xy, t1.x);
             }

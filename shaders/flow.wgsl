@@ -10,6 +10,9 @@ const CORE2: f32 = 1e-12;
 const KIND_PANEL: f32 = 0.0;
 const KIND_POINT_VORTEX: f32 = 1.0;
 const KIND_POINT_SOURCE: f32 = 2.0;
+const KIND_LINEAR_VORTEX: f32 = 3.0;
+// A point source that carries velocity but no stream function (see Element::FluxSource).
+const KIND_FLUX_SOURCE: f32 = 4.0;
 
 // Velocity (xy) and stream function (z).
 fn point_source(p: vec2<f32>, c: vec2<f32>, q: f32) -> vec3<f32> {
@@ -58,4 +61,35 @@ fn panel_element(p: vec2<f32>, a: vec2<f32>, b: vec2<f32>, sigma: f32, gamma: f3
     let local = xi * phi0 - x1 * phi1 + 0.5 * eta * (ln_r0 - ln_r1);
     let psi = sigma * (local + base * len) / TAU - gamma * int_ln / (2.0 * TAU);
     return vec4<f32>(vel, psi, base + phi1);
+}
+
+// Vortex sheet on panel a-b whose strength varies linearly from ga at a to gb at b
+// (elements::linear_vortex_panel). Returns (u, v, psi); the stream function has no cut.
+fn linear_vortex_element(p: vec2<f32>, a: vec2<f32>, b: vec2<f32>, ga: f32, gb: f32) -> vec3<f32> {
+    let e = b - a;
+    let len = length(e);
+    let t = e / len;
+    let nrm = vec2<f32>(-t.y, t.x);
+    let w = p - a;
+    let xi = dot(w, t);
+    let eta = t.x * w.y - t.y * w.x;
+    let x1 = xi - len;
+    let r0sq = xi * xi + eta * eta;
+    let r1sq = x1 * x1 + eta * eta;
+    let ln_r0 = log(max(r0sq, CORE2));
+    let ln_r1 = log(max(r1sq, CORE2));
+    let beta = atan2(eta * len, xi * x1 + eta * eta);
+    let j0 = 0.5 * (ln_r0 - ln_r1);
+    // Ramp s/L (node b) and constant sheet; node a's hat is their difference.
+    let ub = -(xi * beta - eta * j0) / (TAU * len);
+    let vb = (xi * j0 - len + eta * beta) / (TAU * len);
+    let u0 = -beta / TAU;
+    let v0 = j0 / TAU;
+    let u_local = (u0 - ub) * ga + ub * gb;
+    let v_local = (v0 - vb) * ga + vb * gb;
+    let k0 = xi * ln_r0 - x1 * ln_r1 - 2.0 * len + 2.0 * eta * beta;
+    let k1 = xi * k0 - 0.5 * (r0sq * ln_r0 - r1sq * ln_r1) + 0.5 * len * (2.0 * xi - len);
+    let psi_b = -k1 / (2.0 * TAU * len);
+    let psi_a = -k0 / (2.0 * TAU) - psi_b;
+    return vec3<f32>(t * u_local + nrm * v_local, psi_a * ga + psi_b * gb);
 }

@@ -63,7 +63,7 @@ fn inside_bodies(p: vec2<f32>) -> bool {
     for (var i = 0; i < count; i++) {
         let texel = 2 * i;
         let t1 = textureLoad(elements, vec2<i32>((texel + 1) % width, (texel + 1) / width), 0);
-        if (t1.z != KIND_PANEL) {
+        if (t1.z != KIND_PANEL && t1.z != KIND_LINEAR_VORTEX) {
             continue;
         }
         let t0 = textureLoad(elements, vec2<i32>(texel % width, texel / width), 0);

@@ -242,8 +242,9 @@ fn time_ms<T>(f: impl FnOnce() -> T) -> (T, f64) {
 pub fn bench_solve() -> Result<()> {
     println!("panel solve benchmark (one thread; a ring of circles; best of 3)");
     println!(
-        "{:>6} {:>12} {:>12} {:>12} {:>12} {:>10} {:>14} {:>10}",
+        "{:>6} {:>14} {:>12} {:>12} {:>12} {:>12} {:>10} {:>14} {:>10}",
         "N",
+        "method",
         "assemble ms",
         "factor ms",
         "rhs-only ms",
@@ -252,6 +253,7 @@ pub fn bench_solve() -> Result<()> {
         "nalgebra LU ms",
         "speed-up"
     );
+    let mut full_by_method: Vec<(usize, Method, f64)> = Vec::new();
     for n in [56usize, 120, 256, 682, 1000, 2000] {
         // k circles sharing n panels.
         let k = (n / 56).clamp(1, 12);
@@ -269,34 +271,45 @@ pub fn bench_solve() -> Result<()> {
             });
         }
         let best = |f: &dyn Fn() -> f64| (0..3).map(|_| f()).fold(f64::INFINITY, f64::min);
-        let assemble_ms =
-            best(&|| time_ms(|| panel::solver::assemble(Method::SourceVortex, &bodies)).1);
-        let matrix = panel::solver::assemble(Method::SourceVortex, &bodies);
-        let factor_ms = best(&|| time_ms(|| matrix.partial_piv_lu()).1);
-        let nalgebra_ms = best(&|| {
-            let m = nalgebra::DMatrix::from_fn(n, n, |i, j| matrix[(i, j)]);
-            time_ms(move || m.lu()).1
-        });
-        let full_ms =
-            best(&|| time_ms(|| PanelSystem::new(Method::SourceVortex, bodies.clone())).1);
-        let system = PanelSystem::new(Method::SourceVortex, bodies.clone())?;
-        let cond = FlowConditions {
-            freestream: DVec2::X,
-            sink: Some(Sink {
-                position: DVec2::new(5.0, 0.0),
-                strength: 1.0,
-            }),
-            circulations: vec![0.3; k],
-        };
-        let rhs_ms = best(&|| time_ms(|| system.solve(&cond)).1);
-        let gflops = (2.0 / 3.0) * (n as f64).powi(3) / (factor_ms * 1e-3) / 1e9;
-        println!(
-            "{n:>6} {assemble_ms:>12.3} {factor_ms:>12.3} {rhs_ms:>12.3} {full_ms:>12.3} {gflops:>10.2} {nalgebra_ms:>14.3} {:>9.1}x",
-            nalgebra_ms / factor_ms
-        );
+        for method in [Method::LinearVortex, Method::SourceVortex] {
+            let assemble_ms = best(&|| time_ms(|| panel::solver::assemble(method, &bodies)).1);
+            let matrix = panel::solver::assemble(method, &bodies);
+            let size = matrix.nrows();
+            let factor_ms = best(&|| time_ms(|| matrix.partial_piv_lu()).1);
+            let nalgebra_ms = best(&|| {
+                let m = nalgebra::DMatrix::from_fn(size, size, |i, j| matrix[(i, j)]);
+                time_ms(move || m.lu()).1
+            });
+            let full_ms = best(&|| time_ms(|| PanelSystem::new(method, bodies.clone())).1);
+            let system = PanelSystem::new(method, bodies.clone())?;
+            let cond = FlowConditions {
+                freestream: DVec2::X,
+                sink: Some(Sink {
+                    position: DVec2::new(5.0, 0.0),
+                    strength: 1.0,
+                }),
+                circulations: vec![0.3; k],
+            };
+            let rhs_ms = best(&|| time_ms(|| system.solve(&cond)).1);
+            let gflops = (2.0 / 3.0) * (size as f64).powi(3) / (factor_ms * 1e-3) / 1e9;
+            println!(
+                "{n:>6} {:>14} {assemble_ms:>12.3} {factor_ms:>12.3} {rhs_ms:>12.3} {full_ms:>12.3} {gflops:>10.2} {nalgebra_ms:>14.3} {:>9.1}x",
+                method.name(),
+                nalgebra_ms / factor_ms
+            );
+            full_by_method.push((n, method, full_ms));
+        }
     }
     println!(
-        "full = assemble + factor + condition estimate + source-vortex columns; rhs-only = solve with the cached factorisation"
+        "full = assemble + factor + condition estimate (+ source-vortex columns); rhs-only = solve with the cached factorisation"
+    );
+    let ratios: Vec<String> = full_by_method
+        .chunks(2)
+        .map(|pair| format!("N={} {:.2}x", pair[0].0, pair[0].2 / pair[1].2))
+        .collect();
+    println!(
+        "full re-plan, linear-vortex / source-vortex: {}",
+        ratios.join(", ")
     );
     Ok(())
 }
@@ -408,7 +421,7 @@ fn ring_flow(n: usize) -> Result<panel::Flow> {
             contour,
         });
     }
-    let system = PanelSystem::new(Method::SourceVortex, bodies)?;
+    let system = PanelSystem::new(Method::default(), bodies)?;
     Ok(system.solve(&FlowConditions {
         freestream: DVec2::Y,
         sink: Some(Sink {

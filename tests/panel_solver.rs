@@ -38,7 +38,7 @@ fn no_penetration_residual_below_1e_10_for_random_polygon_sets() {
     for trial in 0..20 {
         let polys = common::random_polygons(&mut rng, 1 + trial % 6, 4.0);
         let bodies = build_bodies(&named(&polys), 0.0, 0.05).expect("valid random polygons");
-        for method in [Method::SourceVortex, Method::LumpedVortex] {
+        for method in Method::ALL {
             let system = PanelSystem::new(method, bodies.clone()).expect("solvable");
             let flow = system.solve(&conditions(&bodies, &mut rng)).expect("solve");
             let r = system.relative_residual(&flow);
@@ -50,7 +50,7 @@ fn no_penetration_residual_below_1e_10_for_random_polygon_sets() {
             );
         }
     }
-    println!("worst relative boundary-condition residual over 40 systems: {worst:.2e}");
+    println!("worst relative boundary-condition residual over 60 systems: {worst:.2e}");
 }
 
 /// The stream function has no seam outside the bodies: just above and just below the ray in -x
@@ -63,7 +63,8 @@ fn stream_function_has_no_branch_cut_outside_bodies() {
     for trial in 0..10 {
         let polys = common::random_polygons(&mut rng, 1 + trial % 4, 4.0);
         let bodies = build_bodies(&named(&polys), 0.0, 0.05).expect("valid random polygons");
-        let system = PanelSystem::new(Method::SourceVortex, bodies.clone()).expect("solvable");
+        let method = [Method::LinearVortex, Method::SourceVortex][trial % 2];
+        let system = PanelSystem::new(method, bodies.clone()).expect("solvable");
         let flow = system.solve(&conditions(&bodies, &mut rng)).expect("solve");
         for body in &flow.bodies {
             let first = body.contour[0];
@@ -79,7 +80,8 @@ fn stream_function_has_no_branch_cut_outside_bodies() {
                 worst = worst.max(jump);
                 assert!(
                     jump < 1e-5,
-                    "trial {trial}: psi jumps by {jump:e} at {above}"
+                    "trial {trial} {}: psi jumps by {jump:e} at {above}",
+                    method.name()
                 );
             }
         }
@@ -94,13 +96,13 @@ fn rhs_only_resolve_reuses_the_factorisation() {
     let bodies = build_bodies(&named(&polys), 0.0, 0.05).unwrap();
     let mut planner = Planner::new();
     let c1 = conditions(&bodies, &mut rng);
-    let (f1, refactored1) = planner.plan(Method::SourceVortex, &bodies, &c1).unwrap();
+    let (f1, refactored1) = planner.plan(Method::LinearVortex, &bodies, &c1).unwrap();
     let c2 = conditions(&bodies, &mut rng);
-    let (f2, refactored2) = planner.plan(Method::SourceVortex, &bodies, &c2).unwrap();
+    let (f2, refactored2) = planner.plan(Method::LinearVortex, &bodies, &c2).unwrap();
     assert!(refactored1 && !refactored2);
     assert_eq!(planner.factorizations, 1);
     // The cached solve equals a fresh one.
-    let fresh = PanelSystem::new(Method::SourceVortex, bodies)
+    let fresh = PanelSystem::new(Method::LinearVortex, bodies)
         .unwrap()
         .solve(&c2)
         .unwrap();
@@ -112,11 +114,14 @@ fn rhs_only_resolve_reuses_the_factorisation() {
 fn streamlines_never_enter_a_body() {
     let mut rng = Rng::new(11);
     let mut traced = 0;
+    let mut slides = 0;
+    let mut slid_lines = 0;
     let mut stops = std::collections::BTreeMap::new();
     for trial in 0..25 {
         let polys = common::random_polygons(&mut rng, 1 + trial % 8, 4.0);
         let bodies = build_bodies(&named(&polys), 0.0, 0.04).unwrap();
-        let system = PanelSystem::new(Method::SourceVortex, bodies.clone()).unwrap();
+        // The default method's raw field: no wall layer keeps these streamlines out.
+        let system = PanelSystem::new(Method::default(), bodies.clone()).unwrap();
         let flow = system
             .solve(&FlowConditions {
                 freestream: DVec2::new(0.2, 1.0).normalize(),
@@ -144,6 +149,10 @@ fn streamlines_never_enter_a_body() {
             };
             let line = trace(&flow, seed, &opts);
             traced += 1;
+            slides += line.wall_slides;
+            if line.wall_slides > 0 {
+                slid_lines += 1;
+            }
             *stops.entry(format!("{:?}", line.stop)).or_insert(0) += 1;
             assert_ne!(
                 line.stop,
@@ -164,6 +173,14 @@ fn streamlines_never_enter_a_body() {
     }
     assert_eq!(traced, 500);
     println!("500 streamlines, stop reasons: {stops:?}");
+    println!(
+        "{slid_lines} of them took {slides} steps of 0.2 mm along a wall where the raw field crossed it"
+    );
+    // The contact rule is a remnant for streamlines that skim a panel vertex, not a wall layer.
+    assert!(
+        slid_lines <= 10,
+        "{slid_lines} streamlines needed the contact rule"
+    );
 }
 
 #[test]
@@ -171,7 +188,9 @@ fn coincident_bodies_are_merged_not_singular() {
     let square = vec![DVec2::ZERO, DVec2::X, DVec2::ONE, DVec2::Y];
     let bodies = build_bodies(&named(&[square.clone(), square]), 0.0, 0.1).unwrap();
     assert_eq!(bodies.len(), 1);
-    assert!(PanelSystem::new(Method::SourceVortex, bodies).is_ok());
+    for method in Method::ALL {
+        assert!(PanelSystem::new(method, bodies.clone()).is_ok());
+    }
 }
 
 #[test]
@@ -197,8 +216,14 @@ fn ill_conditioned_system_is_reported() {
         contour: c,
         interior: DVec2::ZERO,
     };
-    let err = PanelSystem::new(Method::SourceVortex, vec![body.clone(), body]).unwrap_err();
-    assert!(err.to_string().contains("ill-conditioned"), "{err}");
+    for method in Method::ALL {
+        let err = PanelSystem::new(method, vec![body.clone(), body.clone()]).unwrap_err();
+        assert!(
+            err.to_string().contains("ill-conditioned"),
+            "{}: {err}",
+            method.name()
+        );
+    }
 }
 
 fn arb_polygon() -> impl Strategy<Value = Vec<(f64, f64)>> {
@@ -214,7 +239,7 @@ proptest! {
     fn arbitrary_geometry_is_ok_and_finite_or_a_named_error(
         polys in prop::collection::vec(arb_polygon(), 1..4),
         inflation in 0.0f64..0.1,
-        lumped in any::<bool>(),
+        method_index in 0usize..3,
     ) {
         let shapes: Vec<(String, Shape)> = polys
             .iter()
@@ -224,7 +249,7 @@ proptest! {
         match build_bodies(&shapes, inflation, 0.08) {
             Err(e) => prop_assert!(e.to_string().contains("obstacle"), "error names no body: {e}"),
             Ok(bodies) => {
-                let method = if lumped { Method::LumpedVortex } else { Method::SourceVortex };
+                let method = Method::ALL[method_index];
                 match PanelSystem::new(method, bodies.clone()) {
                     Err(e) => prop_assert!(e.to_string().contains("ill-conditioned"), "{e}"),
                     Ok(system) => {

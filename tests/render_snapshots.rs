@@ -6,6 +6,7 @@
 //! reference. Without a GPU adapter the tests fail when `CI=true` and skip (loudly) otherwise.
 
 use glam::DVec2;
+use panelnav::panel::Method;
 use panelnav::render::FieldPath;
 use panelnav::render::headless::{HeadlessGpu, Image, frame_view};
 use panelnav::render::scene::{Frame, Layers, predicted_path};
@@ -146,8 +147,16 @@ fn snapshot_field_only_u_trap() {
 #[test]
 fn gpu_field_matches_cpu_on_both_paths() {
     let Some(gpu) = gpu() else { return };
-    let mut sc = presets::preset("cluttered").unwrap();
-    sc.sensor.known_map = true;
+    for method in [Method::LinearVortex, Method::SourceVortex] {
+        let mut sc = presets::preset("cluttered").unwrap();
+        sc.sensor.known_map = true;
+        sc.flow.method = method;
+        println!("{}:", method.name());
+        field_matches_cpu(&gpu, sc);
+    }
+}
+
+fn field_matches_cpu(gpu: &HeadlessGpu, sc: panelnav::sim::scenario::Scenario) {
     let sim = Simulation::new(sc, PlannerKind::Flow).unwrap();
     let frame = Frame::from_simulation(&sim, Vec::new());
     let (w, h) = (96, 128);

@@ -115,6 +115,97 @@ impl PanelFrame {
     }
 }
 
+/// Influence of the two nodal strengths of a linear-vorticity panel (see [`linear_vortex_panel`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LinearVortexInfluence {
+    /// Velocity per unit strength at the start node `a` (hat function `1 - s/L`).
+    pub velocity_a: DVec2,
+    /// Velocity per unit strength at the end node `b` (hat function `s/L`).
+    pub velocity_b: DVec2,
+    /// Stream function per unit strength at `a`.
+    pub psi_a: f64,
+    /// Stream function per unit strength at `b`.
+    pub psi_b: f64,
+}
+
+impl PanelFrame {
+    /// Velocities (local tangential `u`, local `perp(t)` component `v`) of the two hat
+    /// functions of a linear-vorticity panel, per unit nodal strength:
+    /// `((u_a, v_a), (u_b, v_b))`.
+    ///
+    /// With `J0 = (ln r0^2 - ln r1^2) / 2` and the first moments
+    /// `I1 = int s eta / r^2 ds = xi beta - eta J0` and
+    /// `J1 = int s (xi - s) / r^2 ds = xi J0 - L + eta beta`, the ramp `s / L` induces
+    /// `u = -I1 / (2 pi L)`, `v = J1 / (2 pi L)`; the start node's hat is the constant sheet minus the ramp.
+    #[inline]
+    pub fn linear_vortex_local(&self) -> ((f64, f64), (f64, f64)) {
+        let j0 = 0.5 * (self.ln_r0sq - self.ln_r1sq);
+        let i1 = self.xi * self.beta - self.eta * j0;
+        let j1 = self.xi * j0 - self.len + self.eta * self.beta;
+        let ub = -i1 / (TAU * self.len);
+        let vb = j1 / (TAU * self.len);
+        let u0 = -self.beta / TAU;
+        let v0 = j0 / TAU;
+        ((u0 - ub, v0 - vb), (ub, vb))
+    }
+
+    /// Velocity and stream function of the two hat functions of a linear-vorticity panel.
+    ///
+    /// Stream function of a vortex sheet: `psi = -1/(4 pi) int gamma(s) ln r^2 ds`, with
+    /// `K0 = int ln r^2 ds` (see [`PanelFrame::vortex_psi`]) and
+    /// `K1 = int s ln r^2 ds = xi K0 - (r0^2 ln r0^2 - r1^2 ln r1^2) / 2 + L (2 xi - L) / 2`.
+    /// Both are single-valued: the element leaves no branch cut.
+    #[inline]
+    pub fn linear_vortex(&self) -> LinearVortexInfluence {
+        let ((ua, va), (ub, vb)) = self.linear_vortex_local();
+        let x1 = self.xi - self.len;
+        let r0sq = self.xi * self.xi + self.eta * self.eta;
+        let r1sq = x1 * x1 + self.eta * self.eta;
+        let k0 = self.xi * self.ln_r0sq - x1 * self.ln_r1sq - 2.0 * self.len
+            + 2.0 * self.eta * self.beta;
+        let k1 = self.xi * k0 - 0.5 * (r0sq * self.ln_r0sq - r1sq * self.ln_r1sq)
+            + 0.5 * self.len * (2.0 * self.xi - self.len);
+        let psi_b = -k1 / (2.0 * TAU * self.len);
+        let psi_a = -k0 / (2.0 * TAU) - psi_b;
+        LinearVortexInfluence {
+            velocity_a: self.local_to_global(ua, va),
+            velocity_b: self.local_to_global(ub, vb),
+            psi_a,
+            psi_b,
+        }
+    }
+}
+
+/// Velocity and stream function at `p` of a vortex sheet on panel `a-b` whose strength (m/s,
+/// counter-clockwise positive) varies linearly from `gamma_a` at `a` to `gamma_b` at `b`
+/// (XFOIL's linear-vorticity element).
+#[inline]
+pub fn linear_vortex_panel(
+    p: DVec2,
+    a: DVec2,
+    b: DVec2,
+    gamma_a: f64,
+    gamma_b: f64,
+) -> (DVec2, f64) {
+    let f = PanelFrame::new(p, a, b);
+    let inf = f.linear_vortex();
+    (
+        inf.velocity_a * gamma_a + inf.velocity_b * gamma_b,
+        inf.psi_a * gamma_a + inf.psi_b * gamma_b,
+    )
+}
+
+/// Velocity a linear-vorticity panel induces at its own midpoint, on the fluid (outer) side
+/// of a counter-clockwise body: half the sheet strength along the tangent (the jump) plus
+/// the normal part `(gamma_b - gamma_a) / (2 pi)` along the outward normal, which is finite
+/// and the same on both sides.
+#[inline]
+pub fn linear_vortex_self_velocity(a: DVec2, b: DVec2, gamma_a: f64, gamma_b: f64) -> DVec2 {
+    let t = (b - a).normalize();
+    let outward = DVec2::new(t.y, -t.x);
+    t * (0.25 * (gamma_a + gamma_b)) + outward * ((gamma_b - gamma_a) / TAU)
+}
+
 /// Stream function of a unit-strength constant source panel seen from `p`, and the angle of
 /// `p` as seen from the panel's end vertex.
 ///
@@ -229,6 +320,80 @@ mod tests {
             let v_fd = -(psi(p + DVec2::X * h) - psi(p - DVec2::X * h)) / (2.0 * h);
             assert!((v.x - u_fd).abs() < 1e-6 && (v.y - v_fd).abs() < 1e-6);
         }
+    }
+
+    /// Midpoint-rule integral of point vortices along a linearly varying sheet.
+    fn linear_quadrature(p: DVec2, a: DVec2, b: DVec2, ga: f64, gb: f64) -> (DVec2, f64) {
+        let n = 20000;
+        let ds = a.distance(b) / n as f64;
+        let mut vel = DVec2::ZERO;
+        let mut psi = 0.0;
+        for k in 0..n {
+            let s = (k as f64 + 0.5) / n as f64;
+            let (v, ps) = point_vortex(p, a.lerp(b, s), (ga + (gb - ga) * s) * ds);
+            vel += v;
+            psi += ps;
+        }
+        (vel, psi)
+    }
+
+    #[test]
+    fn linear_vortex_matches_quadrature_of_point_vortices() {
+        let a = DVec2::new(0.3, -0.2);
+        let b = DVec2::new(-0.1, 0.4);
+        for p in [
+            DVec2::new(1.0, 1.0),
+            DVec2::new(-1.0, 0.1),
+            DVec2::new(0.2, -1.3),
+            DVec2::new(0.12, 0.1),
+            DVec2::new(5.0, -3.0),
+        ] {
+            for (ga, gb) in [(1.0, 0.0), (0.0, 1.0), (0.7, -0.4)] {
+                let (v, psi) = linear_vortex_panel(p, a, b, ga, gb);
+                let (vq, psiq) = linear_quadrature(p, a, b, ga, gb);
+                assert!((v - vq).length() < 1e-7, "velocity at {p}: {v} vs {vq}");
+                assert!((psi - psiq).abs() < 1e-7, "psi at {p}: {psi} vs {psiq}");
+            }
+        }
+    }
+
+    #[test]
+    fn linear_vortex_psi_derivatives_give_velocity() {
+        let a = DVec2::new(0.0, 0.0);
+        let b = DVec2::new(0.5, 0.2);
+        let h = 1e-6;
+        for p in [
+            DVec2::new(0.2, 0.7),
+            DVec2::new(-0.4, -0.3),
+            DVec2::new(1.2, 0.1),
+            DVec2::new(0.3, 0.1),
+        ] {
+            let psi = |q: DVec2| linear_vortex_panel(q, a, b, 0.8, -0.3).1;
+            let (v, _) = linear_vortex_panel(p, a, b, 0.8, -0.3);
+            let u_fd = (psi(p + DVec2::Y * h) - psi(p - DVec2::Y * h)) / (2.0 * h);
+            let v_fd = -(psi(p + DVec2::X * h) - psi(p - DVec2::X * h)) / (2.0 * h);
+            assert!(
+                (v.x - u_fd).abs() < 1e-6 && (v.y - v_fd).abs() < 1e-6,
+                "{v} vs ({u_fd}, {v_fd}) at {p}"
+            );
+        }
+    }
+
+    #[test]
+    fn linear_vortex_self_velocity_is_the_outer_limit() {
+        let a = DVec2::new(0.1, 0.2);
+        let b = DVec2::new(0.6, -0.1);
+        let t = (b - a).normalize();
+        let outward = DVec2::new(t.y, -t.x);
+        let mid = 0.5 * (a + b);
+        let (ga, gb) = (0.9, -0.5);
+        let exact = linear_vortex_self_velocity(a, b, ga, gb);
+        let outer = linear_vortex_panel(mid + outward * 1e-9, a, b, ga, gb).0;
+        let inner = linear_vortex_panel(mid - outward * 1e-9, a, b, ga, gb).0;
+        assert!((outer - exact).length() < 1e-7, "{outer} vs {exact}");
+        // The sheet's tangential jump is its strength at the midpoint; the normal part is continuous.
+        assert!(((outer - inner).dot(t) - 0.5 * (ga + gb)).abs() < 1e-7);
+        assert!((outer - inner).dot(outward).abs() < 1e-7);
     }
 
     #[test]

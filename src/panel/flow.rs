@@ -27,6 +27,29 @@ pub enum Element {
         /// Vortex strength per unit length (counter-clockwise positive).
         gamma: f64,
     },
+    /// Vortex sheet whose strength (m/s, counter-clockwise positive) varies linearly from
+    /// `gamma_a` at `a` to `gamma_b` at `b`; neighbouring panels share their nodal values.
+    LinearVortex {
+        /// Start vertex.
+        a: DVec2,
+        /// End vertex.
+        b: DVec2,
+        /// Sheet strength at `a`.
+        gamma_a: f64,
+        /// Sheet strength at `b`.
+        gamma_b: f64,
+    },
+    /// Point source of strength `q` (m^2/s) inside a body that carries velocity but no stream
+    /// function: the linear-vortex method's absorber of the discrete flux mismatch. A net
+    /// source's stream function must jump by `q` across a cut reaching infinity; dropping it
+    /// keeps the isolines seam-free and moves them by at most `|q| / 2`, where `|q|` is
+    /// a few 1e-4 U m at most, with a sink right beside a body (the `panel_accuracy` test prints it).
+    FluxSource {
+        /// Position (strictly inside its body).
+        pos: DVec2,
+        /// Strength.
+        q: f64,
+    },
     /// Point vortex of circulation `gamma` (m^2/s, counter-clockwise positive).
     PointVortex {
         /// Position.
@@ -59,6 +82,19 @@ impl Element {
             Element::Panel { a, b, sigma, gamma } => {
                 let (v, psi, end) = elements::panel(p, a, b, sigma, gamma, branch);
                 (v, psi, Some(end))
+            }
+            Element::LinearVortex {
+                a,
+                b,
+                gamma_a,
+                gamma_b,
+            } => {
+                let (v, psi) = elements::linear_vortex_panel(p, a, b, gamma_a, gamma_b);
+                (v, psi, None)
+            }
+            Element::FluxSource { pos, q } => {
+                let (v, _) = elements::point_source(p, pos, q);
+                (v, 0.0, None)
             }
             Element::PointVortex { pos, gamma } => {
                 let (v, psi) = elements::point_vortex(p, pos, gamma);
@@ -166,24 +202,45 @@ impl Flow {
             .position(|b| crate::geometry::contains(&b.contour, p))
     }
 
-    /// Velocity at the midpoint of panel `k` of the flattened panel list, on the fluid side.
-    /// Uses the exact one-sided self-influence, so it is the value the boundary condition constrains.
+    /// The panel-like elements (constant or linear panels) in order, with their element index.
+    pub fn panels(&self) -> impl Iterator<Item = (usize, &Element)> {
+        self.elements
+            .iter()
+            .enumerate()
+            .filter(|(_, e)| matches!(e, Element::Panel { .. } | Element::LinearVortex { .. }))
+    }
+
+    /// Velocity at the midpoint of the `k`-th panel (counting only panel elements, see
+    /// [`Flow::panels`]), on the fluid side. Uses the exact one-sided self-influence, so it is
+    /// the value the boundary condition constrains and the surface velocity a body feels.
     pub fn velocity_on_panel(&self, k: usize) -> Option<DVec2> {
-        let Element::Panel { a, b, sigma, gamma } = *self.elements.get(k)? else {
-            return None;
+        let (index, own) = self.panels().nth(k)?;
+        let (a, b) = match *own {
+            Element::Panel { a, b, .. } | Element::LinearVortex { a, b, .. } => (a, b),
+            _ => return None,
         };
         let mid = 0.5 * (a + b);
-        let t = (b - a).normalize();
-        let outward = DVec2::new(t.y, -t.x);
         let (mut v, _) = self.external(mid);
         for (j, e) in self.elements.iter().enumerate() {
-            if j != k {
+            if j != index {
                 v += e.eval(mid).0;
             }
         }
-        // Just outside a source sheet the normal jump is +sigma/2; a vortex sheet of a
-        // counter-clockwise contour adds -gamma/2 along the tangent on the outer side.
-        v += outward * (0.5 * sigma) - t * (0.5 * gamma);
+        v += match *own {
+            Element::Panel { sigma, gamma, .. } => {
+                let t = (b - a).normalize();
+                let outward = DVec2::new(t.y, -t.x);
+                // Just outside a source sheet the normal jump is +sigma/2; a vortex sheet of a
+                // counter-clockwise contour adds +gamma/2 along the tangent on the outer side
+                // (the inside of a body with a pure vortex sheet is at rest, the outside moves
+                // at gamma along the surface).
+                outward * (0.5 * sigma) + t * (0.5 * gamma)
+            }
+            Element::LinearVortex {
+                gamma_a, gamma_b, ..
+            } => elements::linear_vortex_self_velocity(a, b, gamma_a, gamma_b),
+            _ => DVec2::ZERO,
+        };
         Some(v)
     }
 }

@@ -19,9 +19,16 @@ pub enum Method {
     /// small auxiliary source inside each body that absorbs the discrete flux mismatch).
     LumpedVortex,
     /// Hess-Smith: constant-strength source panels plus a constant vortex sheet per body whose
-    /// total circulation is prescribed. Smooth near walls and second-order accurate; the default.
-    #[default]
+    /// total circulation is prescribed. First order: the velocity error halves when the panel
+    /// count doubles, and the flow crosses a wall between control points by a few % of U.
     SourceVortex,
+    /// XFOIL-style linear vorticity: a vortex sheet whose strength is linear along each panel
+    /// and continuous at the nodes, no penetration at the panel midpoints, one circulation row
+    /// per body and a point source inside each body that absorbs the discrete flux mismatch.
+    /// Second order (the error falls about 4x per doubling of the panel count) and the flow
+    /// crosses a wall by a small fraction of a % of U between control points; the default.
+    #[default]
+    LinearVortex,
 }
 
 impl Method {
@@ -30,8 +37,16 @@ impl Method {
         match self {
             Method::LumpedVortex => "lumped-vortex",
             Method::SourceVortex => "source-vortex",
+            Method::LinearVortex => "linear-vortex",
         }
     }
+
+    /// Every method, the default first.
+    pub const ALL: [Method; 3] = [
+        Method::LinearVortex,
+        Method::SourceVortex,
+        Method::LumpedVortex,
+    ];
 }
 
 /// Condition-number estimate above which a solution is refused.
@@ -78,7 +93,7 @@ fn control_point(method: Method, a: DVec2, b: DVec2) -> (DVec2, DVec2) {
     let n = DVec2::new(t.y, -t.x);
     let c = match method {
         Method::LumpedVortex => a.lerp(b, 0.75),
-        Method::SourceVortex => a.lerp(b, 0.5),
+        Method::SourceVortex | Method::LinearVortex => a.lerp(b, 0.5),
     };
     (c, n)
 }
@@ -88,7 +103,103 @@ pub fn assemble(method: Method, bodies: &[Body]) -> Mat<f64> {
     match method {
         Method::SourceVortex => assemble_source_vortex(bodies).0,
         Method::LumpedVortex => assemble_lumped(bodies),
+        Method::LinearVortex => assemble_linear_vortex(bodies),
     }
+}
+
+/// Linear-vorticity influence matrix, `(n + bodies) x (n + bodies)`.
+///
+/// Columns: the sheet strength at every node (vertex) of every body, then one point source
+/// inside each body. Rows: the outward normal velocity at every panel midpoint, then each
+/// body's circulation `sum_k gamma_k (L_{k-1} + L_k) / 2`. A vortex sheet alone cannot fix
+/// either the circulation (its Neumann block has a near-null vector, the circulation mode) or
+/// the discrete flux through each contour (which no vortex field changes); the extra rows and
+/// columns remove both near-singularities.
+///
+/// As in [`assemble_source_vortex`], `ln r^2` and the angle of every vertex seen from the
+/// control point are computed once per row and shared by the two panels meeting there.
+pub fn assemble_linear_vortex(bodies: &[Body]) -> Mat<f64> {
+    use std::f64::consts::{PI, TAU};
+    let panels = flatten(bodies);
+    let n = panels.len();
+    let nb = bodies.len();
+    let size = n + nb;
+    let geometry: Vec<(DVec2, DVec2, f64)> = panels
+        .iter()
+        .map(|&(a, b, _)| {
+            let e = b - a;
+            let len = e.length();
+            (0.5 * (a + b), e / len, len)
+        })
+        .collect();
+    let max_vertices = bodies.iter().map(Body::panel_count).max().unwrap_or(0);
+    let mut ln_r2 = vec![0.0; max_vertices + 1];
+    let mut theta = vec![0.0; max_vertices + 1];
+    let mut delta = vec![DVec2::ZERO; max_vertices + 1];
+    // Row-major scratch row: faer stores columns contiguously, so a whole row is built here
+    // and written once.
+    let mut row = vec![0.0; size];
+    let mut matrix = Mat::<f64>::zeros(size, size);
+    for (i, &(c, ti, _)) in geometry.iter().enumerate() {
+        let nrm = DVec2::new(ti.y, -ti.x);
+        row.iter_mut().for_each(|x| *x = 0.0);
+        let mut offset = 0;
+        for (bi, body) in bodies.iter().enumerate() {
+            let m = body.panel_count();
+            for k in 0..=m {
+                let d = c - body.contour[k % m];
+                delta[k] = d;
+                ln_r2[k] = d.length_squared().max(elements::CORE_RADIUS2).ln();
+                theta[k] = (-d.y).atan2(-d.x);
+            }
+            for k in 0..m {
+                let j = offset + k;
+                let next = offset + (k + 1) % m;
+                if j == i {
+                    // Own panel: finite normal self-influence (gamma_b - gamma_a) / (2 pi).
+                    row[j] -= 1.0 / TAU;
+                    row[next] += 1.0 / TAU;
+                    continue;
+                }
+                let (_, t, len) = geometry[j];
+                let w = delta[k];
+                let xi = w.dot(t);
+                let eta = t.perp_dot(w);
+                let mut beta = theta[k + 1] - theta[k];
+                if beta > PI {
+                    beta -= TAU;
+                } else if beta <= -PI {
+                    beta += TAU;
+                }
+                let j0 = 0.5 * (ln_r2[k] - ln_r2[k + 1]);
+                let ub = -(xi * beta - eta * j0) / (TAU * len);
+                let vb = (xi * j0 - len + eta * beta) / (TAU * len);
+                let ua = -beta / TAU - ub;
+                let va = j0 / TAU - vb;
+                // Outward normal components of the local tangent and local perp(t).
+                let nt = nrm.dot(t);
+                let np = nrm.dot(DVec2::new(-t.y, t.x));
+                row[j] += ua * nt + va * np;
+                row[next] += ub * nt + vb * np;
+            }
+            row[n + bi] = elements::point_source(c, body.interior, 1.0).0.dot(nrm);
+            offset += m;
+        }
+        for (j, &x) in row.iter().enumerate() {
+            matrix[(i, j)] = x;
+        }
+    }
+    let mut offset = 0;
+    for (bi, body) in bodies.iter().enumerate() {
+        let m = body.panel_count();
+        for k in 0..m {
+            let before = geometry[offset + (k + m - 1) % m].2;
+            let after = geometry[offset + k].2;
+            matrix[(n + bi, offset + k)] = 0.5 * (before + after);
+        }
+        offset += m;
+    }
+    matrix
 }
 
 /// Source-panel influence matrix and, per body, the normal velocity its unit vortex sheet
@@ -239,6 +350,7 @@ impl PanelSystem {
         let (matrix, vortex_normal) = match method {
             Method::SourceVortex => assemble_source_vortex(&bodies),
             Method::LumpedVortex => (assemble_lumped(&bodies), Vec::new()),
+            Method::LinearVortex => (assemble_linear_vortex(&bodies), Vec::new()),
         };
         let n = matrix.nrows();
         let lu = matrix.partial_piv_lu();
@@ -297,7 +409,7 @@ impl PanelSystem {
         let base = Flow::free(conditions.freestream, conditions.sink);
         let rows = match self.method {
             Method::SourceVortex => n,
-            Method::LumpedVortex => n + nb,
+            Method::LumpedVortex | Method::LinearVortex => n + nb,
         };
         let mut rhs = Mat::<f64>::zeros(rows, 1);
         for (i, &(c, nrm)) in self.controls.iter().enumerate() {
@@ -310,7 +422,7 @@ impl PanelSystem {
             }
             rhs[(i, 0)] = value;
         }
-        if self.method == Method::LumpedVortex {
+        if matches!(self.method, Method::LumpedVortex | Method::LinearVortex) {
             for (bi, g) in conditions.circulations.iter().enumerate() {
                 rhs[(n + bi, 0)] = *g;
             }
@@ -333,6 +445,26 @@ impl PanelSystem {
                         sigma: rhs[(j, 0)],
                         gamma: conditions.circulations[bi] / self.bodies[bi].perimeter(),
                     });
+                }
+            }
+            Method::LinearVortex => {
+                let mut offset = 0;
+                for (bi, body) in self.bodies.iter().enumerate() {
+                    let m = body.panel_count();
+                    for k in 0..m {
+                        let (a, b) = body.panel(k);
+                        elements.push(Element::LinearVortex {
+                            a,
+                            b,
+                            gamma_a: rhs[(offset + k, 0)],
+                            gamma_b: rhs[(offset + (k + 1) % m, 0)],
+                        });
+                    }
+                    elements.push(Element::FluxSource {
+                        pos: body.interior,
+                        q: rhs[(n + bi, 0)],
+                    });
+                    offset += m;
                 }
             }
             Method::LumpedVortex => {
@@ -366,7 +498,9 @@ impl PanelSystem {
         let mut scale: f64 = 0.0;
         for (i, &(c, nrm)) in self.controls.iter().enumerate() {
             let v = match self.method {
-                Method::SourceVortex => flow.velocity_on_panel(i).unwrap_or(DVec2::NAN),
+                Method::SourceVortex | Method::LinearVortex => {
+                    flow.velocity_on_panel(i).unwrap_or(DVec2::NAN)
+                }
                 Method::LumpedVortex => flow.velocity(c),
             };
             worst = worst.max(v.dot(nrm).abs());

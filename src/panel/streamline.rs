@@ -1,4 +1,14 @@
 //! Streamline tracing with an adaptive Runge-Kutta-Fehlberg 4(5) integrator in arc length.
+//!
+//! The tracer follows the raw potential flow, the same field the GPU draws: no wall-layer
+//! correction. With the default linear-vortex panels the flow crosses a wall between control
+//! points by well under 1 % of U (see `tests/panel_accuracy.rs`). The one place where the
+//! discrete field still points into a wall is the last millimetre or so around a panel
+//! vertex: a straight-panel contour has a real corner there, and a vortex sheet of nonzero
+//! strength turning a corner induces a logarithmically singular velocity. A streamline that
+//! skims a wall that closely (its stream function within about 1e-4 U m of the wall's) would be
+//! caught; when even the smallest step would cross the wall, the tracer instead steps along
+//! the wall ([`Streamline::wall_slides`] counts those steps; `tests/panel_solver.rs` prints them).
 
 use super::flow::Flow;
 use glam::DVec2;
@@ -70,52 +80,37 @@ pub struct Streamline {
     pub length: f64,
     /// Why it ended.
     pub stop: StopReason,
+    /// Steps taken along a wall because the raw field crossed it near a panel vertex (see the
+    /// module docs); 0 for almost every streamline.
+    pub wall_slides: usize,
 }
 
-/// Flow velocity with the wall-layer correction: within one panel length of a body surface the
-/// inward normal component is removed progressively (all of it at the wall). Constant-strength
-/// panels satisfy no-penetration only at their control points; between them, and near convex
-/// corners where the panel velocity is singular, the discrete field leaks O(panel length) into
-/// the body. The exact flow has no normal component at the wall, so this correction moves the
-/// discrete field toward it and makes streamlines (and robots that follow them) stay outside.
-pub fn wall_corrected_velocity(flow: &Flow, p: DVec2) -> DVec2 {
-    let mut v = flow.velocity(p);
-    for body in &flow.bodies {
-        let layer = body_layer(body);
-        let (lo, hi) = crate::geometry::bounds(&body.contour);
-        if p.x < lo.x - layer || p.y < lo.y - layer || p.x > hi.x + layer || p.y > hi.y + layer {
-            continue;
-        }
-        let (q, d) = crate::geometry::closest_on_boundary(&body.contour, p);
-        if d >= layer {
-            continue;
-        }
-        let inside = crate::geometry::contains(&body.contour, p);
-        let Some(out) = (if inside { q - p } else { p - q }).try_normalize() else {
-            continue;
-        };
-        let inward = -v.dot(out);
-        let w = if inside { 1.0 } else { 1.0 - d / layer };
-        if inward > 0.0 {
-            v += out * (inward * w);
-        }
-        if inside {
-            // Inside a body the discrete field means nothing: head out.
-            v += out * v.length().max(1e-3);
-        }
-    }
-    v
-}
+/// Length of one step along a wall (m).
+const WALL_SLIDE_STEP_M: f64 = 2e-4;
 
-fn body_layer(body: &super::body::Body) -> f64 {
-    let n = body.contour.len();
-    (0..n)
-        .map(|k| body.contour[k].distance(body.contour[(k + 1) % n]))
-        .fold(0.0, f64::max)
+/// A step of [`WALL_SLIDE_STEP_M`] from `p` along the wall of the body nearest `blocked` (the
+/// point a minimal step would have reached), in the direction of `dir` and a little away from
+/// the wall; `None` when that point is inside a body too.
+fn slide_along_wall(flow: &Flow, p: DVec2, dir: DVec2, blocked: DVec2) -> Option<DVec2> {
+    let body = flow.body_at(blocked)?;
+    let (q, d) = crate::geometry::closest_on_boundary(&flow.bodies[body].contour, p);
+    let out = if d > 0.0 {
+        (p - q) / d
+    } else {
+        (p - blocked).try_normalize()?
+    };
+    let tangent = out.perp();
+    let along = if tangent.dot(dir) >= 0.0 {
+        tangent
+    } else {
+        -tangent
+    };
+    let next = p + along * WALL_SLIDE_STEP_M + out * (0.1 * WALL_SLIDE_STEP_M);
+    flow.body_at(next).is_none().then_some(next)
 }
 
 fn direction(flow: &Flow, p: DVec2, sign: f64, min_speed: f64) -> Option<DVec2> {
-    let v = wall_corrected_velocity(flow, p);
+    let v = flow.velocity(p);
     let s = v.length();
     (s.is_finite() && s > min_speed).then(|| v * (sign / s))
 }
@@ -127,20 +122,22 @@ pub fn trace(flow: &Flow, start: DVec2, opts: &TraceOptions) -> Streamline {
     let mut p = start;
     let mut length = 0.0;
     let mut h = opts.max_step * 0.25;
-    let out = |points, length, stop| Streamline {
+    let mut wall_slides = 0;
+    let out = |points, length, stop, wall_slides| Streamline {
         points,
         length,
         stop,
+        wall_slides,
     };
     for _ in 0..opts.max_steps {
         if let Some(s) = flow.sink
             && !opts.backward
             && p.distance(s.position) < opts.sink_radius
         {
-            return out(points, length, StopReason::Sink);
+            return out(points, length, StopReason::Sink, wall_slides);
         }
         if length >= opts.max_length {
-            return out(points, length, StopReason::MaxLength);
+            return out(points, length, StopReason::MaxLength, wall_slides);
         }
         let f = |q: DVec2| direction(flow, q, sign, opts.stagnation_speed);
         // Runge-Kutta-Fehlberg 4(5) coefficients.
@@ -168,7 +165,7 @@ pub fn trace(flow: &Flow, start: DVec2, opts: &TraceOptions) -> Streamline {
             Some((y5, (y5 - y4).length()))
         };
         let Some((next, err)) = step(h) else {
-            return out(points, length, StopReason::Stagnation);
+            return out(points, length, StopReason::Stagnation, wall_slides);
         };
         if err > opts.tolerance && h > opts.min_step {
             h = (h * 0.9 * (opts.tolerance / err).powf(0.25))
@@ -177,16 +174,27 @@ pub fn trace(flow: &Flow, start: DVec2, opts: &TraceOptions) -> Streamline {
             continue;
         }
         if h <= opts.min_step && err > opts.tolerance {
-            return out(points, length, StopReason::Stagnation);
+            return out(points, length, StopReason::Stagnation, wall_slides);
         }
         if flow.body_at(next).is_some() {
-            // A step that ends inside a body is too long for the wall layer: shorten it.
+            // A step that ends inside a body cut a corner of the wall's curvature: shorten it.
             if h > opts.min_step {
                 h = (h * 0.25).max(opts.min_step);
                 continue;
             }
-            points.push(next);
-            return out(points, length, StopReason::EnteredBody);
+            let Some(dir) = f(p) else {
+                return out(points, length, StopReason::Stagnation, wall_slides);
+            };
+            let Some(slid) = slide_along_wall(flow, p, dir, next) else {
+                points.push(next);
+                return out(points, length, StopReason::EnteredBody, wall_slides);
+            };
+            wall_slides += 1;
+            length += slid.distance(p);
+            p = slid;
+            points.push(p);
+            h = (WALL_SLIDE_STEP_M * 0.5).max(opts.min_step);
+            continue;
         }
         length += next.distance(p);
         p = next;
@@ -194,7 +202,7 @@ pub fn trace(flow: &Flow, start: DVec2, opts: &TraceOptions) -> Streamline {
         if let Some((lo, hi)) = opts.bounds
             && (p.x < lo.x || p.y < lo.y || p.x > hi.x || p.y > hi.y)
         {
-            return out(points, length, StopReason::LeftBounds);
+            return out(points, length, StopReason::LeftBounds, wall_slides);
         }
         let grow = if err > 0.0 {
             0.9 * (opts.tolerance / err).powf(0.2)
@@ -203,5 +211,5 @@ pub fn trace(flow: &Flow, start: DVec2, opts: &TraceOptions) -> Streamline {
         };
         h = (h * grow.clamp(0.2, 4.0)).min(opts.max_step);
     }
-    out(points, length, StopReason::MaxSteps)
+    out(points, length, StopReason::MaxSteps, wall_slides)
 }

@@ -205,7 +205,9 @@ pub fn predicted_path(sim: &Simulation) -> Vec<DVec2> {
     crate::panel::streamline::trace(sim.flow(), start, &opts).points
 }
 
-/// Elements packed two RGBA32F texels each: `(ax, ay, bx, by)`, `(sigma, gamma, kind, 0)`.
+/// Elements packed two RGBA32F texels each: `(ax, ay, bx, by)`, `(sigma, gamma, kind, 0)`
+/// (kinds as in `shaders/flow.wgsl`: 0 panel, 1 point vortex, 2 point source, 3 linear
+/// vortex with `(gamma_a, gamma_b)` in place of `(sigma, gamma)`, 4 flux source).
 pub fn pack_elements(flow: &Flow) -> Vec<[f32; 4]> {
     let mut out = Vec::with_capacity(flow.elements.len() * 2);
     for e in &flow.elements {
@@ -213,6 +215,19 @@ pub fn pack_elements(flow: &Flow) -> Vec<[f32; 4]> {
             Element::Panel { a, b, sigma, gamma } => (
                 [a.x as f32, a.y as f32, b.x as f32, b.y as f32],
                 [sigma as f32, gamma as f32, 0.0, 0.0],
+            ),
+            Element::LinearVortex {
+                a,
+                b,
+                gamma_a,
+                gamma_b,
+            } => (
+                [a.x as f32, a.y as f32, b.x as f32, b.y as f32],
+                [gamma_a as f32, gamma_b as f32, 3.0, 0.0],
+            ),
+            Element::FluxSource { pos, q } => (
+                [pos.x as f32, pos.y as f32, 0.0, 0.0],
+                [q as f32, 0.0, 4.0, 0.0],
             ),
             Element::PointVortex { pos, gamma } => (
                 [pos.x as f32, pos.y as f32, 0.0, 0.0],
@@ -278,19 +293,29 @@ pub struct PanelStrengths {
     pub max_abs: f64,
 }
 
-/// Per-panel strengths of `flow`: the source strength `sigma` of source-vortex panels, or for
-/// the lumped-vortex method each panel's vortex divided by the panel's length (a sheet
-/// strength, so both read in m/s).
+/// Per-panel strengths of `flow`: the source strength `sigma` of source-vortex panels, the
+/// sheet strength `gamma` at the midpoint of linear-vortex panels (which is the surface speed
+/// there), or for the lumped-vortex method each panel's vortex divided by the panel's length
+/// (a sheet strength, so all read in m/s).
 pub fn panel_strengths(flow: &Flow) -> PanelStrengths {
+    let mut quantity = "source strength σ (m/s)";
     let mut panels: Vec<(DVec2, DVec2, f64)> = flow
         .elements
         .iter()
         .filter_map(|e| match *e {
             Element::Panel { a, b, sigma, .. } => Some((a, b, sigma)),
+            Element::LinearVortex {
+                a,
+                b,
+                gamma_a,
+                gamma_b,
+            } => {
+                quantity = "vortex sheet strength γ (m/s)";
+                Some((a, b, 0.5 * (gamma_a + gamma_b)))
+            }
             _ => None,
         })
         .collect();
-    let mut quantity = "source strength σ (m/s)";
     if panels.is_empty() {
         // Lumped vortices are stored in contour order, one per panel.
         let vortices = flow.elements.iter().filter_map(|e| match *e {

@@ -724,12 +724,11 @@ impl Simulation {
     }
 }
 
-/// Flow velocity at `p` (with the wall-layer correction of
-/// [`panel::streamline::wall_corrected_velocity`]), or, when `p` lies inside a body (the flow is meaningless there), a unit
-/// push straight out through the nearest boundary point.
+/// Flow velocity at `p` (the raw potential flow, as drawn), or, when `p` lies inside a body
+/// (the flow is meaningless there), a unit push straight out through the nearest boundary point.
 pub fn flow_or_escape(flow: &Flow, p: DVec2) -> DVec2 {
     match flow.body_at(p) {
-        None => panel::streamline::wall_corrected_velocity(flow, p),
+        None => flow.velocity(p),
         Some(b) => {
             let (q, _) = geometry::closest_on_boundary(&flow.bodies[b].contour, p);
             (q - p).normalize_or_zero()

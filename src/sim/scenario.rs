@@ -573,7 +573,7 @@ mod tests {
     #[test]
     fn minimal_scenario_gets_defaults() {
         let s = Scenario::from_json(MINIMAL).unwrap();
-        assert_eq!(s.flow.method, Method::SourceVortex);
+        assert_eq!(s.flow.method, Method::LinearVortex);
         assert_eq!(s.sensor.scan_every, 10);
         assert!((s.inflation() - 0.095).abs() < 1e-12);
     }
