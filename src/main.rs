@@ -98,6 +98,9 @@ enum Cmd {
         /// First scenario seed (nav).
         #[arg(long, default_value_t = 0)]
         seed: u64,
+        /// Hard scenes (nav): concave traps, thin walls, wall spurs; three and five robots.
+        #[arg(long)]
+        hard: bool,
         /// Frame size WxH (render).
         #[arg(long, default_value = "1280x720")]
         size: String,
@@ -190,10 +193,11 @@ fn main() -> Result<()> {
             what,
             count,
             seed,
+            hard,
             size,
         } => match what.as_str() {
             "solve" => cli::bench_solve()?,
-            "nav" => cli::bench_nav(count, seed)?,
+            "nav" => cli::bench_nav(count, seed, hard)?,
             "render" => {
                 let (w, h) = size
                     .split_once('x')

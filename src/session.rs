@@ -317,8 +317,12 @@ impl Session {
     pub fn status_text(&self) -> &'static str {
         match self.sim.status() {
             Status::Running if self.paused => "paused",
+            Status::Running if self.sim.leader_arrived_s().is_some() => {
+                "leader at the target; followers forming up"
+            }
             Status::Running => "running",
             Status::Reached => "reached the target",
+            Status::FollowersLate => "leader at the target; a follower is late",
             Status::Stalled => "stalled",
             Status::Timeout => "out of time",
         }

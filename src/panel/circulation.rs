@@ -41,20 +41,23 @@ pub enum CirculationName {
 pub const AUTO_STAGNATION_SHIFT_RAD: f64 = 35.0 * std::f64::consts::PI / 180.0;
 
 /// The circulation of each body under `policy`, for a robot at `robot` heading along the
-/// freestream.
+/// freestream. With `arena` (`(min, max)` corners), `auto` never sends the flow round the
+/// side of a body that reaches past the arena's boundary (a spur from a wall): there is no
+/// way round there.
 pub fn circulations(
     policy: CirculationPolicy,
     bodies: &[Body],
     robot: DVec2,
     freestream: DVec2,
     sink: Option<Sink>,
+    arena: Option<(DVec2, DVec2)>,
 ) -> Vec<f64> {
     match policy {
         CirculationPolicy::Named(CirculationName::None) => vec![0.0; bodies.len()],
         CirculationPolicy::Fixed(g) => vec![g; bodies.len()],
         CirculationPolicy::Named(CirculationName::Auto) => bodies
             .iter()
-            .map(|b| auto_circulation(b, robot, freestream, sink))
+            .map(|b| auto_circulation_in(b, robot, freestream, sink, arena))
             .collect(),
     }
 }
@@ -69,6 +72,18 @@ pub fn circulations(
 /// [`AUTO_STAGNATION_SHIFT_RAD`]. It fades linearly to zero as the line misses the body by more
 /// than one body width, and is zero for bodies behind the robot.
 pub fn auto_circulation(body: &Body, robot: DVec2, freestream: DVec2, sink: Option<Sink>) -> f64 {
+    auto_circulation_in(body, robot, freestream, sink, None)
+}
+
+/// [`auto_circulation`] in an arena `(min, max)`: a detour whose side of the body reaches past
+/// the boundary is closed, so the flow goes round the other side.
+pub fn auto_circulation_in(
+    body: &Body,
+    robot: DVec2,
+    freestream: DVec2,
+    sink: Option<Sink>,
+    arena: Option<(DVec2, DVec2)>,
+) -> f64 {
     let local = Flow::free(freestream, sink).external(body.interior).0;
     let speed = local.length();
     if speed < 1e-12 {
@@ -92,12 +107,30 @@ pub fn auto_circulation(body: &Body, robot: DVec2, freestream: DVec2, sink: Opti
     if width <= 0.0 {
         return 0.0;
     }
+    let outside = |p: DVec2| {
+        arena.is_some_and(|(lo, hi)| p.x < lo.x || p.y < lo.y || p.x > hi.x || p.y > hi.y)
+    };
+    let (mut left_open, mut right_open) = (true, true);
+    for &p in body.contour.iter().filter(|&&p| outside(p)) {
+        if (p - robot).dot(side) >= 0.0 {
+            left_open = false;
+        } else {
+            right_open = false;
+        }
+    }
     let miss = (-left).max(-right).max(0.0);
     let weight = (1.0 - miss / width).clamp(0.0, 1.0);
     let magnitude =
         4.0 * std::f64::consts::PI * speed * 0.5 * width * AUTO_STAGNATION_SHIFT_RAD.sin();
     // Counter-clockwise circulation speeds the flow on the right of `d`: use it when the right
     // detour is the shorter one.
-    let sign = if right <= left { 1.0 } else { -1.0 };
+    let go_right = match (left_open, right_open) {
+        (true, false) => false,
+        (false, true) => true,
+        _ => right <= left,
+    };
+    let sign = if go_right { 1.0 } else { -1.0 };
+    // A closed side needs the full shift even when the approach line misses the body.
+    let weight = if left_open != right_open { 1.0 } else { weight };
     sign * magnitude * weight
 }

@@ -56,19 +56,27 @@ impl Perception {
 
     /// Take in a scan and return the current inflated contours, named `sensed contour k`.
     pub fn update(&mut self, scan: &Scan) -> Vec<(String, Shape)> {
+        self.update_with_touch(scan, &[])
+    }
+
+    /// As [`Perception::update`], also taking in `touch` points: surface points the robots'
+    /// short-range proximity sensors found (they see what the laser's cone misses, such as a
+    /// wall beside a follower).
+    pub fn update_with_touch(&mut self, scan: &Scan, touch: &[DVec2]) -> Vec<(String, Shape)> {
         if self.memory == Memory::CurrentScan {
             self.clear();
         }
-        for ray in &scan.rays {
-            if let Hit::Obstacle(_) = ray.hit {
-                let p = ray.end(scan.origin);
-                let cell = (
-                    (p.x / MEMORY_CELL_M).round() as i64,
-                    (p.y / MEMORY_CELL_M).round() as i64,
-                );
-                if self.cells.insert(cell) {
-                    self.points.push(p);
-                }
+        let hits = scan.rays.iter().filter_map(|ray| match ray.hit {
+            Hit::Obstacle(_) => Some(ray.end(scan.origin)),
+            _ => None,
+        });
+        for p in hits.chain(touch.iter().copied()) {
+            let cell = (
+                (p.x / MEMORY_CELL_M).round() as i64,
+                (p.y / MEMORY_CELL_M).round() as i64,
+            );
+            if self.cells.insert(cell) {
+                self.points.push(p);
             }
         }
         self.hulls = cluster(&self.points, self.cluster_gap_m)

@@ -57,8 +57,18 @@ pub struct Summary {
     pub planner: String,
     /// Seed.
     pub seed: u64,
-    /// The leader reached the goal radius.
+    /// The whole formation arrived: the leader within `goal_radius` of the target and every
+    /// follower within `followers::ARRIVAL_TOLERANCE_M` (0.1 m) of its goal point (its
+    /// formation slot, or its place in line where the slot is blocked), before `max_time`.
     pub reached: bool,
+    /// The leader reached the goal radius.
+    pub leader_reached: bool,
+    /// Robots at their goal at the end of the run (the leader at the target, followers at
+    /// their goal points), out of all robots.
+    pub robots_reached: u32,
+    /// Largest distance of any follower from its goal point over the last 10 s of the run (m;
+    /// 0 without followers).
+    pub max_follower_gap_m: f64,
     /// The leader stopped short of the goal.
     pub stalled: bool,
     /// Why the run ended.

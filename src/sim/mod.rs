@@ -2,6 +2,7 @@
 //! dynamics and metrics, stepped at a fixed `dt`.
 
 pub mod apf;
+pub mod followers;
 pub mod metrics;
 pub mod presets;
 pub mod random;
@@ -15,9 +16,10 @@ use crate::rng::Rng;
 use crate::robot::{Command, FormationPotential, Unicycle, safe_speed, slide, steer};
 use crate::sensor::laser::{self, LaserSpec, Scan};
 use crate::sensor::perception::{self, Perception};
+use followers::{Goal, Slots};
 use glam::DVec2;
 use metrics::{ReplanEvent, ReplanReason, StepRecord, Summary, Timing};
-use scenario::Scenario;
+use scenario::{FollowerLaw, Scenario};
 use std::collections::VecDeque;
 use std::sync::Arc;
 
@@ -33,6 +35,10 @@ pub const STALL_WINDOW_S: f64 = 20.0;
 pub const STALL_DISTANCE_M: f64 = 0.02;
 /// Transient excluded from the formation error (s).
 pub const FORMATION_TRANSIENT_S: f64 = 20.0;
+/// After the leader arrives, the followers have this long to reach their goals (s).
+pub const FOLLOWER_ARRIVAL_WAIT_S: f64 = 60.0;
+/// Window at the end of a run over which `max_follower_gap_m` is taken (s).
+pub const FOLLOWER_GAP_WINDOW_S: f64 = 10.0;
 
 /// Which planner drives the leader.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -57,12 +63,15 @@ impl PlannerKind {
 /// State of the run.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Status {
-    /// Still going.
+    /// Still going (after the leader arrives: while the followers form up).
     Running,
-    /// The leader reached the goal.
+    /// The whole formation arrived: the leader at the goal, every follower at its goal point.
     Reached,
     /// The leader stopped short of the goal.
     Stalled,
+    /// The leader arrived but a follower did not reach its goal point within
+    /// [`FOLLOWER_ARRIVAL_WAIT_S`].
+    FollowersLate,
     /// Out of time.
     Timeout,
 }
@@ -110,6 +119,15 @@ pub struct Simulation {
     max_panels: usize,
     stall_history: VecDeque<(f64, DVec2)>,
     last_error: Option<String>,
+    slots: Slots,
+    /// Each follower's goal this step (`None` for the leader).
+    goals: Vec<Option<Goal>>,
+    /// When the leader first came within the goal radius (s).
+    leader_arrived_s: Option<f64>,
+    /// `(time, largest follower distance from its goal)` over the last [`FOLLOWER_GAP_WINDOW_S`].
+    gap_history: VecDeque<(f64, f64)>,
+    /// Each follower's goal-point velocity over the last step (m/s).
+    goal_velocities: Vec<DVec2>,
 }
 
 impl Simulation {
@@ -173,9 +191,15 @@ impl Simulation {
             max_panels: 0,
             stall_history: VecDeque::new(),
             last_error: None,
+            slots: Slots::new(&robots, &scenario.formation.distances),
+            goals: vec![None; n],
+            leader_arrived_s: None,
+            gap_history: VecDeque::new(),
+            goal_velocities: vec![DVec2::ZERO; n],
             robots,
             scenario,
         };
+        sim.update_goals();
         sim.sense_and_plan()?;
         Ok(sim)
     }
@@ -367,7 +391,8 @@ impl Simulation {
             if world_changed && self.step_index > 0 {
                 self.perception.clear();
             }
-            let shapes = self.perception.update(&scan);
+            let touch = self.proximity_points();
+            let shapes = self.perception.update_with_touch(&scan, &touch);
             self.last_scan = Some(scan);
             shapes
         };
@@ -412,6 +437,7 @@ impl Simulation {
                 leader,
                 freestream,
                 sink,
+                Some(self.scenario.arena.corners()),
             ),
             freestream,
             sink,
@@ -501,6 +527,46 @@ impl Simulation {
         out
     }
 
+    /// Surface points of the true obstacles within the proximity guard's range of any robot,
+    /// every 1 cm: what the robots' short-range (infrared) ring senses.
+    fn proximity_points(&self) -> Vec<DVec2> {
+        const STEP_M: f64 = 0.01;
+        let reach = self.scenario.robot_radius + GUARD_RANGE_M;
+        let mut out = Vec::new();
+        for o in &self.scenario.obstacles {
+            let shape = o.shape();
+            let near: Vec<DVec2> = self
+                .robots
+                .iter()
+                .map(|r| r.position)
+                .filter(|&p| shape.signed_distance(p) < reach)
+                .collect();
+            if near.is_empty() {
+                continue;
+            }
+            let outline = match &shape {
+                Shape::Circle { radius, .. } => {
+                    let n =
+                        ((std::f64::consts::TAU * radius / STEP_M).ceil() as usize).clamp(8, 4096);
+                    shape.outline(n)
+                }
+                Shape::Polygon(v) => v.clone(),
+            };
+            let m = outline.len();
+            for k in 0..m {
+                let (a, b) = (outline[k], outline[(k + 1) % m]);
+                let steps = ((a.distance(b) / STEP_M).ceil() as usize).clamp(1, 100_000);
+                for s in 0..steps {
+                    let q = a.lerp(b, s as f64 / steps as f64);
+                    if near.iter().any(|p| p.distance(q) <= reach) {
+                        out.push(q);
+                    }
+                }
+            }
+        }
+        out
+    }
+
     /// Clearance of a robot body at `p` to the nearest true obstacle (m).
     pub fn clearance(&self, p: DVec2) -> f64 {
         self.scenario
@@ -510,8 +576,158 @@ impl Simulation {
             .fold(f64::INFINITY, f64::min)
     }
 
-    /// Desired planar velocity of the leader from its planner (m/s, before saturation).
+    /// Each follower's goal this step (`None` for the leader): its formation slot, or its
+    /// place in line behind the leader where the slot is blocked.
+    pub fn goals(&self) -> &[Option<Goal>] {
+        &self.goals
+    }
+
+    /// When the leader reached the goal radius, if it has (s).
+    pub fn leader_arrived_s(&self) -> Option<f64> {
+        self.leader_arrived_s
+    }
+
+    fn update_goals(&mut self) {
+        let leader = self.robots[0];
+        if self.step_index > 0 {
+            self.slots.turn_toward(leader.theta, self.scenario.sim.dt);
+        }
+        for i in 1..self.robots.len() {
+            let goal = self
+                .slots
+                .goal(i, &leader, &self.trails[0], &self.bodies, self.time_s);
+            // The goal point's velocity feeds the tracking law; a switch between slot and line
+            // is a jump, not a velocity.
+            self.goal_velocities[i] = match (self.goals[i], goal) {
+                (Some(Goal::Slot(a)), Goal::Slot(b)) | (Some(Goal::InLine(a)), Goal::InLine(b)) => {
+                    (b - a) / self.scenario.sim.dt
+                }
+                _ => DVec2::ZERO,
+            };
+            self.goals[i] = Some(goal);
+        }
+    }
+
+    /// Velocity of the follower's own flow at `p`: the leader's bodies with the sink at the
+    /// follower's goal point and the freestream pointing there, the circulation chosen by the
+    /// scenario's policy for a robot at `p`. One right-hand-side solve on the shared
+    /// factorisation.
+    fn own_flow_velocity(&self, p: DVec2, goal: DVec2) -> Result<DVec2> {
+        let spec = &self.scenario.flow;
+        let dir = (goal - p)
+            .try_normalize()
+            .unwrap_or_else(|| self.robots[0].heading());
+        let freestream = dir * spec.freestream_speed;
+        let sink = (spec.sink_strength > 0.0).then_some(Sink {
+            position: goal,
+            strength: spec.sink_strength,
+        });
+        let flow = match self.planner.system() {
+            Some(system) if system.bodies() == self.bodies.as_slice() => {
+                system.solve(&FlowConditions {
+                    circulations: panel::circulation::circulations(
+                        spec.circulation,
+                        &self.bodies,
+                        p,
+                        freestream,
+                        sink,
+                        Some(self.scenario.arena.corners()),
+                    ),
+                    freestream,
+                    sink,
+                })?
+            }
+            _ if self.bodies.is_empty() => Flow::free(freestream, sink),
+            _ => {
+                return Err(Error::InvalidArgument(
+                    "no panel system for the current bodies".into(),
+                ));
+            }
+        };
+        Ok(flow_or_escape(&flow, p))
+    }
+
+    /// Desired planar velocity of follower `i` under the slot-flow law (m/s).
+    ///
+    /// In formation and in sight of the leader it is eq. (20) on the leader's flow; a follower
+    /// far from its slot, or with a body between it and the leader, rides its own flow to its
+    /// slot instead (blended by distance). In line it tracks its place behind the leader,
+    /// riding its own flow to it when far.
+    fn slot_flow_desired(&self, i: usize, positions: &[DVec2], follower_flow: &Flow) -> DVec2 {
+        let p = positions[i];
+        let Some(goal) = self.goals[i] else {
+            return DVec2::ZERO;
+        };
+        let ctl = &self.scenario.control;
+        let (near, w) = match goal {
+            // Once the leader waits at the target the formation is fixed: every follower
+            // tracks its goal point, which eq. (20) alone would not bring it to (the sides
+            // leave the triangle free to turn).
+            Goal::Slot(point) | Goal::InLine(point) if self.leader_arrived_s.is_some() => (
+                followers::tracking_velocity(self.goal_velocities[i], p, point),
+                followers::flow_weight(
+                    p.distance(point),
+                    followers::FLOW_BLEND_NEAR_M,
+                    followers::FLOW_BLEND_FAR_M,
+                ),
+            ),
+            Goal::Slot(slot) => {
+                let q = flow_or_escape(follower_flow, p);
+                // The formation pull may point into a planning contour (toward a leader beyond
+                // an obstacle's corner): near one its inward part is removed, so only the flow,
+                // which cannot enter, brings the follower close to a wall.
+                let pull = slide(
+                    -ctl.speed_gain * self.formation.gradient(positions, i),
+                    &body_contacts(&self.bodies, p, FORMATION_SLIDE_RANGE_M),
+                    FORMATION_SLIDE_RANGE_M,
+                    0.0,
+                );
+                let paper = ctl.speed_gain * q + pull;
+                let w = if followers::sight_blocked(p, positions[0], &self.bodies) {
+                    1.0
+                } else {
+                    followers::flow_weight(
+                        p.distance(slot),
+                        followers::SLOT_BLEND_NEAR_M,
+                        followers::SLOT_BLEND_FAR_M,
+                    )
+                };
+                (paper, w)
+            }
+            Goal::InLine(point) => (
+                followers::tracking_velocity(self.goal_velocities[i], p, point),
+                followers::flow_weight(
+                    p.distance(point),
+                    followers::FLOW_BLEND_NEAR_M,
+                    followers::FLOW_BLEND_FAR_M,
+                ),
+            ),
+        };
+        // Tracking a point in a straight line may cut a contour's corner: the same rule.
+        let near = slide(
+            near,
+            &body_contacts(&self.bodies, p, FORMATION_SLIDE_RANGE_M),
+            FORMATION_SLIDE_RANGE_M,
+            0.0,
+        );
+        if w <= 0.0 {
+            return near;
+        }
+        match self.own_flow_velocity(p, goal.point()) {
+            Ok(q) => ctl.speed_gain * q * w + near * (1.0 - w),
+            Err(e) => {
+                log::warn!("follower {i}: own flow unavailable ({e}); tracking its goal");
+                near
+            }
+        }
+    }
+
+    /// Desired planar velocity of the leader from its planner (m/s, before saturation); zero
+    /// once it has arrived (it waits there for the followers).
     fn leader_desired(&self) -> DVec2 {
+        if self.leader_arrived_s.is_some() {
+            return DVec2::ZERO;
+        }
         let p = self.robots[0].position;
         let k = self.scenario.control.speed_gain;
         match self.planner_kind {
@@ -545,13 +761,15 @@ impl Simulation {
                     ctl.max_speed * ctl.leader_speed_fraction.min(1.0),
                 )
             } else {
-                // Eq. (20), scaled to robot speed: G_i = k (q(p_i) - grad_i J).
-                let q = flow_or_escape(&follower_flow, positions[i]);
-                (
-                    ctl.speed_gain * (q - self.formation.gradient(&positions, i)),
-                    ctl.k_follower,
-                    ctl.max_speed,
-                )
+                let desired = match ctl.follower_law {
+                    FollowerLaw::Paper => {
+                        // Eq. (20), scaled to robot speed: G_i = k (q(p_i) - grad_i J).
+                        let q = flow_or_escape(&follower_flow, positions[i]);
+                        ctl.speed_gain * (q - self.formation.gradient(&positions, i))
+                    }
+                    FollowerLaw::SlotFlow => self.slot_flow_desired(i, &positions, &follower_flow),
+                };
+                (desired, ctl.k_follower, ctl.max_speed)
             };
             let contacts = self.contacts(robot.position);
             let desired = slide(desired, &contacts, GUARD_RANGE_M, GUARD_MIN_CLEARANCE_M);
@@ -577,11 +795,12 @@ impl Simulation {
         for (trail, r) in self.trails.iter_mut().zip(&self.robots) {
             trail.push(r.position);
         }
-        self.update_metrics();
         if let Err(e) = self.sense_and_plan() {
             // Keep flying on the last good flow; the error is reported through `last_error`.
             log::warn!("re-plan failed at t={:.2}s: {e}", self.time_s);
         }
+        self.update_goals();
+        self.update_metrics();
         self.update_status();
         Ok(self.status)
     }
@@ -599,6 +818,15 @@ impl Simulation {
             self.in_contact[i] = touching;
         }
         self.min_clearance_m = self.min_clearance_m.min(step_clearance);
+        let gap = self.follower_gap(&positions);
+        self.gap_history.push_back((self.time_s, gap));
+        while self
+            .gap_history
+            .front()
+            .is_some_and(|(t, _)| self.time_s - t > FOLLOWER_GAP_WINDOW_S + 1e-9)
+        {
+            self.gap_history.pop_front();
+        }
         let distances: Vec<f64> = self
             .scenario
             .formation
@@ -632,10 +860,50 @@ impl Simulation {
         }
     }
 
+    /// Largest distance of any follower from its goal point (m; 0 without followers).
+    fn follower_gap(&self, positions: &[DVec2]) -> f64 {
+        self.goals
+            .iter()
+            .zip(positions)
+            .filter_map(|(g, p)| g.map(|g| g.point().distance(*p)))
+            .fold(0.0, f64::max)
+    }
+
+    /// Robots at their goal now: the leader within the goal radius, followers within
+    /// [`followers::ARRIVAL_TOLERANCE_M`] of their goal points.
+    fn robots_at_goal(&self) -> u32 {
+        let leader = self.robots[0].position;
+        let leader_home =
+            leader.distance(self.scenario.target.0) <= self.scenario.sim.goal_radius + 1e-9;
+        let followers = self
+            .goals
+            .iter()
+            .zip(&self.robots)
+            .filter(|(g, r)| {
+                g.is_some_and(|g| g.point().distance(r.position) <= followers::ARRIVAL_TOLERANCE_M)
+            })
+            .count();
+        u32::from(leader_home) + followers as u32
+    }
+
     fn update_status(&mut self) {
         let leader = self.robots[0].position;
-        if leader.distance(self.scenario.target.0) <= self.scenario.sim.goal_radius {
-            self.status = Status::Reached;
+        if self.leader_arrived_s.is_none()
+            && leader.distance(self.scenario.target.0) <= self.scenario.sim.goal_radius
+        {
+            self.leader_arrived_s = Some(self.time_s);
+        }
+        if let Some(arrived) = self.leader_arrived_s {
+            let home = self.goals.iter().zip(&self.robots).all(|(g, r)| {
+                g.is_none_or(|g| g.point().distance(r.position) <= followers::ARRIVAL_TOLERANCE_M)
+            });
+            if home {
+                self.status = Status::Reached;
+            } else if self.time_s - arrived >= FOLLOWER_ARRIVAL_WAIT_S - 1e-9 {
+                self.status = Status::FollowersLate;
+            } else if self.time_s >= self.scenario.sim.max_time - 1e-9 {
+                self.status = Status::Timeout;
+            }
             return;
         }
         if self.time_s >= self.scenario.sim.max_time - 1e-9 {
@@ -674,8 +942,11 @@ impl Simulation {
     pub fn summary(&self) -> Summary {
         let end_reason = match self.status {
             Status::Running => "running",
-            Status::Reached => "reached the goal",
+            Status::Reached => "the whole formation reached the goal",
             Status::Stalled => "the leader stalled (moved < 2 cm in 20 s)",
+            Status::FollowersLate => {
+                "the leader reached the goal; a follower was not at its slot 60 s later"
+            }
             Status::Timeout => "max_time reached",
         };
         Summary {
@@ -683,6 +954,9 @@ impl Simulation {
             planner: self.planner_kind.name().into(),
             seed: self.scenario.sim.seed,
             reached: self.status == Status::Reached,
+            leader_reached: self.leader_arrived_s.is_some(),
+            robots_reached: self.robots_at_goal(),
+            max_follower_gap_m: self.gap_history.iter().map(|g| g.1).fold(0.0, f64::max),
             stalled: self.status == Status::Stalled,
             end_reason: end_reason.into(),
             time_s: self.time_s,
@@ -734,6 +1008,27 @@ pub fn flow_or_escape(flow: &Flow, p: DVec2) -> DVec2 {
             (q - p).normalize_or_zero()
         }
     }
+}
+
+/// Within this distance of a planning contour a follower's formation pull loses its inward
+/// part (m).
+pub const FORMATION_SLIDE_RANGE_M: f64 = 0.08;
+
+/// `(distance, away)` pairs, as [`slide`] takes them, for the planning contours within `range_m`
+/// of `p`: the distance to each contour (0 inside) and the unit vector from it to `p`.
+fn body_contacts(bodies: &[Body], p: DVec2, range_m: f64) -> Vec<(f64, DVec2)> {
+    bodies
+        .iter()
+        .filter_map(|b| {
+            let (q, d) = geometry::closest_on_boundary(&b.contour, p);
+            if d >= range_m {
+                return None;
+            }
+            let inside = geometry::contains(&b.contour, p);
+            let away = if inside { q - p } else { p - q }.try_normalize()?;
+            Some((if inside { 0.0 } else { d }, away))
+        })
+        .collect()
 }
 
 /// Whether and why a new set of contours needs a refactorisation.

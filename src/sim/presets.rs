@@ -10,6 +10,8 @@ pub const PRESETS: &[(&str, &str)] = &[
     ("corridor", include_str!("presets/corridor.json")),
     ("u-trap", include_str!("presets/u-trap.json")),
     ("cluttered", include_str!("presets/cluttered.json")),
+    ("thin-wall", include_str!("presets/thin-wall.json")),
+    ("narrow-gap", include_str!("presets/narrow-gap.json")),
 ];
 
 /// Names of all presets.

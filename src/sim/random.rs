@@ -68,3 +68,209 @@ pub fn random_scenario(seed: u64) -> Scenario {
     sc.obstacles = obstacles;
     sc
 }
+
+/// A hard random scene, a pure function of `seed`: a 4 x 5 m arena, a formation of three robots
+/// (even seeds) or five (odd seeds) in a wedge near the bottom, the target near the top, and
+/// between them a concave trap (U or L) facing the start, thin walls (one of them, in a third
+/// of the scenes, with its tip beside the formation at the start) and spurs from the side
+/// walls. Obstacles keep the same spacing as [`random_scenario`]'s, so the leader always has a
+/// passage; the wedge may have to line up to use it.
+pub fn random_hard_scenario(seed: u64) -> Scenario {
+    let robots = if seed.is_multiple_of(2) { 3 } else { 5 };
+    // A layout can fail validation (an obstacle too close to the target, say): try the next
+    // sub-seed; the first valid one is the scene.
+    (0..64)
+        .find_map(|attempt| hard_layout(seed, attempt, robots))
+        .unwrap_or_else(|| wedge_base(seed, robots, DVec2::new(2.0, 0.7), DVec2::new(2.0, 4.5)))
+}
+
+/// The formation and arena of a hard scene without obstacles.
+fn wedge_base(seed: u64, robots: usize, leader: DVec2, target: DVec2) -> Scenario {
+    let mut sc = presets::preset("paper-fig4").expect("built-in preset parses");
+    sc.name = format!("hard-{seed}");
+    sc.sim.seed = seed;
+    sc.sim.max_time = 500.0;
+    sc.arena = super::scenario::Arena {
+        min: P2(DVec2::ZERO),
+        max: P2(DVec2::new(4.0, 5.0)),
+    };
+    let up = std::f64::consts::FRAC_PI_2;
+    // Rows of the wedge: 0.35 m sides to the leader, 0.30 m between neighbours in a row.
+    let back = (0.35f64 * 0.35 - 0.15 * 0.15).sqrt();
+    let mut poses = vec![Pose {
+        position: leader,
+        theta: up,
+    }];
+    for k in 1..robots {
+        let row = k.div_ceil(2) as f64;
+        let side = if k % 2 == 1 { -1.0 } else { 1.0 };
+        poses.push(Pose {
+            position: leader + DVec2::new(side * 0.15 * row, -back * row),
+            theta: up,
+        });
+    }
+    let mut distances = Vec::new();
+    let mut gains = Vec::new();
+    let mut edge = |i: usize, j: usize, gain: f64| {
+        distances.push((i, j, poses[i].position.distance(poses[j].position)));
+        gains.push((i, j, gain));
+    };
+    edge(0, 1, 4.0);
+    edge(0, 2, 4.0);
+    edge(1, 2, 1.0);
+    if robots == 5 {
+        edge(1, 3, 4.0);
+        edge(2, 4, 4.0);
+        edge(3, 4, 1.0);
+        edge(2, 3, 1.0);
+    }
+    sc.formation.distances = distances;
+    sc.formation.gains = gains;
+    sc.robots = poses;
+    sc.target = P2(target);
+    sc
+}
+
+/// A thin wall of `thickness_m` from `a` to `b` as a polygon.
+fn wall(a: DVec2, b: DVec2, thickness_m: f64) -> ObstacleSpec {
+    let n = (b - a).normalize_or_zero().perp() * (0.5 * thickness_m);
+    ObstacleSpec::Polygon(vec![P2(a - n), P2(b - n), P2(b + n), P2(a + n)])
+}
+
+/// One attempt at a hard layout; `None` when it breaks a rule.
+fn hard_layout(seed: u64, attempt: u64, robots: usize) -> Option<Scenario> {
+    let mut rng = Rng::new(
+        (seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ attempt.wrapping_mul(0xD1B5_4A32_D192_ED03))
+            ^ 0x5A5A,
+    );
+    let leader = DVec2::new(rng.range(1.0, 3.0), 0.8);
+    let target = DVec2::new(rng.range(0.6, 3.4), 4.5);
+    let mut sc = wedge_base(seed, robots, leader, target);
+    let clearance = 2.0 * sc.inflation() + 2.0 * sc.robot_radius + 0.05;
+    // Discs that obstacles may not enter: the start formation and the target.
+    let mut placed: Vec<(DVec2, f64)> = vec![(leader - DVec2::new(0.0, 0.3), 0.55), (target, 0.3)];
+    let mut obstacles = Vec::new();
+    let fits = |placed: &[(DVec2, f64)], c: DVec2, r: f64| {
+        placed
+            .iter()
+            .all(|(d, s)| d.distance(c) >= r + s + clearance)
+    };
+    // A trap facing the start, on the way to the target.
+    let along = rng.range(0.4, 0.6);
+    let c = leader.lerp(target, along) + DVec2::new(rng.range(-0.3, 0.3), 0.0);
+    let (w, depth, t) = (rng.range(0.7, 1.1), rng.range(0.45, 0.7), 0.06);
+    let trap = if rng.uniform() < 0.6 {
+        // U opening toward the start (down).
+        let (l, r, top, bottom) = (
+            c.x - 0.5 * w,
+            c.x + 0.5 * w,
+            c.y + 0.5 * depth,
+            c.y - 0.5 * depth,
+        );
+        vec![
+            DVec2::new(l, bottom),
+            DVec2::new(l + t, bottom),
+            DVec2::new(l + t, top - t),
+            DVec2::new(r - t, top - t),
+            DVec2::new(r - t, bottom),
+            DVec2::new(r, bottom),
+            DVec2::new(r, top),
+            DVec2::new(l, top),
+        ]
+    } else {
+        // L: a bar across the way with one leg toward the start.
+        let (l, r, top) = (c.x - 0.5 * w, c.x + 0.5 * w, c.y + 0.5 * depth);
+        let leg_x = if rng.uniform() < 0.5 { l } else { r - t };
+        let mut pts = vec![
+            DVec2::new(l, top - t),
+            DVec2::new(r, top - t),
+            DVec2::new(r, top),
+            DVec2::new(l, top),
+        ];
+        // Insert the leg below the bar.
+        let leg = [
+            DVec2::new(leg_x, top - depth),
+            DVec2::new(leg_x + t, top - depth),
+        ];
+        if leg_x == l {
+            pts = vec![
+                leg[0],
+                leg[1],
+                DVec2::new(l + t, top - t),
+                pts[1],
+                pts[2],
+                pts[3],
+            ];
+        } else {
+            pts = vec![
+                pts[0],
+                DVec2::new(r - t, top - t),
+                leg[0],
+                leg[1],
+                pts[2],
+                pts[3],
+            ];
+        }
+        pts
+    };
+    let trap_r = 0.5 * w.hypot(depth);
+    if fits(&placed, c, trap_r) {
+        placed.push((c, trap_r));
+        obstacles.push(ObstacleSpec::Polygon(trap.into_iter().map(P2).collect()));
+    }
+    // In a third of the scenes: a thin wall whose tip is beside the formation at the start,
+    // between a follower and the leader's way around it.
+    if rng.uniform() < 1.0 / 3.0 {
+        let side = if rng.uniform() < 0.5 { -1.0 } else { 1.0 };
+        let x = leader.x + side * rng.range(0.28, 0.4);
+        let a = DVec2::new(x, leader.y - 0.15);
+        let b = DVec2::new(
+            x + side * rng.range(0.0, 0.3),
+            leader.y + rng.range(0.6, 1.1),
+        );
+        let mid = 0.5 * (a + b);
+        let r = 0.5 * a.distance(b);
+        // This wall may come close to the start formation: it is the point of the scene.
+        if placed[1..]
+            .iter()
+            .all(|(d, s)| d.distance(mid) >= r + s + clearance)
+        {
+            placed.push((mid, r));
+            obstacles.push(wall(a, b, 0.04));
+        }
+    }
+    // Thin walls at random.
+    for _ in 0..(1 + (rng.uniform() * 2.0) as usize) {
+        for _ in 0..50 {
+            let mid = DVec2::new(rng.range(0.5, 3.5), rng.range(1.5, 4.0));
+            let len = rng.range(0.5, 1.1);
+            let dir = DVec2::from_angle(rng.range(0.0, std::f64::consts::PI));
+            if fits(&placed, mid, 0.5 * len) {
+                placed.push((mid, 0.5 * len));
+                obstacles.push(wall(mid - dir * (0.5 * len), mid + dir * (0.5 * len), 0.04));
+                break;
+            }
+        }
+    }
+    // Spurs from the side walls.
+    for _ in 0..((rng.uniform() * 3.0) as usize) {
+        for _ in 0..50 {
+            let left = rng.uniform() < 0.5;
+            let len = rng.range(0.5, 1.2);
+            let y = rng.range(1.4, 4.0);
+            let (a, b) = if left {
+                (DVec2::new(0.0, y), DVec2::new(len, y))
+            } else {
+                (DVec2::new(4.0, y), DVec2::new(4.0 - len, y))
+            };
+            let mid = 0.5 * (a + b);
+            if fits(&placed, mid, 0.5 * len) {
+                placed.push((mid, 0.5 * len));
+                obstacles.push(wall(a, b, 0.04));
+                break;
+            }
+        }
+    }
+    sc.obstacles = obstacles;
+    sc.validate().ok().map(|()| sc)
+}

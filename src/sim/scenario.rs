@@ -102,7 +102,12 @@ impl Default for Arena {
 }
 
 impl Arena {
-    /// Size (m).
+    /// `(min, max)` corners (m).
+    pub fn corners(&self) -> (DVec2, DVec2) {
+        (self.min.0, self.max.0)
+    }
+
+    /// Width and height (m).
     pub fn size(&self) -> DVec2 {
         self.max.0 - self.min.0
     }
@@ -182,6 +187,20 @@ pub struct Formation {
     pub gains: Vec<(usize, usize, f64)>,
 }
 
+/// How followers choose their velocity.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum FollowerLaw {
+    /// Eq. (20): the leader's flow plus the gradient of the formation potential. A wall
+    /// between a follower and the leader can trap the follower.
+    Paper,
+    /// Each follower rides a flow of its own with its sink at its formation slot (or, where
+    /// the slot is blocked, at its place in line behind the leader), blended near the slot
+    /// into tracking plus the formation potential (see `sim::followers`).
+    #[default]
+    SlotFlow,
+}
+
 /// Controller gains and limits (eqs. 17-23).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -198,6 +217,8 @@ pub struct Control {
     pub speed_gain: f64,
     /// The leader's speed limit as a fraction of `max_speed`, so followers can catch up (1).
     pub leader_speed_fraction: f64,
+    /// Follower law: `"slot-flow"` (default) or `"paper"` (eq. 20).
+    pub follower_law: FollowerLaw,
 }
 
 impl Default for Control {
@@ -209,6 +230,7 @@ impl Default for Control {
             max_turn_rate: 2.0,
             speed_gain: 0.04,
             leader_speed_fraction: 0.7,
+            follower_law: FollowerLaw::default(),
         }
     }
 }

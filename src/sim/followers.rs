@@ -1,0 +1,386 @@
+//! Followers: where each one should be (its formation slot, or a place in line behind the
+//! leader where the slot is blocked), and the slot-flow law that takes it there around
+//! obstacles.
+//!
+//! The paper's follower law (eq. 20) is the leader's flow plus the gradient of the formation
+//! potential. When the leader is on the far side of a wall that gradient pulls the follower
+//! into the wall: the local minimum the flow planner exists to avoid comes back. The slot-flow
+//! law gives every follower a potential flow of its own, around the same bodies, whose sink
+//! sits at the follower's goal point; a potential flow with a sink has no local minimum in
+//! the fluid, so no wall can hold a follower. The panel factorisation is shared with the
+//! leader, so each follower costs one right-hand-side solve. Near its goal point the follower
+//! switches smoothly to tracking: the leader's velocity plus a proportional pull to the point,
+//! plus the formation-potential gradient (eq. 20's second term) while it is in formation.
+
+use crate::geometry;
+use crate::panel::Body;
+use crate::robot::Unicycle;
+use glam::DVec2;
+
+/// A follower within this distance of its goal point has arrived (m).
+pub const ARRIVAL_TOLERANCE_M: f64 = 0.10;
+/// Beyond this distance from its goal point a follower in line rides its own flow alone (m).
+pub const FLOW_BLEND_FAR_M: f64 = 0.30;
+/// Within this distance a follower in line tracks its goal point alone (m).
+pub const FLOW_BLEND_NEAR_M: f64 = 0.10;
+/// Beyond this distance from its slot a follower in formation rides its own flow alone (m).
+/// In formation eq. (20) holds the sides but not the triangle's orientation, so the blend
+/// starts farther out than in line.
+pub const SLOT_BLEND_FAR_M: f64 = 0.50;
+/// Within this distance of its slot a follower in formation follows eq. (20) alone (m).
+pub const SLOT_BLEND_NEAR_M: f64 = 0.25;
+/// Proportional gain of the tracking law (1/s).
+pub const TRACKING_GAIN_PER_S: f64 = 0.6;
+/// A blocked slot must be free for this long before a follower leaves the line (s).
+pub const REFORM_DELAY_S: f64 = 1.0;
+/// Time constant with which the formation turns to the leader's heading (s): the slots swing
+/// slowly, so followers can track them while the leader weaves around obstacles.
+pub const FORMATION_TURN_TIME_S: f64 = 4.0;
+
+/// Where a follower is heading.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Goal {
+    /// Its formation slot: the leader's pose plus the formation offset.
+    Slot(DVec2),
+    /// A point on the leader's trail, in line behind the leader (the slot is blocked).
+    InLine(DVec2),
+}
+
+impl Goal {
+    /// The goal point (m).
+    pub fn point(self) -> DVec2 {
+        match self {
+            Goal::Slot(p) | Goal::InLine(p) => p,
+        }
+    }
+}
+
+/// Formation slots in the leader's frame, taken from the robots' start poses, and the state of
+/// the line-up that replaces them where a slot is blocked.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Slots {
+    /// Offset of each robot from the leader in the leader's frame (x ahead, y left); index 0 is
+    /// the leader's own (zero).
+    offsets: Vec<DVec2>,
+    /// Place in line behind the leader (1 = right behind it) of each robot.
+    rank: Vec<usize>,
+    /// Distance between robots in line (m).
+    spacing_m: f64,
+    /// Per robot: since when its slot has been free while it is in line (s).
+    free_since_s: Vec<Option<f64>>,
+    /// Per robot: whether it is in line.
+    in_line: Vec<bool>,
+    /// Heading of the formation frame (rad): the leader's heading, low-pass filtered.
+    frame_theta: f64,
+}
+
+impl Slots {
+    /// Slots from the start poses (the leader is `robots[0]`), corrected to the formation's
+    /// sides `(i, j, D_ij)`: the shape nearest to the start poses whose listed sides have the
+    /// requested lengths (found by projecting each side onto its length in turn, the leader
+    /// held fixed), so a scenario that starts out of formation still forms the right shape.
+    pub fn new(robots: &[Unicycle], distances: &[(usize, usize, f64)]) -> Self {
+        let mut shaped: Vec<Unicycle> = robots.to_vec();
+        let mut p: Vec<DVec2> = robots.iter().map(|r| r.position).collect();
+        let count = p.len();
+        for _ in 0..500 {
+            for &(i, j, want) in distances {
+                if i >= count || j >= count || i == j {
+                    continue;
+                }
+                let d = p[j] - p[i];
+                let len = d.length();
+                if len < 1e-9 {
+                    continue;
+                }
+                let fix = d * ((len - want) / len);
+                match (i == 0, j == 0) {
+                    (true, _) => p[j] -= fix,
+                    (_, true) => p[i] += fix,
+                    _ => {
+                        p[i] += 0.5 * fix;
+                        p[j] -= 0.5 * fix;
+                    }
+                }
+            }
+        }
+        for (r, q) in shaped.iter_mut().zip(&p) {
+            r.position = *q;
+        }
+        Self::from_start(&shaped)
+    }
+
+    /// Slots exactly at the start poses: the leader is `robots[0]`.
+    pub fn from_start(robots: &[Unicycle]) -> Self {
+        let Some(leader) = robots.first() else {
+            return Slots {
+                offsets: Vec::new(),
+                rank: Vec::new(),
+                spacing_m: 0.0,
+                free_since_s: Vec::new(),
+                in_line: Vec::new(),
+                frame_theta: 0.0,
+            };
+        };
+        let offsets: Vec<DVec2> = robots
+            .iter()
+            .map(|r| leader_frame(leader.theta, r.position - leader.position))
+            .collect();
+        let mut order: Vec<usize> = (1..robots.len()).collect();
+        order.sort_by(|&a, &b| {
+            offsets[a]
+                .length()
+                .total_cmp(&offsets[b].length())
+                .then(a.cmp(&b))
+        });
+        let mut rank = vec![0; robots.len()];
+        for (k, &i) in order.iter().enumerate() {
+            rank[i] = k + 1;
+        }
+        let spacing_m = order
+            .first()
+            .map_or(0.3, |&i| offsets[i].length())
+            .clamp(0.2, 0.5);
+        Slots {
+            offsets,
+            rank,
+            spacing_m,
+            free_since_s: vec![None; robots.len()],
+            in_line: vec![false; robots.len()],
+            frame_theta: leader.theta,
+        }
+    }
+
+    /// Turn the formation frame toward the leader's heading `theta` over one step `dt_s`.
+    pub fn turn_toward(&mut self, theta: f64, dt_s: f64) {
+        let error = crate::robot::unicycle::wrap_angle(theta - self.frame_theta);
+        self.frame_theta = crate::robot::unicycle::wrap_angle(
+            self.frame_theta + error * (dt_s / FORMATION_TURN_TIME_S).min(1.0),
+        );
+    }
+
+    /// Formation slot of robot `i` for the leader's current position and the formation frame.
+    pub fn slot(&self, leader: &Unicycle, i: usize) -> DVec2 {
+        leader.position + DVec2::from_angle(self.frame_theta).rotate(self.offsets[i])
+    }
+
+    /// Update and return the goal of follower `i`: its slot when the slot is free (outside
+    /// every body and in sight of the leader across no body) and has been for
+    /// [`REFORM_DELAY_S`], else its place in line on the leader's `trail`.
+    pub fn goal(
+        &mut self,
+        i: usize,
+        leader: &Unicycle,
+        trail: &[DVec2],
+        bodies: &[Body],
+        time_s: f64,
+    ) -> Goal {
+        let reachable = free_slot(leader.position, self.slot(leader, i), bodies);
+        if reachable.is_some() {
+            let since = *self.free_since_s[i].get_or_insert(time_s);
+            if time_s - since >= REFORM_DELAY_S - 1e-9 {
+                self.in_line[i] = false;
+            }
+        } else {
+            self.free_since_s[i] = None;
+            self.in_line[i] = true;
+        }
+        match reachable {
+            Some(slot) if !self.in_line[i] => Goal::Slot(slot),
+            _ => Goal::InLine(point_behind(trail, self.rank[i] as f64 * self.spacing_m)),
+        }
+    }
+}
+
+/// `v` (world frame) in the frame of a robot heading `theta`.
+fn leader_frame(theta: f64, v: DVec2) -> DVec2 {
+    DVec2::from_angle(-theta).rotate(v)
+}
+
+/// The formation squeezes: a slot inside a body moves to just outside it, by at most this much (m).
+pub const SQUEEZE_MAX_M: f64 = 0.12;
+/// How far outside a body a squeezed slot is put (m).
+const SQUEEZE_MARGIN_M: f64 = 0.01;
+
+/// The slot the formation can use: `slot` itself, or, when it lies inside a body, the point
+/// just outside that body nearest to it (at most [`SQUEEZE_MAX_M`] away); `None` when no such
+/// point exists or a body lies between the leader and it ([`sight_blocked`]): the follower
+/// must line up.
+pub fn free_slot(leader: DVec2, slot: DVec2, bodies: &[Body]) -> Option<DVec2> {
+    let mut point = slot;
+    for b in bodies {
+        if geometry::contains(&b.contour, point) {
+            let (q, d) = geometry::closest_on_boundary(&b.contour, point);
+            if d > SQUEEZE_MAX_M {
+                return None;
+            }
+            point = q + (q - point).try_normalize()? * SQUEEZE_MARGIN_M;
+        }
+    }
+    let outside = bodies
+        .iter()
+        .all(|b| !geometry::contains(&b.contour, point));
+    (outside && !sight_blocked(leader, point, bodies)).then_some(point)
+}
+
+/// The point `distance_m` back along `trail` (oldest first) from its newest point; the oldest
+/// point when the trail is shorter.
+pub fn point_behind(trail: &[DVec2], distance_m: f64) -> DVec2 {
+    let Some(&last) = trail.last() else {
+        return DVec2::ZERO;
+    };
+    let mut left = distance_m;
+    let mut here = last;
+    for &p in trail.iter().rev().skip(1) {
+        let d = here.distance(p);
+        if d >= left && d > 0.0 {
+            return here.lerp(p, left / d);
+        }
+        left -= d;
+        here = p;
+    }
+    here
+}
+
+/// Weight of the follower's own flow in its command at `distance_m` from its goal: 0 within
+/// `near_m`, 1 beyond `far_m`, smooth between.
+pub fn flow_weight(distance_m: f64, near_m: f64, far_m: f64) -> f64 {
+    let t = ((distance_m - near_m) / (far_m - near_m)).clamp(0.0, 1.0);
+    t * t * (3.0 - 2.0 * t)
+}
+
+/// A line that runs inside bodies for longer than this is blocked (m): it may graze the
+/// corner of an (inflated) body, where the formation squeezes past, but not cross a wall.
+pub const BLOCKED_INSIDE_M: f64 = 0.15;
+
+/// Whether a body lies between `a` and `b`: the segment runs more than [`BLOCKED_INSIDE_M`]
+/// inside bodies (sampled every 2 cm).
+pub fn sight_blocked(a: DVec2, b: DVec2, bodies: &[Body]) -> bool {
+    let length = a.distance(b);
+    let samples = ((length / 0.02).ceil() as usize).clamp(1, 1000);
+    let step = length / samples as f64;
+    let mut inside_m = 0.0;
+    for k in 0..samples {
+        let q = a.lerp(b, (k as f64 + 0.5) / samples as f64);
+        if bodies
+            .iter()
+            .any(|body| geometry::contains(&body.contour, q))
+        {
+            inside_m += step;
+            if inside_m > BLOCKED_INSIDE_M {
+                return true;
+            }
+        }
+    }
+    false
+}
+
+/// The tracking command near a goal point: the goal point's own velocity plus a
+/// proportional pull to it (m/s).
+pub fn tracking_velocity(goal_velocity: DVec2, position: DVec2, goal: DVec2) -> DVec2 {
+    goal_velocity + (goal - position) * TRACKING_GAIN_PER_S
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn robot(x: f64, y: f64, theta: f64) -> Unicycle {
+        Unicycle {
+            position: DVec2::new(x, y),
+            theta,
+        }
+    }
+
+    #[test]
+    fn slots_turn_with_the_leader() {
+        let start = [
+            robot(1.0, 1.0, std::f64::consts::FRAC_PI_2),
+            robot(0.85, 0.7, std::f64::consts::FRAC_PI_2),
+            robot(1.15, 0.7, std::f64::consts::FRAC_PI_2),
+        ];
+        let slots = Slots::from_start(&start);
+        // At the start every robot is in its slot.
+        for (i, r) in start.iter().enumerate() {
+            assert!(slots.slot(&start[0], i).distance(r.position) < 1e-12);
+        }
+        // The leader turned to face +x and the formation followed: the follower that was
+        // behind-left is now behind-left of the new heading.
+        let turned = robot(2.0, 2.0, 0.0);
+        let mut slots = slots;
+        for _ in 0..2000 {
+            slots.turn_toward(turned.theta, 0.05);
+        }
+        let s1 = slots.slot(&turned, 1);
+        assert!((s1 - DVec2::new(1.7, 2.15)).length() < 1e-9, "{s1}");
+        assert_eq!(slots.rank[1], 1);
+        assert_eq!(slots.rank[2], 2);
+    }
+
+    #[test]
+    fn slots_take_the_requested_sides_from_an_untidy_start() {
+        let start = [
+            robot(1.0, 1.0, std::f64::consts::FRAC_PI_2),
+            robot(0.8, 0.75, std::f64::consts::FRAC_PI_2),
+            robot(1.2, 0.65, std::f64::consts::FRAC_PI_2),
+        ];
+        let sides = [(0, 1, 0.35), (0, 2, 0.35), (1, 2, 0.30)];
+        let slots = Slots::new(&start, &sides);
+        let at: Vec<DVec2> = (0..3).map(|i| slots.slot(&start[0], i)).collect();
+        for &(i, j, want) in &sides {
+            let got = at[i].distance(at[j]);
+            assert!(
+                (got - want).abs() < 1e-6,
+                "side {i}-{j}: {got} m, want {want} m"
+            );
+        }
+        // Still behind the leader, left and right as at the start.
+        assert!(at[1].y < 1.0 && at[2].y < 1.0 && at[1].x < at[2].x);
+    }
+
+    #[test]
+    fn point_behind_walks_back_along_the_trail() {
+        let trail = [DVec2::ZERO, DVec2::new(1.0, 0.0), DVec2::new(1.0, 1.0)];
+        assert!((point_behind(&trail, 0.5) - DVec2::new(1.0, 0.5)).length() < 1e-12);
+        assert!((point_behind(&trail, 1.5) - DVec2::new(0.5, 0.0)).length() < 1e-12);
+        assert_eq!(point_behind(&trail, 5.0), DVec2::ZERO);
+    }
+
+    #[test]
+    fn blocked_slot_sends_the_follower_into_line_and_it_reforms_later() {
+        let start = [robot(0.0, 0.0, 0.0), robot(-0.3, 0.2, 0.0)];
+        let mut slots = Slots::from_start(&start);
+        let wall = Body {
+            name: "wall".into(),
+            // The slot lies 0.15 m inside this body: deeper than a squeeze can fix.
+            contour: vec![
+                DVec2::new(-0.6, 0.05),
+                DVec2::new(0.6, 0.05),
+                DVec2::new(0.6, 0.5),
+                DVec2::new(-0.6, 0.5),
+            ],
+            interior: DVec2::new(0.0, 0.3),
+        };
+        let trail = [DVec2::new(-1.0, 0.0), DVec2::ZERO];
+        let g = slots.goal(1, &start[0], &trail, std::slice::from_ref(&wall), 0.0);
+        // In line right behind the leader, one spacing back along its trail.
+        assert_eq!(g, Goal::InLine(DVec2::new(-slots.spacing_m, 0.0)));
+        // Free again: the follower stays in line for REFORM_DELAY_S, then takes its slot.
+        assert!(matches!(
+            slots.goal(1, &start[0], &trail, &[], 0.5),
+            Goal::InLine(_)
+        ));
+        assert!(matches!(
+            slots.goal(1, &start[0], &trail, &[], 0.5 + REFORM_DELAY_S),
+            Goal::Slot(_)
+        ));
+    }
+
+    #[test]
+    fn flow_weight_blends_smoothly() {
+        assert_eq!(flow_weight(0.0, 0.1, 0.3), 0.0);
+        assert_eq!(flow_weight(1.0, 0.1, 0.3), 1.0);
+        assert!((flow_weight(0.2, 0.1, 0.3) - 0.5).abs() < 1e-12);
+        assert!(flow_weight(0.15, 0.1, 0.3) < flow_weight(0.25, 0.1, 0.3));
+    }
+}
