@@ -110,14 +110,19 @@ pub fn auto_circulation_in(
     let outside = |p: DVec2| {
         arena.is_some_and(|(lo, hi)| p.x < lo.x || p.y < lo.y || p.x > hi.x || p.y > hi.y)
     };
-    let (mut left_open, mut right_open) = (true, true);
+    // The side of the body (seen along the flow) where it reaches past the boundary: where
+    // the part outside the arena lies relative to the body's interior point.
+    let (mut beyond, mut count) = (DVec2::ZERO, 0usize);
     for &p in body.contour.iter().filter(|&&p| outside(p)) {
-        if (p - robot).dot(side) >= 0.0 {
-            left_open = false;
-        } else {
-            right_open = false;
-        }
+        beyond += p;
+        count += 1;
     }
+    let (left_open, right_open) = if count == 0 {
+        (true, true)
+    } else {
+        let lean = (beyond / count as f64 - body.interior).dot(side);
+        (lean < 0.0, lean >= 0.0)
+    };
     let miss = (-left).max(-right).max(0.0);
     let weight = (1.0 - miss / width).clamp(0.0, 1.0);
     let magnitude =

@@ -167,15 +167,18 @@ impl Slots {
     /// Update and return the goal of follower `i`: its slot when the slot is free (outside
     /// every body and in sight of the leader across no body) and has been for
     /// [`REFORM_DELAY_S`], else its place in line on the leader's `trail`.
+    /// `free_area` is the `(min, max)` box a robot's centre may use (the arena less the robot's
+    /// radius and a margin).
     pub fn goal(
         &mut self,
         i: usize,
         leader: &Unicycle,
         trail: &[DVec2],
         bodies: &[Body],
+        free_area: (DVec2, DVec2),
         time_s: f64,
     ) -> Goal {
-        let reachable = free_slot(leader.position, self.slot(leader, i), bodies);
+        let reachable = free_slot(leader.position, self.slot(leader, i), bodies, free_area);
         if reachable.is_some() {
             let since = *self.free_since_s[i].get_or_insert(time_s);
             if time_s - since >= REFORM_DELAY_S - 1e-9 {
@@ -202,12 +205,22 @@ pub const SQUEEZE_MAX_M: f64 = 0.12;
 /// How far outside a body a squeezed slot is put (m).
 const SQUEEZE_MARGIN_M: f64 = 0.01;
 
-/// The slot the formation can use: `slot` itself, or, when it lies inside a body, the point
-/// just outside that body nearest to it (at most [`SQUEEZE_MAX_M`] away); `None` when no such
+/// The slot the formation can use: `slot` itself, or, when it lies inside a body or beyond
+/// `free_area` (see [`Slots::goal`]), the nearest point just outside that body and inside the
+/// area (at most [`SQUEEZE_MAX_M`] away); `None` when no such
 /// point exists or a body lies between the leader and it ([`sight_blocked`]): the follower
 /// must line up.
-pub fn free_slot(leader: DVec2, slot: DVec2, bodies: &[Body]) -> Option<DVec2> {
-    let mut point = slot;
+pub fn free_slot(
+    leader: DVec2,
+    slot: DVec2,
+    bodies: &[Body],
+    free_area: (DVec2, DVec2),
+) -> Option<DVec2> {
+    // A slot beyond the arena's wall squeezes in the same way.
+    let mut point = slot.clamp(free_area.0, free_area.1.max(free_area.0));
+    if point.distance(slot) > SQUEEZE_MAX_M {
+        return None;
+    }
     for b in bodies {
         if geometry::contains(&b.contour, point) {
             let (q, d) = geometry::closest_on_boundary(&b.contour, point);
@@ -362,18 +375,30 @@ mod tests {
             interior: DVec2::new(0.0, 0.3),
         };
         let trail = [DVec2::new(-1.0, 0.0), DVec2::ZERO];
-        let g = slots.goal(1, &start[0], &trail, std::slice::from_ref(&wall), 0.0);
+        let area = (DVec2::splat(-10.0), DVec2::splat(10.0));
+        let g = slots.goal(1, &start[0], &trail, std::slice::from_ref(&wall), area, 0.0);
         // In line right behind the leader, one spacing back along its trail.
         assert_eq!(g, Goal::InLine(DVec2::new(-slots.spacing_m, 0.0)));
         // Free again: the follower stays in line for REFORM_DELAY_S, then takes its slot.
         assert!(matches!(
-            slots.goal(1, &start[0], &trail, &[], 0.5),
+            slots.goal(1, &start[0], &trail, &[], area, 0.5),
             Goal::InLine(_)
         ));
         assert!(matches!(
-            slots.goal(1, &start[0], &trail, &[], 0.5 + REFORM_DELAY_S),
+            slots.goal(1, &start[0], &trail, &[], area, 0.5 + REFORM_DELAY_S),
             Goal::Slot(_)
         ));
+        // A slot beyond the arena's wall: squeezed in when close, in line when far.
+        let near_wall = (DVec2::splat(-10.0), DVec2::new(10.0, 0.15));
+        assert_eq!(
+            free_slot(DVec2::ZERO, DVec2::new(-0.3, 0.2), &[], near_wall),
+            Some(DVec2::new(-0.3, 0.15))
+        );
+        let far_wall = (DVec2::splat(-10.0), DVec2::new(10.0, 0.0));
+        assert_eq!(
+            free_slot(DVec2::ZERO, DVec2::new(-0.3, 0.2), &[], far_wall),
+            None
+        );
     }
 
     #[test]

@@ -81,7 +81,7 @@ pub struct Summary {
     pub collisions: u32,
     /// Smallest gap between any robot body and any true obstacle (m).
     pub min_clearance_m: f64,
-    /// RMS error of the formation sides after the first 20 s (m).
+    /// RMS error of the formation sides from 20 s until the leader arrives (m).
     pub formation_rms_error_m: f64,
     /// Re-plans with refactorisation.
     pub replans: u32,

@@ -592,10 +592,18 @@ impl Simulation {
         if self.step_index > 0 {
             self.slots.turn_toward(leader.theta, self.scenario.sim.dt);
         }
+        let margin = DVec2::splat(self.scenario.robot_radius + GUARD_RANGE_M * 0.5);
+        let (lo, hi) = self.scenario.arena.corners();
+        let free_area = (lo + margin, hi - margin);
         for i in 1..self.robots.len() {
-            let goal = self
-                .slots
-                .goal(i, &leader, &self.trails[0], &self.bodies, self.time_s);
+            let goal = self.slots.goal(
+                i,
+                &leader,
+                &self.trails[0],
+                &self.bodies,
+                free_area,
+                self.time_s,
+            );
             // The goal point's velocity feeds the tracking law; a switch between slot and line
             // is a jump, not a velocity.
             self.goal_velocities[i] = match (self.goals[i], goal) {
@@ -834,7 +842,9 @@ impl Simulation {
             .iter()
             .map(|&(i, j, _)| positions[i].distance(positions[j]))
             .collect();
-        if self.time_s > FORMATION_TRANSIENT_S {
+        // En route only: after the first 20 s and until the leader arrives (the formation then
+        // re-forms round the waiting leader, which would dilute the figure with standing still).
+        if self.time_s > FORMATION_TRANSIENT_S && self.leader_arrived_s.is_none() {
             for (d, &(_, _, want)) in distances.iter().zip(&self.scenario.formation.distances) {
                 self.formation_sq_sum += (d - want) * (d - want);
                 self.formation_samples += 1;
