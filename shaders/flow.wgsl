@@ -27,22 +27,63 @@ fn point_vortex(p: vec2<f32>, c: vec2<f32>, g: f32) -> vec3<f32> {
     return vec3<f32>(vec2<f32>(-d.y, d.x) * (g / (TAU * r2)), -g / (2.0 * TAU) * log(r2));
 }
 
+// A straight panel from a to b seen from p, in the panel's own frame (elements::PanelFrame):
+// unit tangent t, its normal nrm = perp(t), length, coordinates (xi, eta) of p, xi - len,
+// squared distances and their logs to both ends, and the subtended angle beta.
+struct PanelFrame {
+    t: vec2<f32>,
+    nrm: vec2<f32>,
+    len: f32,
+    xi: f32,
+    eta: f32,
+    x1: f32,
+    r0sq: f32,
+    r1sq: f32,
+    ln_r0: f32,
+    ln_r1: f32,
+    beta: f32,
+};
+
+fn panel_frame(p: vec2<f32>, a: vec2<f32>, b: vec2<f32>) -> PanelFrame {
+    let e = b - a;
+    let len = length(e);
+    let t = e / len;
+    let w = p - a;
+    let xi = dot(w, t);
+    let eta = t.x * w.y - t.y * w.x;
+    let x1 = xi - len;
+    let r0sq = xi * xi + eta * eta;
+    let r1sq = x1 * x1 + eta * eta;
+    return PanelFrame(
+        t,
+        vec2<f32>(-t.y, t.x),
+        len,
+        xi,
+        eta,
+        x1,
+        r0sq,
+        r1sq,
+        log(max(r0sq, CORE2)),
+        log(max(r1sq, CORE2)),
+        atan2(eta * len, xi * x1 + eta * eta),
+    );
+}
+
 // Constant source (sigma) + constant vortex (gamma) panel from a to b. The source stream
 // function takes the angle of p continuously around the body: `start_angle` is the angle seen
 // from a (the previous panel's end angle), or a value below -100 to start a body. Returns
 // (u, v, psi, end angle).
 fn panel_element(p: vec2<f32>, a: vec2<f32>, b: vec2<f32>, sigma: f32, gamma: f32, start_angle: f32) -> vec4<f32> {
-    let e = b - a;
-    let len = length(e);
-    let t = e / len;
-    let nrm = vec2<f32>(-t.y, t.x);
-    let w = p - a;
-    let xi = dot(w, t);
-    let eta = t.x * w.y - t.y * w.x;
-    let x1 = xi - len;
-    let ln_r0 = log(max(xi * xi + eta * eta, CORE2));
-    let ln_r1 = log(max(x1 * x1 + eta * eta, CORE2));
-    let beta = atan2(eta * len, xi * x1 + eta * eta);
+    let f = panel_frame(p, a, b);
+    let t = f.t;
+    let nrm = f.nrm;
+    let len = f.len;
+    let xi = f.xi;
+    let eta = f.eta;
+    let x1 = f.x1;
+    let ln_r0 = f.ln_r0;
+    let ln_r1 = f.ln_r1;
+    let beta = f.beta;
     let u_src = (ln_r0 - ln_r1) / (4.0 * PI);
     let v_src = beta / TAU;
     let vel = t * (u_src * sigma - v_src * gamma) + nrm * (v_src * sigma + u_src * gamma);
@@ -66,19 +107,18 @@ fn panel_element(p: vec2<f32>, a: vec2<f32>, b: vec2<f32>, sigma: f32, gamma: f3
 // Vortex sheet on panel a-b whose strength varies linearly from ga at a to gb at b
 // (elements::linear_vortex_panel). Returns (u, v, psi); the stream function has no cut.
 fn linear_vortex_element(p: vec2<f32>, a: vec2<f32>, b: vec2<f32>, ga: f32, gb: f32) -> vec3<f32> {
-    let e = b - a;
-    let len = length(e);
-    let t = e / len;
-    let nrm = vec2<f32>(-t.y, t.x);
-    let w = p - a;
-    let xi = dot(w, t);
-    let eta = t.x * w.y - t.y * w.x;
-    let x1 = xi - len;
-    let r0sq = xi * xi + eta * eta;
-    let r1sq = x1 * x1 + eta * eta;
-    let ln_r0 = log(max(r0sq, CORE2));
-    let ln_r1 = log(max(r1sq, CORE2));
-    let beta = atan2(eta * len, xi * x1 + eta * eta);
+    let f = panel_frame(p, a, b);
+    let t = f.t;
+    let nrm = f.nrm;
+    let len = f.len;
+    let xi = f.xi;
+    let eta = f.eta;
+    let x1 = f.x1;
+    let r0sq = f.r0sq;
+    let r1sq = f.r1sq;
+    let ln_r0 = f.ln_r0;
+    let ln_r1 = f.ln_r1;
+    let beta = f.beta;
     let j0 = 0.5 * (ln_r0 - ln_r1);
     // Ramp s/L (node b) and constant sheet; node a's hat is their difference.
     let ub = -(xi * beta - eta * j0) / (TAU * len);

@@ -304,22 +304,35 @@ mod tests {
         }
     }
 
-    #[test]
-    fn psi_derivatives_give_velocity() {
-        let a = DVec2::new(0.0, 0.0);
-        let b = DVec2::new(0.5, 0.2);
+    /// `(u, v) = (d psi/dy, -d psi/dx)` by central differences at every point, to 1e-6.
+    fn assert_psi_gives_velocity(field: impl Fn(DVec2) -> (DVec2, f64), points: &[DVec2]) {
         let h = 1e-6;
-        for p in [
-            DVec2::new(0.2, 0.7),
-            DVec2::new(-0.4, -0.3),
-            DVec2::new(1.2, 0.1),
-        ] {
-            let (v, _, _) = panel(p, a, b, 0.8, 0.3, None);
-            let psi = |q: DVec2| panel(q, a, b, 0.8, 0.3, None).1;
+        for &p in points {
+            let (v, _) = field(p);
+            let psi = |q: DVec2| field(q).1;
             let u_fd = (psi(p + DVec2::Y * h) - psi(p - DVec2::Y * h)) / (2.0 * h);
             let v_fd = -(psi(p + DVec2::X * h) - psi(p - DVec2::X * h)) / (2.0 * h);
-            assert!((v.x - u_fd).abs() < 1e-6 && (v.y - v_fd).abs() < 1e-6);
+            assert!(
+                (v.x - u_fd).abs() < 1e-6 && (v.y - v_fd).abs() < 1e-6,
+                "{v} vs ({u_fd}, {v_fd}) at {p}"
+            );
         }
+    }
+
+    #[test]
+    fn psi_derivatives_give_velocity() {
+        let (a, b) = (DVec2::new(0.0, 0.0), DVec2::new(0.5, 0.2));
+        assert_psi_gives_velocity(
+            |q| {
+                let (v, psi, _) = panel(q, a, b, 0.8, 0.3, None);
+                (v, psi)
+            },
+            &[
+                DVec2::new(0.2, 0.7),
+                DVec2::new(-0.4, -0.3),
+                DVec2::new(1.2, 0.1),
+            ],
+        );
     }
 
     /// Midpoint-rule integral of point vortices along a linearly varying sheet.
@@ -359,24 +372,16 @@ mod tests {
 
     #[test]
     fn linear_vortex_psi_derivatives_give_velocity() {
-        let a = DVec2::new(0.0, 0.0);
-        let b = DVec2::new(0.5, 0.2);
-        let h = 1e-6;
-        for p in [
-            DVec2::new(0.2, 0.7),
-            DVec2::new(-0.4, -0.3),
-            DVec2::new(1.2, 0.1),
-            DVec2::new(0.3, 0.1),
-        ] {
-            let psi = |q: DVec2| linear_vortex_panel(q, a, b, 0.8, -0.3).1;
-            let (v, _) = linear_vortex_panel(p, a, b, 0.8, -0.3);
-            let u_fd = (psi(p + DVec2::Y * h) - psi(p - DVec2::Y * h)) / (2.0 * h);
-            let v_fd = -(psi(p + DVec2::X * h) - psi(p - DVec2::X * h)) / (2.0 * h);
-            assert!(
-                (v.x - u_fd).abs() < 1e-6 && (v.y - v_fd).abs() < 1e-6,
-                "{v} vs ({u_fd}, {v_fd}) at {p}"
-            );
-        }
+        let (a, b) = (DVec2::new(0.0, 0.0), DVec2::new(0.5, 0.2));
+        assert_psi_gives_velocity(
+            |q| linear_vortex_panel(q, a, b, 0.8, -0.3),
+            &[
+                DVec2::new(0.2, 0.7),
+                DVec2::new(-0.4, -0.3),
+                DVec2::new(1.2, 0.1),
+                DVec2::new(0.3, 0.1),
+            ],
+        );
     }
 
     #[test]
