@@ -828,13 +828,7 @@ impl Simulation {
         self.min_clearance_m = self.min_clearance_m.min(step_clearance);
         let gap = self.follower_gap(&positions);
         self.gap_history.push_back((self.time_s, gap));
-        while self
-            .gap_history
-            .front()
-            .is_some_and(|(t, _)| self.time_s - t > FOLLOWER_GAP_WINDOW_S + 1e-9)
-        {
-            self.gap_history.pop_front();
-        }
+        keep_window(&mut self.gap_history, self.time_s, FOLLOWER_GAP_WINDOW_S);
         let distances: Vec<f64> = self
             .scenario
             .formation
@@ -926,13 +920,7 @@ impl Simulation {
             .is_multiple_of((1.0 / self.scenario.sim.dt).round().max(1.0) as u64)
         {
             self.stall_history.push_back((self.time_s, leader));
-            while self
-                .stall_history
-                .front()
-                .is_some_and(|(t, _)| self.time_s - t > STALL_WINDOW_S + 1e-9)
-            {
-                self.stall_history.pop_front();
-            }
+            keep_window(&mut self.stall_history, self.time_s, STALL_WINDOW_S);
             if let Some(&(t0, p0)) = self.stall_history.front()
                 && self.time_s - t0 >= STALL_WINDOW_S - 1e-9
                 && p0.distance(leader) < STALL_DISTANCE_M
@@ -1017,6 +1005,16 @@ pub fn flow_or_escape(flow: &Flow, p: DVec2) -> DVec2 {
             let (q, _) = geometry::closest_on_boundary(&flow.bodies[b].contour, p);
             (q - p).normalize_or_zero()
         }
+    }
+}
+
+/// Drop the samples of a time-stamped history older than `window_s` before `now_s`.
+fn keep_window<T>(history: &mut VecDeque<(f64, T)>, now_s: f64, window_s: f64) {
+    while history
+        .front()
+        .is_some_and(|(t, _)| now_s - t > window_s + 1e-9)
+    {
+        history.pop_front();
     }
 }
 
