@@ -32,6 +32,18 @@ pub enum Error {
         /// Estimated 1-norm condition number.
         condition: f64,
     },
+    /// An iterative panel solve missed its residual bound.
+    #[error(
+        "iterative panel solve with {unknowns} unknowns stopped at relative residual {residual:.1e} after {products} products"
+    )]
+    NotConverged {
+        /// Size of the linear system.
+        unknowns: usize,
+        /// Relative residual reached.
+        residual: f64,
+        /// Matrix-vector products spent.
+        products: usize,
+    },
     /// A computed value was not finite (a guard, not an expected outcome).
     #[error("non-finite value in {what}")]
     NonFinite {

@@ -6,6 +6,7 @@ use glam::DVec2;
 use panelnav::sim::{PlannerKind, presets, scenario::Scenario};
 use std::path::PathBuf;
 
+mod bench_solve;
 mod cli;
 
 #[derive(Parser)]
@@ -104,6 +105,9 @@ enum Cmd {
         /// Frame size WxH (render).
         #[arg(long, default_value = "1280x720")]
         size: String,
+        /// One JSON object per line instead of a table (solve).
+        #[arg(long)]
+        json: bool,
     },
 }
 
@@ -195,8 +199,9 @@ fn main() -> Result<()> {
             seed,
             hard,
             size,
+            json,
         } => match what.as_str() {
-            "solve" => cli::bench_solve()?,
+            "solve" => bench_solve::run(json)?,
             "nav" => cli::bench_nav(count, seed, hard)?,
             "render" => {
                 let (w, h) = size

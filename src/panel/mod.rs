@@ -3,16 +3,24 @@
 //! Data flow: [`body::build_bodies`] turns obstacle shapes into counter-clockwise panelled
 //! [`Body`]s; [`PanelSystem`] assembles and factorises the boundary-condition matrix once per
 //! geometry; [`PanelSystem::solve`] takes the freestream, sink and circulations and returns a
-//! [`Flow`] that evaluates velocity and stream function anywhere.
+//! [`Flow`] that evaluates velocity and stream function anywhere. [`Planner`] does the same for
+//! a changing geometry, re-using the blocks of the bodies that did not change
+//! ([`planner`]: matrix rows refilled by [`assembly`], GMRES in [`gmres`], LU in [`dense`]).
 
+pub mod assembly;
 pub mod body;
 pub mod circulation;
+pub mod dense;
 pub mod elements;
+pub mod fastmath;
 pub mod flow;
+pub mod gmres;
+pub mod planner;
 pub mod solver;
 pub mod streamline;
 
 pub use body::{Body, Shape, build_bodies};
 pub use circulation::{CirculationName, CirculationPolicy};
 pub use flow::{Element, Flow, Sink};
-pub use solver::{FlowConditions, Method, PanelSystem, Planner};
+pub use planner::{PlanStats, Planner, SolvePath};
+pub use solver::{FlowConditions, Method, PanelSystem};

@@ -630,9 +630,10 @@ impl Simulation {
             position: goal,
             strength: spec.sink_strength,
         });
-        let flow = match self.planner.system() {
-            Some(system) if system.bodies() == self.bodies.as_slice() => {
-                system.solve(&FlowConditions {
+        let flow = match self.planner.bodies() {
+            Some(bodies) if bodies == self.bodies.as_slice() => self.planner.solve_rhs(
+                &self.bodies,
+                &FlowConditions {
                     circulations: panel::circulation::circulations(
                         spec.circulation,
                         &self.bodies,
@@ -643,8 +644,8 @@ impl Simulation {
                     ),
                     freestream,
                     sink,
-                })?
-            }
+                },
+            )?,
             _ if self.bodies.is_empty() => Flow::free(freestream, sink),
             _ => {
                 return Err(Error::InvalidArgument(

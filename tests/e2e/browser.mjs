@@ -222,10 +222,28 @@ try {
   const banner2 = await page.$eval("#error", (e) => (e.hidden ? "" : e.textContent));
   check(!banner2, `no error banner after the soak${banner2 ? `: ${banner2}` : ""}`);
 
-  // Timing of a 682-panel scene (measured and reported, not asserted).
-  await page.evaluate(() => { window.panelnav.set_param("sensor.known_map", "true"); window.panelnav.set_param("flow.panel_length", "0.0063"); });
-  await page.waitForTimeout(4000);
-  console.log(`info [${mode}] dense scene: panels ${await page.textContent("#panels")}, re-plan ${await page.textContent("#solvems")}, frame ${await page.textContent("#framems")}`);
+  // Drag re-plans in dense known-map scenes (measured and reported, not asserted): the
+  // "Last solve" read-out after each step of a drag of obstacle 0.
+  await page.evaluate(() => window.panelnav.set_param("sensor.known_map", "true"));
+  for (const panelLength of ["0.0063", "0.0043"]) {
+    await page.evaluate((l) => window.panelnav.set_param("flow.panel_length", l), panelLength);
+    await page.waitForTimeout(1500);
+    const p = await page.evaluate(() => window.panelnav.obstacleScreenPosition(0));
+    if (!p) continue;
+    const sx = box.x + p[0], sy = box.y + p[1];
+    await page.mouse.move(sx, sy);
+    await page.mouse.down();
+    const steps = [];
+    for (let s = 1; s <= 8; s++) {
+      await page.mouse.move(sx + 3 * s, sy + 2 * s);
+      await page.waitForTimeout(60);
+      steps.push(parseFloat(await page.textContent("#solvems")));
+    }
+    await page.mouse.up();
+    steps.sort((a, b) => a - b);
+    const median = steps[Math.floor(steps.length / 2)];
+    console.log(`info [${mode}] drag re-plan, ${await page.textContent("#panels")} panels: median ${median.toFixed(1)} ms, worst ${steps[steps.length - 1].toFixed(1)} ms over ${steps.length} steps; frame ${await page.textContent("#framems")}`);
+  }
   await page.evaluate(() => window.panelnav.load_preset("paper-fig4"));
   await page.waitForTimeout(2000);
 

@@ -113,6 +113,7 @@ fn dist() -> Result<PathBuf> {
         run(Command::new("wasm-opt")
             .args([
                 "-Os",
+                "--enable-simd",
                 "--enable-bulk-memory",
                 "--enable-nontrapping-float-to-int",
                 "-o",

@@ -1,0 +1,259 @@
+//! The incremental planner against fresh factorisations: drag sequences, bodies brought close
+//! together, a body that grows, for every method.
+
+use glam::DVec2;
+use panelnav::geometry;
+use panelnav::panel::{
+    Body, Element, Flow, FlowConditions, Method, PanelSystem, Planner, Sink, SolvePath,
+};
+use panelnav::rng::Rng;
+
+/// Agreement required between an incremental solve and a fresh factorisation, relative to the
+/// largest strength.
+const TOLERANCE: f64 = 1e-10;
+
+fn circle(name: &str, center: DVec2, radius: f64, panels: usize) -> Body {
+    Body {
+        name: name.into(),
+        interior: center,
+        contour: geometry::circle_polygon(center, radius, panels, 0.1),
+    }
+}
+
+/// A rectangle `w x h` centred at `center`, turned by `angle`, with `per_side` panels a side.
+fn rectangle(name: &str, center: DVec2, w: f64, h: f64, angle: f64, per_side: usize) -> Body {
+    let corners = [
+        DVec2::new(-w / 2.0, -h / 2.0),
+        DVec2::new(w / 2.0, -h / 2.0),
+        DVec2::new(w / 2.0, h / 2.0),
+        DVec2::new(-w / 2.0, h / 2.0),
+    ];
+    let rot = DVec2::from_angle(angle);
+    let mut contour = Vec::new();
+    for k in 0..4 {
+        let (a, b) = (corners[k], corners[(k + 1) % 4]);
+        for s in 0..per_side {
+            contour.push(center + rot.rotate(a.lerp(b, s as f64 / per_side as f64)));
+        }
+    }
+    Body {
+        name: name.into(),
+        interior: center,
+        contour,
+    }
+}
+
+/// Five bodies, about 420 panels: enough for the incremental path.
+fn scene() -> Vec<Body> {
+    vec![
+        circle("c0", DVec2::new(0.0, 0.0), 0.3, 80),
+        circle("c1", DVec2::new(1.2, 0.3), 0.25, 90),
+        rectangle("r2", DVec2::new(0.4, 1.3), 0.8, 0.2, 0.3, 20),
+        circle("c3", DVec2::new(-1.0, 1.0), 0.35, 90),
+        rectangle("r4", DVec2::new(-0.6, -1.0), 0.3, 0.6, -0.5, 20),
+    ]
+}
+
+fn conditions(bodies: &[Body], rng: &mut Rng) -> FlowConditions {
+    let a = rng.range(0.0, std::f64::consts::TAU);
+    FlowConditions {
+        freestream: DVec2::new(a.cos(), a.sin()),
+        sink: Some(Sink {
+            position: DVec2::new(2.5, 2.5),
+            strength: 1.0,
+        }),
+        circulations: bodies.iter().map(|_| rng.range(-0.3, 0.3)).collect(),
+    }
+}
+
+fn strengths(flow: &Flow) -> Vec<f64> {
+    flow.elements
+        .iter()
+        .flat_map(|e| match *e {
+            Element::LinearVortex { gamma_a, .. } => vec![gamma_a],
+            Element::Panel { sigma, .. } => vec![sigma],
+            Element::PointVortex { gamma, .. } => vec![gamma],
+            Element::PointSource { q, .. } | Element::FluxSource { q, .. } => vec![q],
+        })
+        .collect()
+}
+
+/// Largest strength difference relative to the largest strength.
+fn difference(a: &Flow, b: &Flow) -> f64 {
+    let (x, y) = (strengths(a), strengths(b));
+    assert_eq!(x.len(), y.len());
+    let scale = y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    x.iter()
+        .zip(&y)
+        .fold(0.0f64, |m, (p, q)| m.max((p - q).abs()))
+        / scale
+}
+
+fn translate(body: &mut Body, delta: DVec2) {
+    body.contour.iter_mut().for_each(|p| *p += delta);
+    body.interior += delta;
+}
+
+fn rotate(body: &mut Body, angle: f64) {
+    let (c, rot) = (body.interior, DVec2::from_angle(angle));
+    body.contour
+        .iter_mut()
+        .for_each(|p| *p = c + rot.rotate(*p - c));
+}
+
+#[test]
+fn random_drags_match_fresh_factorisations_for_every_method() {
+    for method in Method::ALL {
+        let mut rng = Rng::new(21);
+        let mut bodies = scene();
+        let mut planner = Planner::new();
+        planner
+            .plan(method, &bodies, &conditions(&bodies, &mut rng))
+            .unwrap();
+        let mut incremental = 0;
+        let mut worst: f64 = 0.0;
+        for step in 0..14 {
+            let k = (rng.next_u64() % bodies.len() as u64) as usize;
+            match step % 7 {
+                // A drag brings body 1 within 2 cm of body 0.
+                3 => {
+                    let gap = bodies[1].interior - bodies[0].interior;
+                    let to = bodies[0].interior + gap.normalize() * (0.3 + 0.25 + 0.02);
+                    let delta = to - bodies[1].interior;
+                    translate(&mut bodies[1], delta);
+                }
+                5 => rotate(&mut bodies[k], rng.range(-0.5, 0.5)),
+                _ => translate(
+                    &mut bodies[k],
+                    DVec2::new(rng.range(-0.05, 0.05), rng.range(-0.05, 0.05)),
+                ),
+            }
+            let cond = conditions(&bodies, &mut rng);
+            let (flow, replanned) = planner.plan(method, &bodies, &cond).unwrap();
+            assert!(replanned);
+            if planner.last.path == SolvePath::Incremental {
+                incremental += 1;
+                assert!(
+                    planner.last.relative_residual <= 1e-10,
+                    "{:?}",
+                    planner.last
+                );
+            }
+            let fresh = PanelSystem::new(method, bodies.clone())
+                .unwrap()
+                .solve(&cond)
+                .unwrap();
+            let d = difference(&flow, &fresh);
+            worst = worst.max(d);
+            assert!(
+                d <= TOLERANCE,
+                "{}: step {step}: {d:e} from a fresh factorisation",
+                method.name()
+            );
+            // The followers' right-hand sides on the same geometry agree too.
+            let other = conditions(&bodies, &mut rng);
+            let again = planner.solve_rhs(&bodies, &other).unwrap();
+            let fresh_other = PanelSystem::new(method, bodies.clone())
+                .unwrap()
+                .solve(&other)
+                .unwrap();
+            assert!(difference(&again, &fresh_other) <= TOLERANCE);
+        }
+        println!(
+            "{}: {incremental} of 14 re-plans incremental, worst difference {worst:.1e}",
+            method.name()
+        );
+        assert!(
+            incremental >= 10,
+            "{}: only {incremental} incremental re-plans",
+            method.name()
+        );
+    }
+}
+
+#[test]
+fn a_rigid_move_reuses_every_block_and_a_grown_body_refactors_only_its_own() {
+    let mut rng = Rng::new(5);
+    let mut bodies = scene();
+    let mut planner = Planner::new();
+    let method = Method::LinearVortex;
+    planner
+        .plan(method, &bodies, &conditions(&bodies, &mut rng))
+        .unwrap();
+    // The first incremental re-plan builds the blocks of every body.
+    translate(&mut bodies[2], DVec2::new(0.01, 0.0));
+    planner
+        .plan(method, &bodies, &conditions(&bodies, &mut rng))
+        .unwrap();
+    assert_eq!(planner.last.path, SolvePath::Incremental);
+    assert_eq!(planner.last.blocks_factorised, bodies.len());
+    // A rigid move and turn: every block is re-used; only the moved body's rows and columns
+    // are refilled.
+    translate(&mut bodies[2], DVec2::new(0.0, 0.02));
+    rotate(&mut bodies[2], 0.2);
+    planner
+        .plan(method, &bodies, &conditions(&bodies, &mut rng))
+        .unwrap();
+    assert_eq!(planner.last.path, SolvePath::Incremental);
+    assert_eq!(planner.last.blocks_factorised, 0);
+    let size = bodies.iter().map(|b| b.contour.len() + 1).sum::<usize>();
+    let moved = bodies[2].contour.len() + 1;
+    assert_eq!(
+        planner.last.entries_filled,
+        2 * moved * size - moved * moved
+    );
+    // A sensed hull grows: more panels, a new shape. Only its block is factorised.
+    bodies[3] = circle("c3", DVec2::new(-1.0, 1.0), 0.42, 110);
+    let cond = conditions(&bodies, &mut rng);
+    let (flow, _) = planner.plan(method, &bodies, &cond).unwrap();
+    assert_eq!(planner.last.path, SolvePath::Incremental);
+    assert_eq!(planner.last.blocks_factorised, 1);
+    let fresh = PanelSystem::new(method, bodies.clone())
+        .unwrap()
+        .solve(&cond)
+        .unwrap();
+    assert!(difference(&flow, &fresh) <= TOLERANCE);
+    // Right-hand sides on the unchanged geometry: iterative at first, then a factorisation
+    // once it pays for itself; the answers stay those of a fresh factorisation.
+    let before = planner.factorizations;
+    for _ in 0..12 {
+        let cond = conditions(&bodies, &mut rng);
+        let (flow, replanned) = planner.plan(method, &bodies, &cond).unwrap();
+        assert!(!replanned);
+        let fresh = PanelSystem::new(method, bodies.clone())
+            .unwrap()
+            .solve(&cond)
+            .unwrap();
+        assert!(difference(&flow, &fresh) <= TOLERANCE);
+    }
+    assert_eq!(planner.factorizations, before + 1);
+}
+
+#[test]
+fn an_overlapping_drag_that_cannot_converge_falls_back_or_refuses_cleanly() {
+    // Two bodies pushed onto each other make a nearly singular system: the planner either
+    // factorises and refuses with a condition number, or solves; it never returns garbage.
+    let mut rng = Rng::new(9);
+    let mut bodies = scene();
+    let mut planner = Planner::new();
+    let method = Method::LinearVortex;
+    planner
+        .plan(method, &bodies, &conditions(&bodies, &mut rng))
+        .unwrap();
+    let delta = bodies[0].interior - bodies[1].interior;
+    translate(&mut bodies[1], delta);
+    let cond = conditions(&bodies, &mut rng);
+    match planner.plan(method, &bodies, &cond) {
+        Ok((flow, _)) => {
+            assert!(strengths(&flow).iter().all(|v| v.is_finite()));
+            let fresh = PanelSystem::new(method, bodies.clone());
+            if let Ok(system) = fresh {
+                assert!(difference(&flow, &system.solve(&cond).unwrap()) <= 1e-6);
+            }
+        }
+        Err(e) => assert!(
+            e.to_string().contains("condition") || e.to_string().contains("finite"),
+            "{e}"
+        ),
+    }
+}
