@@ -306,6 +306,14 @@ pub fn control_point(method: Method, a: DVec2, b: DVec2) -> (DVec2, DVec2) {
     (c, n)
 }
 
+/// `to - from` wrapped into `(-pi, pi]`: the angle a panel subtends (branch-free).
+#[inline(always)]
+fn angle_between(from: f64, to: f64) -> f64 {
+    let beta = to - from;
+    let beta = if beta > PI { beta - TAU } else { beta };
+    if beta <= -PI { beta + TAU } else { beta }
+}
+
 /// One row segment: the influence of body `g`'s panel unknowns on the normal velocity at
 /// `control`, written to `out` (one entry per panel unknown). `own` is the local index of the
 /// control point's own panel when the row belongs to this body. Returns, for source-vortex,
@@ -385,9 +393,7 @@ fn segment_kernel(
     let (wx, wy) = (&wx[..m], &wy[..m]);
     if method == Method::SourceVortex {
         for k in 0..m {
-            let mut beta = th1[k] - th0[k];
-            beta = if beta > PI { beta - TAU } else { beta };
-            beta = if beta <= -PI { beta + TAU } else { beta };
+            let beta = angle_between(th0[k], th1[k]);
             // Normal components of the panel tangent and of its left perpendicular.
             let nt = nx * tx[k] + ny * ty[k];
             let np = -nx * ty[k] + ny * tx[k];
@@ -398,9 +404,7 @@ fn segment_kernel(
         }
     } else {
         for k in 0..m {
-            let mut beta = th1[k] - th0[k];
-            beta = if beta > PI { beta - TAU } else { beta };
-            beta = if beta <= -PI { beta + TAU } else { beta };
+            let beta = angle_between(th0[k], th1[k]);
             let nt = nx * tx[k] + ny * ty[k];
             let np = -nx * ty[k] + ny * tx[k];
             let xi = wx[k] * tx[k] + wy[k] * ty[k];

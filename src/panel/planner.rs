@@ -199,6 +199,21 @@ fn product(matrix: &[f64], v: &[f64], out: &mut [f64]) {
 }
 
 impl State {
+    /// A geometry with no factorisation, blocks or solution yet.
+    fn new(layout: Layout, bodies: &[Body], matrix: Vec<f64>, vortex: Vec<f64>) -> Self {
+        State {
+            method: layout.method(),
+            bodies: bodies.to_vec(),
+            layout,
+            matrix,
+            vortex,
+            direct: None,
+            blocks: Vec::new(),
+            solution: Vec::new(),
+            products_on_geometry: 0,
+        }
+    }
+
     /// Block-Jacobi preconditioner: each body's unknowns through its own block's LU.
     fn precondition(&self, v: &mut [f64]) {
         let mut local = Vec::new();
@@ -395,18 +410,7 @@ impl Planner {
             (Vec::new(), lu)
         };
         self.factorizations += 1;
-        let state = State {
-            method: layout.method(),
-            bodies: bodies.to_vec(),
-            matrix: kept,
-            vortex,
-            direct: None,
-            blocks: Vec::new(),
-            solution: Vec::new(),
-            products_on_geometry: 0,
-            layout,
-        };
-        let mut state = state;
+        let mut state = State::new(layout, bodies, kept, vortex);
         let mut x =
             solver::right_hand_side(&state.layout, &state.bodies, &state.vortex, conditions)?;
         lu.solve(&mut x);
@@ -475,17 +479,7 @@ impl Planner {
             }
             (matrix, vortex, start)
         };
-        let mut state = State {
-            method: layout.method(),
-            bodies: bodies.to_vec(),
-            layout,
-            matrix,
-            vortex,
-            direct: None,
-            blocks: Vec::new(),
-            solution: Vec::new(),
-            products_on_geometry: 0,
-        };
+        let mut state = State::new(layout, bodies, matrix, vortex);
         let blocks_factorised = state.refresh_blocks(std::mem::take(&mut old.blocks));
         drop(old);
         let mut rhs =
