@@ -308,8 +308,8 @@ impl Session {
     pub fn obstacle_center(&self, k: usize) -> Option<DVec2> {
         let o = self.sim.scenario().obstacles.get(k)?;
         Some(match o.shape() {
-            crate::panel::Shape::Circle { center, .. } => center,
-            crate::panel::Shape::Polygon(p) => crate::geometry::centroid(&p),
+            crate::geometry::Shape::Circle { center, .. } => center,
+            crate::geometry::Shape::Polygon(p) => crate::geometry::centroid(&p),
         })
     }
 

@@ -5,8 +5,9 @@
 //! `cargo test --test panel_accuracy -- --nocapture` prints the accuracy table of every method.
 
 use glam::DVec2;
+use panelnav::geometry::Shape;
 use panelnav::panel::{
-    Body, Element, Flow, FlowConditions, Method, PanelSystem, Shape, Sink, build_bodies,
+    Body, Element, Flow, FlowConditions, Method, PanelSystem, Sink, build_bodies,
 };
 use std::f64::consts::{PI, TAU};
 

@@ -4,10 +4,9 @@ mod common;
 
 use glam::DVec2;
 use panelnav::geometry;
+use panelnav::geometry::Shape;
 use panelnav::panel::streamline::{StopReason, TraceOptions, trace};
-use panelnav::panel::{
-    Body, FlowConditions, Method, PanelSystem, Planner, Shape, Sink, build_bodies,
-};
+use panelnav::panel::{Body, FlowConditions, Method, PanelSystem, Planner, Sink, build_bodies};
 use panelnav::rng::Rng;
 use proptest::prelude::*;
 

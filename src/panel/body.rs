@@ -2,52 +2,11 @@
 
 use crate::error::{Error, Result};
 use crate::geometry;
+use crate::geometry::Shape;
 use glam::DVec2;
 
 /// Largest panel count a single system may have (keeps the dense solve bounded in memory/time).
 pub const MAX_PANELS: usize = 6000;
-
-/// An obstacle outline as given by a scenario or by perception.
-#[derive(Clone, Debug, PartialEq)]
-pub enum Shape {
-    /// A closed polygon (implicitly closed, either orientation, at least 3 points).
-    Polygon(Vec<DVec2>),
-    /// A disc.
-    Circle {
-        /// Centre (m).
-        center: DVec2,
-        /// Radius (m).
-        radius: f64,
-    },
-}
-
-impl Shape {
-    /// True when `p` lies inside the shape (boundary may go either way).
-    pub fn contains(&self, p: DVec2) -> bool {
-        match self {
-            Shape::Polygon(v) => v.len() >= 3 && geometry::contains(v, p),
-            Shape::Circle { center, radius } => p.distance(*center) < *radius,
-        }
-    }
-
-    /// Signed distance from `p` to the outline (negative inside).
-    pub fn signed_distance(&self, p: DVec2) -> f64 {
-        match self {
-            Shape::Polygon(v) => geometry::signed_distance(v, p),
-            Shape::Circle { center, radius } => p.distance(*center) - radius,
-        }
-    }
-
-    /// Outline as a polygon (circles with `segments` vertices).
-    pub fn outline(&self, segments: usize) -> Vec<DVec2> {
-        match self {
-            Shape::Polygon(v) => v.clone(),
-            Shape::Circle { center, radius } => {
-                geometry::circle_polygon(*center, *radius, segments, 0.0)
-            }
-        }
-    }
-}
 
 /// A closed body ready for the panel method: a counter-clockwise contour whose edges are the panels.
 #[derive(Clone, Debug, PartialEq)]

@@ -7,6 +7,7 @@
 //! take the angle continuously around each body (see [`source_panel_psi`]), so only net
 //! sources (the sink at the target) leave a branch cut.
 
+use crate::geometry::wrap_angle;
 use glam::DVec2;
 use std::f64::consts::{PI, TAU};
 
@@ -222,7 +223,7 @@ pub fn source_panel_psi(f: &PanelFrame, start_angle: Option<f64>) -> (f64, f64) 
     let phi1 = f.eta.atan2(x1);
     let g0 = alpha + phi0;
     let turns = match start_angle {
-        None => ((wrap_pi(g0) - g0) / TAU).round(),
+        None => ((wrap_angle(g0) - g0) / TAU).round(),
         Some(th) => ((th - g0) / TAU).round(),
     };
     let base = alpha + TAU * turns;
@@ -230,13 +231,6 @@ pub fn source_panel_psi(f: &PanelFrame, start_angle: Option<f64>) -> (f64, f64) 
     // F(t) = t atan2(eta, t) + eta/2 ln(t^2 + eta^2), evaluated between xi - L and xi.
     let local = f.xi * phi0 - x1 * phi1 + 0.5 * f.eta * (f.ln_r0sq - f.ln_r1sq);
     ((local + base * f.len) / TAU, base + phi1)
-}
-
-/// Wrap an angle to `(-pi, pi]`.
-#[inline]
-pub fn wrap_pi(a: f64) -> f64 {
-    let w = (a + PI).rem_euclid(TAU) - PI;
-    if w <= -PI { w + TAU } else { w }
 }
 
 /// Velocity and stream function of a constant source (`sigma`) + constant vortex (`gamma`)
@@ -277,7 +271,7 @@ mod tests {
             let (v1, _) = point_source(p, c, sigma * ds);
             let (v2, p2) = point_vortex(p, c, gamma * ds);
             let d = p - c;
-            angle += wrap_pi(d.y.atan2(d.x) - angle);
+            angle += wrap_angle(d.y.atan2(d.x) - angle);
             vel += v1 + v2;
             psi += p2 + sigma * ds * angle / TAU;
         }

@@ -19,7 +19,7 @@ pub mod planner;
 pub mod solver;
 pub mod streamline;
 
-pub use body::{Body, Shape, build_bodies};
+pub use body::{Body, build_bodies};
 pub use circulation::{CirculationName, CirculationPolicy};
 pub use flow::{Element, Flow, Sink};
 pub use planner::{PlanStats, Planner, SolvePath};

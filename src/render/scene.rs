@@ -2,7 +2,8 @@
 
 use super::view::View;
 use crate::geometry;
-use crate::panel::{Body, Element, Flow, Shape};
+use crate::geometry::Shape;
+use crate::panel::{Body, Element, Flow};
 use crate::sensor::Scan;
 use crate::sim::Simulation;
 use bytemuck::{Pod, Zeroable};

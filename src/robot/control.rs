@@ -1,7 +1,7 @@
 //! Leader and follower controllers, eqs. (17)-(23), and the proximity guard that keeps every
 //! robot off obstacles.
 
-use super::unicycle::wrap_angle;
+use crate::geometry::wrap_angle;
 use glam::DVec2;
 
 /// A velocity command for one unicycle.

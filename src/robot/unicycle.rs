@@ -1,5 +1,6 @@
 //! Non-holonomic unicycle dynamics, eqs. (14)-(16), integrated exactly over a fixed step.
 
+use crate::geometry::wrap_angle;
 use glam::DVec2;
 
 /// State of one differential-drive robot.
@@ -30,16 +31,6 @@ impl Unicycle {
     /// Unit heading vector.
     pub fn heading(&self) -> DVec2 {
         DVec2::new(self.theta.cos(), self.theta.sin())
-    }
-}
-
-/// Wrap an angle to `(-pi, pi]`: the `mod(x + pi, 2 pi) - pi` of eqs. (18) and (22).
-pub fn wrap_angle(a: f64) -> f64 {
-    let w = (a + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
-    if w <= -std::f64::consts::PI {
-        w + std::f64::consts::TAU
-    } else {
-        w
     }
 }
 

@@ -1,10 +1,11 @@
 //! A 2-D laser range finder (Hokuyo URG-04LX by default) ray-cast against the true world.
 
 use crate::geometry;
-use crate::panel::Shape;
+use crate::geometry::Arena;
+use crate::geometry::Shape;
+use crate::geometry::wrap_angle;
 use crate::rng::Rng;
-use crate::robot::unicycle::wrap_angle;
-use crate::sim::scenario::{Arena, SensorSpec};
+use crate::sensor::spec::SensorSpec;
 use glam::DVec2;
 
 /// Closest range the scanner reports (m).

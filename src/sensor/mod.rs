@@ -3,6 +3,8 @@
 
 pub mod laser;
 pub mod perception;
+pub mod spec;
 
 pub use laser::{Hit, LaserSpec, Ray, Scan};
 pub use perception::Perception;
+pub use spec::{Memory, SensorSpec};

@@ -7,8 +7,8 @@
 
 use super::laser::{Hit, Scan};
 use crate::geometry;
-use crate::panel::Shape;
-use crate::sim::scenario::Memory;
+use crate::geometry::Shape;
+use crate::sensor::spec::Memory;
 use glam::DVec2;
 use std::collections::HashSet;
 

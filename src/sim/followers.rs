@@ -153,8 +153,8 @@ impl Slots {
 
     /// Turn the formation frame toward the leader's heading `theta` over one step `dt_s`.
     pub fn turn_toward(&mut self, theta: f64, dt_s: f64) {
-        let error = crate::robot::unicycle::wrap_angle(theta - self.frame_theta);
-        self.frame_theta = crate::robot::unicycle::wrap_angle(
+        let error = geometry::wrap_angle(theta - self.frame_theta);
+        self.frame_theta = geometry::wrap_angle(
             self.frame_theta + error * (dt_s / FORMATION_TURN_TIME_S).min(1.0),
         );
     }

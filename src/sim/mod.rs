@@ -11,7 +11,8 @@ pub mod shortest;
 
 use crate::error::{Error, Result};
 use crate::geometry;
-use crate::panel::{self, Body, CirculationPolicy, Flow, FlowConditions, Shape, Sink};
+use crate::geometry::Shape;
+use crate::panel::{self, Body, CirculationPolicy, Flow, FlowConditions, Sink};
 use crate::rng::Rng;
 use crate::robot::{Command, FormationPotential, Unicycle, safe_speed, slide, steer};
 use crate::sensor::laser::{self, LaserSpec, Scan};

@@ -4,125 +4,13 @@
 //! Unknown keys are errors that name the key; every error names the JSON path of the bad value.
 
 use crate::error::{Error, Result};
-use crate::panel::{CirculationPolicy, Method, Shape};
+use crate::geometry::Shape;
+pub use crate::geometry::arena::Arena;
+pub use crate::geometry::point::{P2, Pose};
+use crate::panel::{CirculationPolicy, Method};
+pub use crate::sensor::spec::{Memory, SensorSpec};
 use glam::DVec2;
-use serde::de::{self, Deserializer, SeqAccess, Visitor};
-use serde::{Deserialize, Serialize, Serializer};
-
-/// A point `[x, y]` in metres.
-#[derive(Clone, Copy, Debug, PartialEq, Default)]
-pub struct P2(pub DVec2);
-
-impl Serialize for P2 {
-    fn serialize<S: Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
-        [self.0.x, self.0.y].serialize(s)
-    }
-}
-
-struct FixedVisitor<const N: usize>(&'static str);
-
-impl<'de, const N: usize> Visitor<'de> for FixedVisitor<N> {
-    type Value = [f64; N];
-    fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
-        f.write_str(self.0)
-    }
-    fn visit_seq<A: SeqAccess<'de>>(
-        self,
-        mut seq: A,
-    ) -> std::result::Result<Self::Value, A::Error> {
-        let mut out = [0.0; N];
-        for (i, slot) in out.iter_mut().enumerate() {
-            let v: f64 = seq
-                .next_element()?
-                .ok_or_else(|| de::Error::invalid_length(i, &self))?;
-            if !v.is_finite() {
-                return Err(de::Error::custom(format!(
-                    "expected {}, got a non-finite number",
-                    self.0
-                )));
-            }
-            *slot = v;
-        }
-        if seq.next_element::<de::IgnoredAny>()?.is_some() {
-            return Err(de::Error::invalid_length(N + 1, &self));
-        }
-        Ok(out)
-    }
-}
-
-impl<'de> Deserialize<'de> for P2 {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
-        let [x, y] = d.deserialize_seq(FixedVisitor::<2>("[x, y]"))?;
-        Ok(P2(DVec2::new(x, y)))
-    }
-}
-
-/// A robot pose `[x, y, theta]` (m, m, rad).
-#[derive(Clone, Copy, Debug, PartialEq, Default)]
-pub struct Pose {
-    /// Position (m).
-    pub position: DVec2,
-    /// Heading (rad, counter-clockwise from +x).
-    pub theta: f64,
-}
-
-impl Serialize for Pose {
-    fn serialize<S: Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
-        [self.position.x, self.position.y, self.theta].serialize(s)
-    }
-}
-
-impl<'de> Deserialize<'de> for Pose {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
-        let [x, y, theta] = d.deserialize_seq(FixedVisitor::<3>("[x, y, theta]"))?;
-        Ok(Pose {
-            position: DVec2::new(x, y),
-            theta,
-        })
-    }
-}
-
-/// Rectangular arena.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Arena {
-    /// Lower-left corner (m).
-    pub min: P2,
-    /// Upper-right corner (m).
-    pub max: P2,
-}
-
-impl Default for Arena {
-    fn default() -> Self {
-        Arena {
-            min: P2(DVec2::ZERO),
-            max: P2(DVec2::new(2.4, 3.4)),
-        }
-    }
-}
-
-impl Arena {
-    /// `(min, max)` corners (m).
-    pub fn corners(&self) -> (DVec2, DVec2) {
-        (self.min.0, self.max.0)
-    }
-
-    /// Width and height (m).
-    pub fn size(&self) -> DVec2 {
-        self.max.0 - self.min.0
-    }
-    /// True when `p` is inside the arena.
-    pub fn contains(&self, p: DVec2) -> bool {
-        p.x >= self.min.0.x && p.y >= self.min.0.y && p.x <= self.max.0.x && p.y <= self.max.0.y
-    }
-    /// The four walls as segments.
-    pub fn walls(&self) -> [(DVec2, DVec2); 4] {
-        let (a, c) = (self.min.0, self.max.0);
-        let b = DVec2::new(c.x, a.y);
-        let d = DVec2::new(a.x, c.y);
-        [(a, b), (b, c), (c, d), (d, a)]
-    }
-}
+use serde::{Deserialize, Serialize};
 
 /// Circle obstacle.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -268,54 +156,6 @@ impl Default for FlowSpec {
             sink_strength: 1.0,
             circulation: CirculationPolicy::default(),
             inflation: None,
-        }
-    }
-}
-
-/// What perception keeps between scans.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "kebab-case")]
-pub enum Memory {
-    /// Only what the latest scan sees (the paper's behaviour).
-    CurrentScan,
-    /// Everything seen so far.
-    #[default]
-    Accumulate,
-}
-
-/// Laser scanner (Hokuyo URG-04LX by default).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct SensorSpec {
-    /// Give the planner every obstacle from the start (no laser).
-    pub known_map: bool,
-    /// Maximum range (m).
-    pub range: f64,
-    /// Field of view (deg).
-    pub fov_deg: f64,
-    /// Angular step (deg).
-    pub resolution_deg: f64,
-    /// Width of the cone toward the target whose rays are used (deg).
-    pub cone_deg: f64,
-    /// Scan once every this many steps.
-    pub scan_every: u32,
-    /// Standard deviation of Gaussian range noise (m).
-    pub noise_std: f64,
-    /// Obstacle memory.
-    pub memory: Memory,
-}
-
-impl Default for SensorSpec {
-    fn default() -> Self {
-        SensorSpec {
-            known_map: false,
-            range: 4.0,
-            fov_deg: 240.0,
-            resolution_deg: 0.36,
-            cone_deg: 45.0,
-            scan_every: 10,
-            noise_std: 0.0,
-            memory: Memory::default(),
         }
     }
 }

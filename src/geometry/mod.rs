@@ -3,6 +3,16 @@
 //! Polygons are `Vec<DVec2>` without a repeated closing vertex. Functions that build contours
 //! return them counter-clockwise, so the outward normal of edge `a -> b` is `perp_cw(b - a)`.
 
+pub mod angle;
+pub mod arena;
+pub mod point;
+pub mod shape;
+
+pub use angle::wrap_angle;
+pub use arena::Arena;
+pub use point::{P2, Pose};
+pub use shape::Shape;
+
 use glam::DVec2;
 
 /// Rotate a vector by +90 degrees.
