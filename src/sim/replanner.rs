@@ -1,0 +1,400 @@
+//! The re-planner: senses the world (laser + perception, or the known map), decides whether
+//! the planning contours changed, and keeps the flow solved for them through the incremental
+//! [`Planner`](crate::panel::Planner), with the delayed copies the followers act on.
+
+use super::metrics::{ReplanEvent, ReplanReason};
+use super::scenario::Scenario;
+use super::world::World;
+use super::{Clock, flow_or_escape};
+use crate::error::{Error, Result};
+use crate::geometry::{self, Shape};
+use crate::panel::{self, Body, Flow, FlowConditions, Planner, Sink};
+use crate::rng::Rng;
+use crate::sensor::laser::{self, LaserSpec, Scan};
+use crate::sensor::perception::{self, Perception};
+use glam::DVec2;
+use std::collections::VecDeque;
+use std::sync::Arc;
+
+/// A contour that moved less than this keeps the current factorisation (m).
+pub const REPLAN_TOLERANCE_M: f64 = 0.01;
+
+/// Sensing and planning state of a run.
+pub struct Replanner {
+    laser: LaserSpec,
+    perception: Perception,
+    /// The laser's noise stream.
+    rng: Rng,
+    planner: Planner,
+    /// The contours the current flow was planned for, before inflation.
+    sensed: Vec<(String, Shape)>,
+    bodies: Vec<Body>,
+    flow: Arc<Flow>,
+    /// `(time_s, flow)` of recent plans, for the followers' delay.
+    history: VecDeque<(f64, Arc<Flow>)>,
+    last_scan: Option<Scan>,
+    world_changed: bool,
+    planned: bool,
+    last_error: Option<String>,
+    rhs_solves: u32,
+    max_panels: usize,
+    clock: Option<Clock>,
+}
+
+impl Replanner {
+    /// A re-planner for `scenario` (nothing planned yet); `clock` (ms) times re-plans.
+    pub fn new(scenario: &Scenario, clock: Option<Clock>) -> Self {
+        Replanner {
+            laser: LaserSpec::from(&scenario.sensor),
+            perception: Perception::new(
+                scenario.sensor.memory,
+                scenario.inflation(),
+                scenario.flow.panel_length,
+            ),
+            rng: Rng::new(scenario.sim.seed),
+            planner: Planner::new(),
+            sensed: Vec::new(),
+            bodies: Vec::new(),
+            flow: Arc::new(Flow::default()),
+            history: VecDeque::new(),
+            last_scan: None,
+            world_changed: true,
+            planned: false,
+            last_error: None,
+            rhs_solves: 0,
+            max_panels: 0,
+            clock,
+        }
+    }
+
+    /// The true world was edited: the next [`Replanner::update`] senses and re-plans.
+    pub fn mark_world_changed(&mut self) {
+        self.world_changed = true;
+    }
+
+    /// Sense (when a scan is due at `step_index` or the world changed) and re-plan (when the
+    /// contours changed) or refresh the right-hand side for the leader's new position.
+    /// Returns the refactorising re-plan, if there was one.
+    pub fn update(
+        &mut self,
+        world: &World,
+        step_index: u64,
+        time_s: f64,
+    ) -> Result<Option<ReplanEvent>> {
+        let sc = &world.scenario;
+        let scan_due = step_index.is_multiple_of(sc.sensor.scan_every as u64) || self.world_changed;
+        if !scan_due {
+            return Ok(None);
+        }
+        let world_changed = std::mem::take(&mut self.world_changed);
+        let shapes = if sc.sensor.known_map {
+            sc.shapes()
+        } else {
+            let leader = world.robots[0];
+            let scan = laser::scan(
+                &self.laser,
+                leader.position,
+                leader.theta,
+                sc.target.0,
+                &world.true_shapes(),
+                &sc.arena,
+                &mut self.rng,
+            );
+            if world_changed && step_index > 0 {
+                self.perception.clear();
+            }
+            let shapes = self
+                .perception
+                .update_with_touch(&scan, &world.proximity_points());
+            self.last_scan = Some(scan);
+            shapes
+        };
+        let reason = if !self.planned {
+            Some(ReplanReason::Initial)
+        } else if world_changed {
+            Some(ReplanReason::WorldChanged)
+        } else {
+            compare_shapes(&self.sensed, &shapes)
+        };
+        if reason.is_some() {
+            self.sensed = shapes;
+            let inflation = if sc.sensor.known_map {
+                sc.inflation()
+            } else {
+                0.0
+            };
+            self.bodies = panel::build_bodies(&self.sensed, inflation, sc.flow.panel_length)?;
+        }
+        self.solve(world, reason, time_s)
+    }
+
+    /// The leader's flow conditions: freestream toward the target (or as given), the sink at
+    /// the target, the circulations the policy picks for the leader's position.
+    fn conditions(&self, world: &World) -> FlowConditions {
+        let leader = world.robots[0].position;
+        let target = world.scenario.target.0;
+        let dir = match world.scenario.flow.freestream_dir {
+            Some(d) => d.0.normalize(),
+            None => (target - leader).try_normalize().unwrap_or(DVec2::Y),
+        };
+        self.conditions_at(world, leader, target, dir)
+    }
+
+    /// Flow conditions for a robot at `p` heading for `goal` along `dir`.
+    fn conditions_at(&self, world: &World, p: DVec2, goal: DVec2, dir: DVec2) -> FlowConditions {
+        let spec = &world.scenario.flow;
+        let freestream = dir * spec.freestream_speed;
+        let sink = (spec.sink_strength > 0.0).then_some(Sink {
+            position: goal,
+            strength: spec.sink_strength,
+        });
+        FlowConditions {
+            circulations: panel::circulation::circulations(
+                spec.circulation,
+                &self.bodies,
+                p,
+                freestream,
+                sink,
+                Some(world.scenario.arena.corners()),
+            ),
+            freestream,
+            sink,
+        }
+    }
+
+    fn solve(
+        &mut self,
+        world: &World,
+        reason: Option<ReplanReason>,
+        time_s: f64,
+    ) -> Result<Option<ReplanEvent>> {
+        let t0 = self.now_ms();
+        let conditions = self.conditions(world);
+        let result = self
+            .planner
+            .plan(world.scenario.flow.method, &self.bodies, &conditions);
+        let (flow, refactored) = match result {
+            Ok(x) => x,
+            Err(e) => {
+                self.last_error = Some(e.to_string());
+                return Err(e);
+            }
+        };
+        self.last_error = None;
+        self.planned = true;
+        let solve_ms = self.now_ms() - t0;
+        let panels: usize = self.bodies.iter().map(Body::panel_count).sum();
+        self.max_panels = self.max_panels.max(panels);
+        let event = if refactored || reason.is_some() {
+            Some(ReplanEvent {
+                time_s,
+                reason: reason.unwrap_or(ReplanReason::ShapeChanged),
+                panels,
+                solve_ms,
+            })
+        } else {
+            self.rhs_solves += 1;
+            None
+        };
+        self.flow = Arc::new(flow);
+        self.history.push_back((time_s, self.flow.clone()));
+        Ok(event)
+    }
+
+    fn now_ms(&self) -> f64 {
+        self.clock.map_or(0.0, |c| c())
+    }
+
+    /// The flow followers act on at `time_s`: the newest one at least `delay_s` old.
+    pub fn delayed_flow(&mut self, time_s: f64, delay_s: f64) -> Arc<Flow> {
+        let cutoff = time_s - delay_s;
+        while self.history.len() > 1 && self.history[1].0 <= cutoff + 1e-12 {
+            self.history.pop_front();
+        }
+        self.history
+            .front()
+            .map_or_else(|| self.flow.clone(), |f| f.1.clone())
+    }
+
+    /// Velocity at `p` of a follower's own flow: the current bodies with the sink at `goal`
+    /// and the freestream pointing there (`fallback_dir` when `p` is at the goal), the
+    /// circulation chosen by the scenario's policy for a robot at `p`. One right-hand-side
+    /// solve on the current factorisation.
+    pub fn own_flow_velocity(
+        &self,
+        world: &World,
+        p: DVec2,
+        goal: DVec2,
+        fallback_dir: DVec2,
+    ) -> Result<DVec2> {
+        let dir = (goal - p).try_normalize().unwrap_or(fallback_dir);
+        let conditions = self.conditions_at(world, p, goal, dir);
+        let flow = match self.planner.bodies() {
+            Some(bodies) if bodies == self.bodies.as_slice() => {
+                self.planner.solve_rhs(&self.bodies, &conditions)?
+            }
+            _ if self.bodies.is_empty() => Flow::free(conditions.freestream, conditions.sink),
+            _ => {
+                return Err(Error::InvalidArgument(
+                    "no panel system for the current bodies".into(),
+                ));
+            }
+        };
+        Ok(flow_or_escape(&flow, p))
+    }
+
+    /// The flow the leader follows.
+    pub fn flow(&self) -> &Flow {
+        &self.flow
+    }
+
+    /// The bodies (inflated contours) the current flow was solved for.
+    pub fn bodies(&self) -> &[Body] {
+        &self.bodies
+    }
+
+    /// Latest laser scan.
+    pub fn last_scan(&self) -> Option<&Scan> {
+        self.last_scan.as_ref()
+    }
+
+    /// The perception state (remembered points and hulls).
+    pub fn perception(&self) -> &Perception {
+        &self.perception
+    }
+
+    /// Message of the last failed re-plan, if the current flow is older than the world.
+    pub fn last_error(&self) -> Option<&str> {
+        self.last_error.as_deref()
+    }
+
+    /// The incremental planner and its counters.
+    pub fn planner(&self) -> &Planner {
+        &self.planner
+    }
+
+    /// Right-hand-side-only re-solves so far.
+    pub fn rhs_solves(&self) -> u32 {
+        self.rhs_solves
+    }
+
+    /// Largest panel count planned for so far.
+    pub fn max_panels(&self) -> usize {
+        self.max_panels
+    }
+}
+
+/// Whether and why a new set of contours needs a refactorisation.
+pub fn compare_shapes(old: &[(String, Shape)], new: &[(String, Shape)]) -> Option<ReplanReason> {
+    let outline = |s: &Shape| s.outline(32);
+    let old_o: Vec<_> = old.iter().map(|s| outline(&s.1)).collect();
+    let new_o: Vec<_> = new.iter().map(|s| outline(&s.1)).collect();
+    // A new contour that overlaps none of the old ones is a newly seen obstacle.
+    let fresh = new_o
+        .iter()
+        .any(|n| !old_o.iter().any(|o| geometry::polygons_touch(n, o)));
+    if fresh {
+        return Some(ReplanReason::NewObstacle);
+    }
+    if new_o.len() < old_o.len() {
+        return Some(ReplanReason::ObstacleLost);
+    }
+    if new_o.len() != old_o.len() {
+        return Some(ReplanReason::ShapeChanged);
+    }
+    old_o
+        .iter()
+        .zip(&new_o)
+        .any(|(a, b)| perception::contour_distance(a, b) > REPLAN_TOLERANCE_M)
+        .then_some(ReplanReason::ShapeChanged)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn known_map_world() -> World {
+        let mut sc = crate::sim::presets::preset("paper-fig4").expect("preset");
+        sc.sensor.known_map = true;
+        World::new(sc)
+    }
+
+    #[test]
+    fn first_plan_is_initial_then_unchanged_scans_refresh_only_the_right_hand_side() {
+        let mut w = known_map_world();
+        let mut r = Replanner::new(&w.scenario, None);
+        let first = r.update(&w, 0, 0.0).expect("plan").expect("an event");
+        assert_eq!(first.reason, ReplanReason::Initial);
+        assert_eq!(
+            first.panels,
+            r.bodies().iter().map(Body::panel_count).sum::<usize>()
+        );
+        assert!(first.panels > 0);
+        // Not a scan step: nothing happens.
+        assert_eq!(r.update(&w, 1, 0.05).expect("plan"), None);
+        assert_eq!(r.rhs_solves(), 0);
+        // A scan step with the same world: the leader moved, the flow is re-solved, no event.
+        w.robots[0].position.y += 0.01;
+        let every = w.scenario.sensor.scan_every as u64;
+        assert_eq!(r.update(&w, every, 0.5).expect("plan"), None);
+        assert_eq!(r.rhs_solves(), 1);
+        assert!(r.last_error().is_none());
+    }
+
+    #[test]
+    fn an_edit_replans_at_once_as_world_changed() {
+        let mut w = known_map_world();
+        let mut r = Replanner::new(&w.scenario, None);
+        r.update(&w, 0, 0.0).expect("plan");
+        w.scenario.obstacles[1].translate(DVec2::new(0.1, 0.0));
+        r.mark_world_changed();
+        let e = r.update(&w, 3, 0.15).expect("plan").expect("an event");
+        assert_eq!(e.reason, ReplanReason::WorldChanged);
+        // The flow now goes round the moved circle: its centre is inside a body.
+        assert!(r.flow().body_at(DVec2::new(1.7, 2.3)).is_some());
+    }
+
+    #[test]
+    fn followers_get_the_newest_flow_at_least_the_delay_old() {
+        let mut w = known_map_world();
+        let mut r = Replanner::new(&w.scenario, None);
+        let every = w.scenario.sensor.scan_every as u64;
+        let mut flows = Vec::new();
+        for k in 0..4u64 {
+            w.robots[0].position.y += 0.02;
+            r.update(&w, k * every, k as f64).expect("plan");
+            flows.push(r.flow().freestream);
+        }
+        // Plans at 0, 1, 2, 3 s; with a 1.5 s delay at 3 s the one of 1 s is the newest old enough.
+        assert_eq!(r.delayed_flow(3.0, 1.5).freestream, flows[1]);
+        assert_eq!(r.delayed_flow(3.0, 0.0).freestream, flows[3]);
+    }
+
+    #[test]
+    fn shapes_compare_by_newness_loss_and_movement() {
+        let circle = |x: f64| {
+            (
+                "c".to_string(),
+                Shape::Circle {
+                    center: DVec2::new(x, 0.0),
+                    radius: 0.2,
+                },
+            )
+        };
+        let a = vec![circle(0.0)];
+        assert_eq!(compare_shapes(&a, &a), None);
+        assert_eq!(
+            compare_shapes(&a, &[circle(REPLAN_TOLERANCE_M * 0.5)]),
+            None
+        );
+        assert_eq!(
+            compare_shapes(&a, &[circle(REPLAN_TOLERANCE_M * 3.0)]),
+            Some(ReplanReason::ShapeChanged)
+        );
+        assert_eq!(
+            compare_shapes(&a, &[circle(0.0), circle(5.0)]),
+            Some(ReplanReason::NewObstacle)
+        );
+        assert_eq!(compare_shapes(&a, &[]), Some(ReplanReason::ObstacleLost));
+    }
+}

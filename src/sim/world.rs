@@ -1,0 +1,244 @@
+//! The true world: the scenario as edited and the robots' states, with what the robots' bodies
+//! touch in it (the short-range guard's contacts, the infrared ring's surface points, clearance).
+//!
+//! The planner never reads this directly; it sees the world through the laser (or the known
+//! map) and the proximity points.
+
+use crate::error::{Error, Result};
+use crate::geometry::{self, Shape};
+use crate::robot::Unicycle;
+use glam::DVec2;
+
+use super::scenario::Scenario;
+
+/// Range of the short-range proximity (infrared) guard (m).
+pub const GUARD_RANGE_M: f64 = 0.10;
+/// Spacing of the surface points the infrared ring reports (m).
+pub const PROXIMITY_STEP_M: f64 = 0.01;
+
+/// The scenario being simulated (with any edits) and the robots in it.
+#[derive(Clone, Debug)]
+pub struct World {
+    /// Scenario, obstacles and target as edited; the robots' start poses stay as given.
+    pub scenario: Scenario,
+    /// Robot states; `robots[0]` is the leader.
+    pub robots: Vec<Unicycle>,
+}
+
+impl World {
+    /// The world at the scenario's start poses.
+    pub fn new(scenario: Scenario) -> Self {
+        let robots = scenario
+            .robots
+            .iter()
+            .map(|p| Unicycle {
+                position: p.position,
+                theta: p.theta,
+            })
+            .collect();
+        World { scenario, robots }
+    }
+
+    /// Robot positions (m).
+    pub fn positions(&self) -> Vec<DVec2> {
+        self.robots.iter().map(|r| r.position).collect()
+    }
+
+    /// The true obstacles' shapes.
+    pub fn true_shapes(&self) -> Vec<Shape> {
+        self.scenario.obstacles.iter().map(|o| o.shape()).collect()
+    }
+
+    /// Check an edited world: the scenario rules hold, every robot is inside the arena and its
+    /// body clear of every obstacle.
+    pub fn check(&self) -> Result<()> {
+        self.scenario.validate()?;
+        for (r, robot) in self.robots.iter().enumerate() {
+            if !self.scenario.arena.contains(robot.position) {
+                return Err(Error::InvalidArgument(format!(
+                    "robot {r} would leave the arena"
+                )));
+            }
+            for (k, o) in self.scenario.obstacles.iter().enumerate() {
+                if o.shape().signed_distance(robot.position) < self.scenario.robot_radius {
+                    return Err(Error::InvalidArgument(format!(
+                        "obstacle {k} would overlap robot {r}"
+                    )));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Clearance of a robot body at `p` to the nearest true obstacle (m; infinite without
+    /// obstacles).
+    pub fn clearance(&self, p: DVec2) -> f64 {
+        self.scenario
+            .obstacles
+            .iter()
+            .map(|o| o.shape().signed_distance(p) - self.scenario.robot_radius)
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// Surfaces within the guard range of a robot body at `p`: `(clearance, away)` pairs
+    /// against the true obstacles and the arena walls (the robots' short-range sensing).
+    pub fn contacts(&self, p: DVec2) -> Vec<(f64, DVec2)> {
+        let r = self.scenario.robot_radius;
+        let mut out = Vec::new();
+        for o in &self.scenario.obstacles {
+            let (closest, dist) = match o.shape() {
+                Shape::Circle { center, radius } => {
+                    let d = p.distance(center);
+                    (
+                        center + (p - center).normalize_or_zero() * radius,
+                        d - radius,
+                    )
+                }
+                Shape::Polygon(v) => {
+                    let (q, d) = geometry::closest_on_boundary(&v, p);
+                    (q, if geometry::contains(&v, p) { -d } else { d })
+                }
+            };
+            let clearance = dist - r;
+            if clearance < GUARD_RANGE_M {
+                let away = (p - closest).normalize_or_zero() * dist.signum();
+                out.push((clearance, away));
+            }
+        }
+        let (lo, hi) = self.scenario.arena.corners();
+        for (d, away) in [
+            (p.x - lo.x, DVec2::X),
+            (hi.x - p.x, -DVec2::X),
+            (p.y - lo.y, DVec2::Y),
+            (hi.y - p.y, -DVec2::Y),
+        ] {
+            if d - r < GUARD_RANGE_M {
+                out.push((d - r, away));
+            }
+        }
+        out
+    }
+
+    /// Surface points of the true obstacles within the guard's reach of any robot, every
+    /// [`PROXIMITY_STEP_M`]: what the robots' short-range (infrared) ring senses.
+    pub fn proximity_points(&self) -> Vec<DVec2> {
+        let reach = self.scenario.robot_radius + GUARD_RANGE_M;
+        let mut out = Vec::new();
+        for o in &self.scenario.obstacles {
+            let shape = o.shape();
+            let near: Vec<DVec2> = self
+                .robots
+                .iter()
+                .map(|r| r.position)
+                .filter(|&p| shape.signed_distance(p) < reach)
+                .collect();
+            if near.is_empty() {
+                continue;
+            }
+            let outline = match &shape {
+                Shape::Circle { radius, .. } => {
+                    let n = ((std::f64::consts::TAU * radius / PROXIMITY_STEP_M).ceil() as usize)
+                        .clamp(8, 4096);
+                    shape.outline(n)
+                }
+                Shape::Polygon(v) => v.clone(),
+            };
+            let m = outline.len();
+            for k in 0..m {
+                let (a, b) = (outline[k], outline[(k + 1) % m]);
+                let steps = ((a.distance(b) / PROXIMITY_STEP_M).ceil() as usize).clamp(1, 100_000);
+                for s in 0..steps {
+                    let q = a.lerp(b, s as f64 / steps as f64);
+                    if near.iter().any(|p| p.distance(q) <= reach) {
+                        out.push(q);
+                    }
+                }
+            }
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::scenario::{CircleSpec, ObstacleSpec, P2};
+
+    fn world_with_circle(center: DVec2, radius: f64) -> World {
+        let mut sc = crate::sim::presets::preset("paper-fig4").expect("preset");
+        sc.obstacles = vec![ObstacleSpec::Circle(CircleSpec {
+            center: P2(center),
+            radius,
+        })];
+        World::new(sc)
+    }
+
+    #[test]
+    fn clearance_is_distance_to_the_surface_less_the_robot_radius() {
+        let w = world_with_circle(DVec2::new(1.2, 1.7), 0.2);
+        let r = w.scenario.robot_radius;
+        let c = w.clearance(DVec2::new(1.2 + 0.5, 1.7));
+        assert!((c - (0.3 - r)).abs() < 1e-12, "{c}");
+        let empty = World {
+            scenario: Scenario {
+                obstacles: Vec::new(),
+                ..w.scenario.clone()
+            },
+            robots: w.robots.clone(),
+        };
+        assert_eq!(empty.clearance(DVec2::new(1.0, 1.0)), f64::INFINITY);
+    }
+
+    #[test]
+    fn contacts_see_near_surfaces_and_walls_only() {
+        let w = world_with_circle(DVec2::new(1.2, 1.7), 0.2);
+        let r = w.scenario.robot_radius;
+        // Just right of the circle: one contact pointing +x, no wall in range.
+        let p = DVec2::new(1.2 + 0.2 + r + 0.03, 1.7);
+        let c = w.contacts(p);
+        assert_eq!(c.len(), 1, "{c:?}");
+        assert!((c[0].0 - 0.03).abs() < 1e-12 && (c[0].1 - DVec2::X).length() < 1e-12);
+        // Near the lower-left corner: both walls, pushing away from them.
+        let (lo, _) = w.scenario.arena.corners();
+        let c = w.contacts(lo + DVec2::splat(r + 0.05));
+        assert_eq!(c.len(), 2, "{c:?}");
+        assert!(
+            c.iter()
+                .any(|(d, a)| (d - 0.05).abs() < 1e-12 && *a == DVec2::X)
+        );
+        assert!(
+            c.iter()
+                .any(|(d, a)| (d - 0.05).abs() < 1e-12 && *a == DVec2::Y)
+        );
+    }
+
+    #[test]
+    fn proximity_points_lie_on_the_surface_within_reach() {
+        let mut w = world_with_circle(DVec2::new(1.2, 1.7), 0.2);
+        let reach = w.scenario.robot_radius + GUARD_RANGE_M;
+        w.robots[0].position = DVec2::new(1.2 + 0.2 + 0.1, 1.7);
+        let pts = w.proximity_points();
+        assert!(!pts.is_empty());
+        for q in &pts {
+            assert!((q.distance(DVec2::new(1.2, 1.7)) - 0.2).abs() < 1e-3, "{q}");
+            assert!(q.distance(w.robots[0].position) <= reach + 1e-12);
+        }
+        // Far from every robot: nothing.
+        for r in &mut w.robots {
+            r.position = DVec2::new(0.3, 0.3);
+        }
+        assert!(w.proximity_points().is_empty());
+    }
+
+    #[test]
+    fn check_refuses_a_robot_in_an_obstacle_or_outside_the_arena() {
+        let mut w = world_with_circle(DVec2::new(1.2, 1.7), 0.2);
+        assert!(w.check().is_ok());
+        w.robots[1].position = DVec2::new(1.25, 1.7);
+        let e = w.check().expect_err("robot inside").to_string();
+        assert!(e.contains("obstacle 0") && e.contains("robot 1"), "{e}");
+        w.robots[1].position = DVec2::new(-1.0, 1.0);
+        let e = w.check().expect_err("outside").to_string();
+        assert!(e.contains("robot 1 would leave the arena"), "{e}");
+    }
+}
