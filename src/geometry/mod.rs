@@ -285,6 +285,17 @@ pub fn convex_hull(points: &[DVec2]) -> Vec<DVec2> {
     hull
 }
 
+/// Segments of a circle of `radius` sampled every `step` along its arc: at least 8, at most
+/// `max` (a tiny or non-finite step gives `max`, never an unbounded count).
+pub fn circle_segments(radius: f64, step: f64, max: usize) -> usize {
+    let n = (std::f64::consts::TAU * radius / step).ceil();
+    if n.is_finite() {
+        (n as usize).clamp(8, max.max(8))
+    } else {
+        max.max(8)
+    }
+}
+
 /// A regular polygon approximating a circle, counter-clockwise, starting at angle `phase`.
 pub fn circle_polygon(center: DVec2, radius: f64, segments: usize, phase: f64) -> Vec<DVec2> {
     let n = segments.max(3);

@@ -12,6 +12,8 @@ use crate::sensor::spec::Memory;
 use glam::DVec2;
 use std::collections::HashSet;
 
+/// Most points an inflation arc is sampled with, whatever the arc step.
+pub const MAX_ARC_SEGMENTS: usize = 6000;
 /// Grid used to thin accumulated hits (m).
 pub const MEMORY_CELL_M: f64 = 0.01;
 
@@ -114,7 +116,7 @@ impl Perception {
     /// an offset polygon this is valid for any input, a single point or a straight wall included.
     fn inflated_hull(&self, pts: &[DVec2]) -> Vec<DVec2> {
         let r = self.inflation_m.max(1e-3);
-        let n = crate::panel::body::circle_segments(r, self.arc_step_m);
+        let n = geometry::circle_segments(r, self.arc_step_m, MAX_ARC_SEGMENTS);
         let discs: Vec<DVec2> = geometry::convex_hull(pts)
             .iter()
             .flat_map(|&c| geometry::circle_polygon(c, r, n, 0.0))

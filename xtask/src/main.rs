@@ -242,6 +242,48 @@ fn e2e(url: &str, mode: &str, browser: &str) -> Result<()> {
         .current_dir(&dir))
 }
 
+/// Crates the core must build without (`cargo tree --no-default-features`).
+const NOT_IN_CORE: [&str; 4] = ["wgpu", "winit", "web-sys", "wasm-bindgen"];
+
+/// Fail when the core's dependency tree (natively and for wasm32) holds a GPU, window or
+/// browser crate.
+fn core_has_no_gpu_deps() -> Result<()> {
+    for target in [None, Some(WASM_TARGET)] {
+        let mut cmd = cargo();
+        cmd.args([
+            "tree",
+            "-p",
+            "panelnav",
+            "--no-default-features",
+            "-e",
+            "normal",
+            "--prefix",
+            "none",
+        ]);
+        if let Some(t) = target {
+            cmd.args(["--target", t]);
+        }
+        let out = cmd.output().context("run cargo tree")?;
+        if !out.status.success() {
+            bail!(
+                "cargo tree failed: {}",
+                String::from_utf8_lossy(&out.stderr)
+            );
+        }
+        let tree = String::from_utf8_lossy(&out.stdout);
+        for line in tree.lines() {
+            let name = line.split_whitespace().next().unwrap_or("");
+            if NOT_IN_CORE.contains(&name) {
+                bail!(
+                    "the core depends on {name} ({}); gate it behind a feature",
+                    target.unwrap_or("native")
+                );
+            }
+        }
+    }
+    Ok(())
+}
+
 fn test() -> Result<()> {
     let t0 = Instant::now();
     let mut results: Vec<(String, Outcome, f64)> = Vec::new();
@@ -293,8 +335,24 @@ fn test() -> Result<()> {
             )))
         }
     });
-    step("cargo test", &mut || {
-        run(cargo().args(["test", "--workspace"])).map(|_| Outcome::Pass)
+    // The core's tests run once, built without the renderer, the window or the web entry;
+    // the full build then runs what needs those features (targets with `required-features`
+    // and the library's own unit tests).
+    step("core without GPU deps", &mut || {
+        core_has_no_gpu_deps()?;
+        run(cargo().args(["test", "--workspace", "--no-default-features"])).map(|_| Outcome::Pass)
+    });
+    step("cargo test (render, cli)", &mut || {
+        run(cargo().args([
+            "test",
+            "--lib",
+            "--bins",
+            "--test",
+            "render_snapshots",
+            "--test",
+            "cli",
+        ]))
+        .map(|_| Outcome::Pass)
     });
     let mut site = None;
     step("dist (wasm build)", &mut || {
