@@ -14,6 +14,10 @@
 //! are computed once ([`fastmath`], vectorisable) and shared by the two panels meeting there;
 //! the per-panel pass is plain arithmetic over slices. Natively the loops run under a run-time
 //! CPU check ([`fastmath::vectorized`], AVX2) and the rows are spread over the cores.
+//!
+//! Longer than most files (~520 lines) on purpose: the layout, the per-method row kernels and the
+//! fill loops are one concept, and splitting them would put the kernels' shared scratch and
+//! branch bookkeeping across files.
 
 use super::body::Body;
 use super::elements;

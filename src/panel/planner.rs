@@ -10,6 +10,10 @@
 //! cheaper), and after enough right-hand-side solves on one geometry that a factorisation pays
 //! for itself. The path is the same for every method: it works on body blocks, whatever the
 //! element type.
+//!
+//! Longer than most files (~545 lines) on purpose: the plan paths (factorise, refill + GMRES,
+//! right-hand side only) share one state (matrix, blocks, last solution) that only this file
+//! mutates.
 
 use super::assembly::{self, Layout};
 use super::body::Body;
