@@ -84,6 +84,7 @@ fn conditions(k: usize) -> FlowConditions {
             strength: 1.0,
         }),
         circulations: vec![0.3; k],
+        wall_motions: Vec::new(),
     }
 }
 

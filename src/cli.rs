@@ -397,6 +397,7 @@ fn ring_flow(n: usize) -> Result<panel::Flow> {
             strength: 1.0,
         }),
         circulations: vec![0.2; k],
+        wall_motions: Vec::new(),
     })?)
 }
 

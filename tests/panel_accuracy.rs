@@ -38,6 +38,7 @@ fn uniform(circulations: Vec<f64>) -> FlowConditions {
         freestream: DVec2::X,
         sink: None,
         circulations,
+        wall_motions: Vec::new(),
     }
 }
 
@@ -270,6 +271,7 @@ fn ellipse_error(method: Method, e: &Ellipse, n: usize, ring: f64) -> f64 {
             freestream: DVec2::new(e.alpha.cos(), e.alpha.sin()),
             sink: None,
             circulations: vec![0.0],
+            wall_motions: Vec::new(),
         })
         .expect("solve");
     (0..720)
@@ -331,6 +333,7 @@ fn wall_leakage(method: Method, corners: &[DVec2]) -> f64 {
                     strength: 0.5,
                 }),
                 circulations: vec![[0.0, 0.1, -0.2, 0.05, 0.0][k]],
+                wall_motions: Vec::new(),
             })
             .expect("solve");
         for i in 0..ccw.len() {
@@ -410,6 +413,7 @@ fn flux_mismatch_sources_are_small() {
                 strength: 1.0,
             }),
             circulations: vec![0.2, -0.1],
+            wall_motions: Vec::new(),
         })
         .expect("solve");
     let q = flux_source_total(&flow);

@@ -63,6 +63,7 @@ fn conditions(bodies: &[Body], rng: &mut Rng) -> FlowConditions {
             strength: 1.0,
         }),
         circulations: bodies.iter().map(|_| rng.range(-0.3, 0.3)).collect(),
+        wall_motions: Vec::new(),
     }
 }
 

@@ -27,6 +27,7 @@ fn conditions(bodies: &[Body], rng: &mut Rng) -> FlowConditions {
             strength: 1.0,
         }),
         circulations: bodies.iter().map(|_| rng.range(-0.5, 0.5)).collect(),
+        wall_motions: Vec::new(),
     }
 }
 
@@ -129,6 +130,7 @@ fn streamlines_never_enter_a_body() {
                     strength: 1.0,
                 }),
                 circulations: vec![0.0; bodies.len()],
+                wall_motions: Vec::new(),
             })
             .unwrap();
         let opts = TraceOptions {
@@ -256,6 +258,7 @@ proptest! {
                             freestream: DVec2::X,
                             sink: Some(Sink { position: DVec2::new(0.0, 5.0), strength: 1.0 }),
                             circulations: vec![0.1; bodies.len()],
+                            wall_motions: Vec::new(),
                         });
                         match flow {
                             Err(e) => prop_assert!(!e.to_string().is_empty()),

@@ -2,6 +2,7 @@
 
 use super::body::Body;
 use super::elements;
+use super::motion::RigidMotion;
 use glam::DVec2;
 
 /// The attracting sink placed at the target (eqs. 7-8).
@@ -121,6 +122,8 @@ pub struct Flow {
     pub bodies: Vec<Body>,
     /// Net circulation of each body (m^2/s, counter-clockwise positive).
     pub circulations: Vec<f64>,
+    /// Rigid motion of each body's walls (empty: every body at rest).
+    pub wall_motions: Vec<RigidMotion>,
 }
 
 impl Flow {

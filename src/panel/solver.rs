@@ -5,6 +5,7 @@ use super::assembly::{self, Layout};
 use super::body::Body;
 use super::dense::{self, DenseLu};
 use super::flow::{Element, Flow, Sink};
+use super::motion::{RigidMotion, motion_of};
 use crate::error::{Error, Result};
 use faer::Mat;
 use glam::DVec2;
@@ -67,6 +68,9 @@ pub struct FlowConditions {
     pub sink: Option<Sink>,
     /// Prescribed net circulation per body (m^2/s, counter-clockwise positive).
     pub circulations: Vec<f64>,
+    /// Rigid motion of each body's walls, whose normal velocity the flow must match (empty:
+    /// every body at rest).
+    pub wall_motions: Vec<RigidMotion>,
 }
 
 /// An assembled and factorised panel system for one geometry.
@@ -130,6 +134,12 @@ pub(crate) fn right_hand_side(
             conditions.circulations.len()
         )));
     }
+    if !conditions.wall_motions.is_empty() && conditions.wall_motions.len() != nb {
+        return Err(Error::InvalidArgument(format!(
+            "{} wall motions given for {nb} bodies",
+            conditions.wall_motions.len()
+        )));
+    }
     let base = Flow::free(conditions.freestream, conditions.sink);
     let method = layout.method();
     let mut rhs = vec![0.0; layout.size()];
@@ -139,7 +149,9 @@ pub(crate) fn right_hand_side(
         .map(|(body, g)| g / body.perimeter())
         .collect();
     for (i, (c, nrm)) in layout.controls().enumerate() {
-        let mut value = -base.external(c).0.dot(nrm);
+        // No penetration relative to the wall: (v_external + v_induced - V_wall) . n = 0.
+        let wall = motion_of(&conditions.wall_motions, layout.row_body(i)).wall_velocity(c);
+        let mut value = (wall - base.external(c).0).dot(nrm);
         if method == Method::SourceVortex {
             for (bi, gamma) in sheet.iter().enumerate() {
                 value -= gamma * vortex[i * nb + bi];
@@ -216,24 +228,29 @@ pub(crate) fn flow_from_strengths(
         elements,
         bodies: bodies.to_vec(),
         circulations: conditions.circulations.clone(),
+        wall_motions: conditions.wall_motions.clone(),
     })
 }
 
-/// Largest normal velocity at the control points of `flow`, relative to the largest normal
-/// component of the external (freestream + sink) velocity there: the boundary-condition residual.
+/// Largest normal velocity relative to the wall at the control points of `flow`, relative to
+/// the largest normal component of the external (freestream + sink) or wall velocity there: the
+/// boundary-condition residual.
 pub fn relative_residual(method: Method, flow: &Flow) -> f64 {
     let layout = Layout::new(method, &flow.bodies);
     let mut worst: f64 = 0.0;
     let mut scale: f64 = 0.0;
     for (i, (c, nrm)) in layout.controls().enumerate() {
+        let wall = motion_of(&flow.wall_motions, layout.row_body(i)).wall_velocity(c);
         let v = match method {
             Method::SourceVortex | Method::LinearVortex => {
                 flow.velocity_on_panel(i).unwrap_or(DVec2::NAN)
             }
             Method::LumpedVortex => flow.velocity(c),
         };
-        worst = worst.max(v.dot(nrm).abs());
-        scale = scale.max(flow.external(c).0.dot(nrm).abs());
+        worst = worst.max((v - wall).dot(nrm).abs());
+        scale = scale
+            .max(flow.external(c).0.dot(nrm).abs())
+            .max(wall.dot(nrm).abs());
     }
     if scale > 0.0 { worst / scale } else { worst }
 }

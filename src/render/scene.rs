@@ -630,6 +630,7 @@ mod tests {
                 freestream: DVec2::new(1.0, 0.2),
                 sink: None,
                 circulations: vec![0.3],
+                wall_motions: Vec::new(),
             })
             .expect("solve")
     }

@@ -159,6 +159,7 @@ impl Replanner {
             ),
             freestream,
             sink,
+            wall_motions: Vec::new(),
         }
     }
 
