@@ -5,17 +5,59 @@ use std::io::{BufRead, BufReader, Write};
 use std::net::{TcpListener, TcpStream};
 use std::path::{Path, PathBuf};
 use std::process::Command;
+use std::sync::OnceLock;
 use std::time::Instant;
 
 const WASM_TARGET: &str = "wasm32-unknown-unknown";
 const APT_BROWSER: &str = "apt-get install -y --no-install-recommends chromium";
 const APT_GPU: &str = "apt-get install -y --no-install-recommends mesa-vulkan-drivers libvulkan1";
 
+/// The workspace root, found at run time (a path baked in at compile time goes stale when the
+/// target directory is copied or moved): the nearest directory at or above the current one whose
+/// `Cargo.toml` has a `[workspace]` table, else what `cargo locate-project --workspace` says,
+/// else the current directory.
 fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
+    static ROOT: OnceLock<PathBuf> = OnceLock::new();
+    ROOT.get_or_init(|| {
+        find_root().unwrap_or_else(|e| {
+            eprintln!("note: {e:#}; using the current directory as the workspace root");
+            PathBuf::from(".")
+        })
+    })
+    .clone()
+}
+
+fn find_root() -> Result<PathBuf> {
+    let cwd = std::env::current_dir().context("reading the current directory")?;
+    if let Some(dir) = workspace_at_or_above(&cwd) {
+        return Ok(dir);
+    }
+    let out = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
+        .args(["locate-project", "--workspace", "--message-format", "plain"])
+        .output()
+        .context("running cargo locate-project")?;
+    if !out.status.success() {
+        bail!(
+            "no Cargo.toml with [workspace] at or above {} and cargo locate-project failed",
+            cwd.display()
+        );
+    }
+    let manifest = PathBuf::from(String::from_utf8_lossy(&out.stdout).trim());
+    manifest
         .parent()
         .map(Path::to_path_buf)
-        .unwrap_or_else(|| PathBuf::from("."))
+        .with_context(|| format!("cargo locate-project gave '{}'", manifest.display()))
+}
+
+/// The nearest directory at or above `start` whose `Cargo.toml` declares a workspace.
+fn workspace_at_or_above(start: &Path) -> Option<PathBuf> {
+    start
+        .ancestors()
+        .find(|dir| {
+            std::fs::read_to_string(dir.join("Cargo.toml"))
+                .is_ok_and(|text| text.lines().any(|l| l.trim() == "[workspace]"))
+        })
+        .map(Path::to_path_buf)
 }
 
 fn in_ci() -> bool {
@@ -382,4 +424,32 @@ fn main() -> Result<()> {
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_workspace_root_is_found_from_a_subdirectory_at_run_time() {
+        let base = std::env::temp_dir().join(format!("xtask-root-{}", std::process::id()));
+        let member = base.join("ws").join("member").join("src");
+        std::fs::create_dir_all(&member).expect("temp dirs");
+        std::fs::write(
+            base.join("ws").join("Cargo.toml"),
+            "[package]\nname = \"a\"\n\n[workspace]\nmembers = [\".\"]\n",
+        )
+        .expect("workspace manifest");
+        std::fs::write(
+            base.join("ws").join("member").join("Cargo.toml"),
+            "[package]\nname = \"b\"\n",
+        )
+        .expect("member manifest");
+        assert_eq!(workspace_at_or_above(&member), Some(base.join("ws")));
+        assert_eq!(
+            workspace_at_or_above(&base.join("ws")),
+            Some(base.join("ws"))
+        );
+        std::fs::remove_dir_all(&base).ok();
+    }
 }
