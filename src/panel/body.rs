@@ -89,6 +89,14 @@ pub fn build_bodies(
             "inflation must be >= 0 m (got {inflation})"
         )));
     }
+    let estimate = estimated_panels(shapes, inflation, panel_length);
+    if estimate > MAX_PANELS as f64 {
+        return Err(Error::InvalidArgument(format!(
+            "panel_length {panel_length} m would make about {} panels of these obstacles, over the \
+             limit of {MAX_PANELS}; use a larger panel_length",
+            count_text(estimate)
+        )));
+    }
     let arc_step = panel_length;
     // Outlines after inflation, before resampling; circles stay exact until then.
     let mut grown: Vec<Grown> = Vec::new();
@@ -172,6 +180,44 @@ pub fn build_bodies(
     Ok(bodies)
 }
 
+/// About how many panels [`build_bodies`] makes of `shapes` grown by `inflation` (m) at
+/// `panel_length` (m), counted from outline lengths before anything is discretised: a circle's
+/// grown circumference, a polygon's convex hull grown by the inflation (at least its vertex
+/// count). Bodies that would merge are counted separately. Cheap (no outline is built), so it
+/// bounds the work before any allocation; shapes with non-finite values count 0 (they are
+/// refused later, with their name).
+pub fn estimated_panels(shapes: &[(String, Shape)], inflation: f64, panel_length: f64) -> f64 {
+    let grow = if inflation.is_finite() {
+        inflation.max(0.0)
+    } else {
+        0.0
+    };
+    shapes
+        .iter()
+        .map(|(_, shape)| match shape {
+            Shape::Circle { radius, .. } if radius.is_finite() && *radius > 0.0 => {
+                (std::f64::consts::TAU * (radius + grow) / panel_length).max(8.0)
+            }
+            Shape::Circle { .. } => 0.0,
+            Shape::Polygon(points) if points.iter().all(|p| p.is_finite()) => {
+                let hull = geometry::convex_hull(points);
+                let length = geometry::perimeter(&hull) + std::f64::consts::TAU * grow;
+                (length / panel_length).max(points.len() as f64)
+            }
+            Shape::Polygon(_) => 0.0,
+        })
+        .sum()
+}
+
+/// A panel count for messages: whole numbers up to a billion, then scientific notation.
+pub(crate) fn count_text(count: f64) -> String {
+    if count < 1e9 {
+        format!("{count:.0}")
+    } else {
+        format!("{count:.1e}")
+    }
+}
+
 /// Panel count for a circle of radius `r` at panel length `h` (at least 8).
 pub fn circle_segments(r: f64, h: f64) -> usize {
     ((std::f64::consts::TAU * r / h).ceil() as usize).clamp(8, MAX_PANELS)
@@ -210,6 +256,43 @@ mod tests {
         let bow = vec![DVec2::ZERO, DVec2::ONE, DVec2::X, DVec2::Y];
         let err = build_bodies(&named(vec![Shape::Polygon(bow)]), 0.0, 0.1).unwrap_err();
         assert!(err.to_string().contains("intersects itself"), "{err}");
+    }
+
+    #[test]
+    fn a_tiny_panel_length_is_refused_before_any_outline_is_built() {
+        let shapes = named(vec![
+            Shape::Polygon(vec![
+                DVec2::ZERO,
+                DVec2::X,
+                DVec2::new(1.0, 1.0),
+                DVec2::new(0.5, 0.4),
+                DVec2::Y,
+            ]),
+            Shape::Circle {
+                center: DVec2::new(3.0, 0.0),
+                radius: 0.5,
+            },
+        ]);
+        let t0 = std::time::Instant::now();
+        for h in [1e-300, 1e-9, 1e-4] {
+            let err = build_bodies(&shapes, 0.1, h).unwrap_err().to_string();
+            assert!(
+                err.contains("panel_length") && err.contains("6000"),
+                "{err}"
+            );
+        }
+        assert!(t0.elapsed().as_secs_f64() < 1.0);
+        // The estimate is close to what is built, and below it (so nothing is refused that fits).
+        let built: usize = build_bodies(&shapes, 0.1, 0.01)
+            .unwrap()
+            .iter()
+            .map(Body::panel_count)
+            .sum();
+        let estimate = estimated_panels(&shapes, 0.1, 0.01);
+        assert!(
+            estimate <= built as f64 * 1.01 && estimate > built as f64 * 0.8,
+            "{estimate} vs {built}"
+        );
     }
 
     #[test]

@@ -269,11 +269,6 @@ impl PanelSystem {
         self.layout.panels()
     }
 
-    /// Estimated 1-norm condition number of the influence matrix.
-    pub fn condition_estimate(&self) -> f64 {
-        self.condition
-    }
-
     /// Solve for the singularity strengths under `conditions` (O(n^2): the factorisation is reused).
     pub fn solve(&self, conditions: &FlowConditions) -> Result<Flow> {
         let mut x = right_hand_side(&self.layout, &self.bodies, &self.vortex, conditions)?;
