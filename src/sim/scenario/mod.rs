@@ -1,7 +1,7 @@
-//! The scenario file: one JSON object, the contract shared by the CLI, the tests and the browser
-//! (see `shared/notes/scenario-format.md`). Units: metres, seconds, radians.
+//! Scenario types, parser and validation. The format below (`src/sim/scenario.md`: every field
+//! with its unit, default and bounds) is kept true by `tests/scenario_format.rs`.
 //!
-//! Unknown keys are errors that name the key; every error names the JSON path of the bad value.
+#![doc = include_str!("../scenario.md")]
 
 use crate::error::{Error, Result};
 use crate::geometry::Shape;
@@ -9,6 +9,12 @@ pub use crate::geometry::arena::Arena;
 pub use crate::geometry::point::{P2, Pose};
 use crate::panel::{CirculationPolicy, Method};
 pub use crate::sensor::spec::{Memory, SensorSpec};
+pub use validate::{
+    MAX_ANGLE_DEG, MAX_DELAYED_FLOWS, MAX_FOLLOWER_DELAY_S, MAX_RAYS, MAX_ROBOT_STEPS, MAX_ROBOTS,
+    MAX_SCAN_EVERY, MAX_STEPS, MIN_PANEL_LENGTH_M,
+};
+
+mod validate;
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
 
@@ -269,151 +275,6 @@ impl Scenario {
             .enumerate()
             .map(|(k, o)| (format!("obstacle {k}"), o.shape()))
             .collect()
-    }
-
-    /// Check values the types cannot: ranges, indices, robots and target clear of obstacles.
-    pub fn validate(&self) -> Result<()> {
-        let positive = |path: &str, v: f64| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(Error::scenario(
-                    path,
-                    format!("must be a positive number (got {v})"),
-                ))
-            }
-        };
-        let non_negative = |path: &str, v: f64| {
-            if v.is_finite() && v >= 0.0 {
-                Ok(())
-            } else {
-                Err(Error::scenario(path, format!("must be >= 0 (got {v})")))
-            }
-        };
-        let size = self.arena.size();
-        if !(size.x > 0.0 && size.y > 0.0) {
-            return Err(Error::scenario(
-                "arena",
-                "max must be greater than min in x and y",
-            ));
-        }
-        if self.robots.is_empty() {
-            return Err(Error::scenario(
-                "robots",
-                "at least one robot (the leader) is required",
-            ));
-        }
-        positive("robot_radius", self.robot_radius)?;
-        positive("control.k_leader", self.control.k_leader)?;
-        positive("control.k_follower", self.control.k_follower)?;
-        positive("control.max_speed", self.control.max_speed)?;
-        positive("control.max_turn_rate", self.control.max_turn_rate)?;
-        positive("control.speed_gain", self.control.speed_gain)?;
-        positive(
-            "control.leader_speed_fraction",
-            self.control.leader_speed_fraction,
-        )?;
-        positive("flow.panel_length", self.flow.panel_length)?;
-        non_negative("flow.freestream_speed", self.flow.freestream_speed)?;
-        non_negative("flow.sink_strength", self.flow.sink_strength)?;
-        if self.flow.freestream_speed == 0.0 && self.flow.sink_strength == 0.0 {
-            return Err(Error::scenario(
-                "flow",
-                "freestream_speed and sink_strength are both 0: there is no flow to follow",
-            ));
-        }
-        if let Some(d) = self.flow.freestream_dir
-            && d.0.length() < 1e-12
-        {
-            return Err(Error::scenario(
-                "flow.freestream_dir",
-                "must be a non-zero vector or null",
-            ));
-        }
-        if let Some(i) = self.flow.inflation {
-            non_negative("flow.inflation", i)?;
-        }
-        if let CirculationPolicy::Fixed(g) = self.flow.circulation
-            && !g.is_finite()
-        {
-            return Err(Error::scenario("flow.circulation", "must be finite"));
-        }
-        positive("sensor.range", self.sensor.range)?;
-        positive("sensor.fov_deg", self.sensor.fov_deg)?;
-        positive("sensor.resolution_deg", self.sensor.resolution_deg)?;
-        positive("sensor.cone_deg", self.sensor.cone_deg)?;
-        non_negative("sensor.noise_std", self.sensor.noise_std)?;
-        if self.sensor.scan_every == 0 {
-            return Err(Error::scenario("sensor.scan_every", "must be at least 1"));
-        }
-        if self.sensor.fov_deg / self.sensor.resolution_deg > 20_000.0 {
-            return Err(Error::scenario(
-                "sensor.resolution_deg",
-                "too fine: more than 20000 rays",
-            ));
-        }
-        positive("sim.dt", self.sim.dt)?;
-        positive("sim.max_time", self.sim.max_time)?;
-        positive("sim.goal_radius", self.sim.goal_radius)?;
-        non_negative("sim.follower_delay", self.sim.follower_delay)?;
-        if self.sim.max_time / self.sim.dt > 5e6 {
-            return Err(Error::scenario("sim.max_time", "more than 5 million steps"));
-        }
-        let m = self.robots.len();
-        for (name, list) in [
-            ("distances", &self.formation.distances),
-            ("gains", &self.formation.gains),
-        ] {
-            for (k, &(i, j, v)) in list.iter().enumerate() {
-                let path = format!("formation.{name}[{k}]");
-                if i >= m || j >= m || i == j {
-                    return Err(Error::scenario(
-                        path,
-                        format!("robot indices must be distinct and below {m} (got {i}, {j})"),
-                    ));
-                }
-                positive(&path, v)?;
-            }
-        }
-        if !self.arena.contains(self.target.0) {
-            return Err(Error::scenario("target", "is outside the arena"));
-        }
-        let shapes = self.shapes();
-        for (k, (name, shape)) in shapes.iter().enumerate() {
-            if let Shape::Polygon(p) = shape {
-                crate::panel::body::validate_polygon(name, p)
-                    .map_err(|e| Error::scenario(format!("obstacles[{k}]"), e.to_string()))?;
-            }
-            if let Shape::Circle { radius, .. } = shape {
-                positive(&format!("obstacles[{k}].circle.radius"), *radius)?;
-            }
-            if shape.signed_distance(self.target.0) < self.inflation() {
-                return Err(Error::scenario(
-                    "target",
-                    format!(
-                        "lies inside {name} or closer to it than the inflation ({:.3} m)",
-                        self.inflation()
-                    ),
-                ));
-            }
-        }
-        for (r, pose) in self.robots.iter().enumerate() {
-            if !self.arena.contains(pose.position) {
-                return Err(Error::scenario(
-                    format!("robots[{r}]"),
-                    "is outside the arena",
-                ));
-            }
-            for (name, shape) in &shapes {
-                if shape.signed_distance(pose.position) < self.robot_radius {
-                    return Err(Error::scenario(
-                        format!("robots[{r}]"),
-                        format!("robot body overlaps {name}"),
-                    ));
-                }
-            }
-        }
-        Ok(())
     }
 }
 
