@@ -6,6 +6,8 @@ use glam::DVec2;
 use panelnav::sim::{PlannerKind, presets, scenario::Scenario};
 use std::path::PathBuf;
 
+mod bench_nav;
+mod bench_render;
 mod bench_solve;
 mod cli;
 
@@ -48,14 +50,14 @@ enum Cmd {
     Field {
         /// Scenario file or preset name.
         scenario: String,
-        /// A point X,Y (repeatable).
-        #[arg(long = "at", value_name = "X,Y")]
+        /// A point X,Y (repeatable; X may be negative: `--at -0.5,1`).
+        #[arg(long = "at", value_name = "X,Y", allow_hyphen_values = true)]
         at: Vec<String>,
         /// A grid NXxNY over --bounds (default: the arena).
         #[arg(long, value_name = "NXxNY")]
         grid: Option<String>,
-        /// Grid bounds X0,Y0,X1,Y1.
-        #[arg(long, value_name = "X0,Y0,X1,Y1")]
+        /// Grid bounds X0,Y0,X1,Y1 (X0 may be negative).
+        #[arg(long, value_name = "X0,Y0,X1,Y1", allow_hyphen_values = true)]
         bounds: Option<String>,
         /// JSON instead of CSV.
         #[arg(long)]
@@ -71,8 +73,8 @@ enum Cmd {
         /// Image size WxH.
         #[arg(long, default_value = "800x1000")]
         size: String,
-        /// Simulate this many seconds first.
-        #[arg(long, default_value_t = 0.0)]
+        /// Simulate this many seconds first (0 to the scenario's sim.max_time).
+        #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
         time: f64,
         /// Comma-separated layers to draw (default all): speed, streamlines, obstacles,
         /// contours, laser, robots, trails, target, path.
@@ -202,15 +204,10 @@ fn main() -> Result<()> {
             json,
         } => match what.as_str() {
             "solve" => bench_solve::run(json)?,
-            "nav" => cli::bench_nav(count, seed, hard)?,
+            "nav" => bench_nav::run(count, seed, hard)?,
             "render" => {
-                let (w, h) = size
-                    .split_once('x')
-                    .with_context(|| format!("--size '{size}': expected WxH"))?;
-                cli::bench_render(
-                    w.parse().context("--size width")?,
-                    h.parse().context("--size height")?,
-                )?
+                let (w, h) = cli::parse_image_size(&size)?;
+                bench_render::run(w, h)?
             }
             other => bail!("unknown benchmark '{other}' (solve, nav or render)"),
         },

@@ -75,3 +75,115 @@ fn bad_inputs_exit_non_zero_with_the_reason() {
     let (ok, _, err) = panelnav(&["field", "paper-fig4", "--at", "1,nope"]);
     assert!(!ok && err.contains("X,Y"), "{err}");
 }
+
+/// A scenario file in a fresh temporary directory.
+fn scenario_file(name: &str, text: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("panelnav-cli-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(format!("{name}.json"));
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+#[test]
+fn field_takes_negative_coordinates() {
+    let (ok, csv, err) = panelnav(&["field", "paper-fig4", "--at", "-0.5,1"]);
+    assert!(ok, "{err}");
+    assert!(
+        csv.lines().nth(1).is_some_and(|l| l.starts_with("-0.5,1,")),
+        "{csv}"
+    );
+    let (ok, csv, err) = panelnav(&[
+        "field",
+        "paper-fig4",
+        "--grid",
+        "2x2",
+        "--bounds",
+        "-1,-1,0,0",
+    ]);
+    assert!(ok, "{err}");
+    assert_eq!(csv.lines().count(), 5);
+}
+
+#[test]
+fn size_flags_are_bounded_and_named() {
+    let (ok, _, err) = panelnav(&[
+        "render",
+        "paper-fig4",
+        "--out",
+        "x.png",
+        "--size",
+        "100000x100000",
+    ]);
+    assert!(
+        !ok && err.contains("--size") && !err.contains("--grid"),
+        "{err}"
+    );
+    let (ok, _, err) = panelnav(&["render", "paper-fig4", "--out", "x.png", "--size", "800"]);
+    assert!(!ok && err.contains("--size"), "{err}");
+    let (ok, _, err) = panelnav(&["render", "paper-fig4", "--out", "x.png", "--time", "1e300"]);
+    assert!(!ok && err.contains("--time"), "{err}");
+    let (ok, _, err) = panelnav(&["bench", "render", "--size", "0x10"]);
+    assert!(!ok && err.contains("--size"), "{err}");
+    let (ok, _, err) = panelnav(&["bench", "nav", "--count", "100000000000"]);
+    assert!(!ok && err.contains("--count"), "{err}");
+    let (ok, _, err) = panelnav(&[
+        "bench",
+        "nav",
+        "--count",
+        "2",
+        "--seed",
+        "18446744073709551615",
+    ]);
+    assert!(!ok && err.contains("--seed"), "{err}");
+    // 2^32 x 2^32 overflows a 64-bit product: refused, not wrapped.
+    let (ok, _, err) = panelnav(&["field", "paper-fig4", "--grid", "4294967296x4294967296"]);
+    assert!(!ok && err.contains("--grid"), "{err}");
+    let (ok, _, err) = panelnav(&["field", "paper-fig4", "--grid", "3000x3000"]);
+    assert!(
+        !ok && err.contains("--grid") && err.contains("4000000"),
+        "{err}"
+    );
+}
+
+/// Peak resident memory (MiB) of `panelnav args` and its result, where `/usr/bin/time -v`
+/// reports it; `None` for the memory elsewhere.
+fn panelnav_peak(args: &[&str]) -> (bool, String, Option<f64>) {
+    let time = std::path::Path::new("/usr/bin/time");
+    if !time.exists() {
+        let (ok, _, err) = panelnav(args);
+        return (ok, err, None);
+    }
+    let out = Command::new(time)
+        .arg("-v")
+        .arg(env!("CARGO_BIN_EXE_panelnav"))
+        .args(args)
+        .output()
+        .expect("run panelnav under /usr/bin/time");
+    let err = String::from_utf8_lossy(&out.stderr).to_string();
+    let peak = err
+        .lines()
+        .find_map(|l| l.trim().strip_prefix("Maximum resident set size (kbytes):"))
+        .and_then(|v| v.trim().parse::<f64>().ok())
+        .map(|kib| kib / 1024.0);
+    (out.status.success(), err, peak)
+}
+
+#[test]
+fn a_vanishing_panel_length_is_refused_quickly_in_little_memory() {
+    let path = scenario_file(
+        "tiny-panels",
+        r#"{"target": [1.2, 3.1], "robots": [[1.2, 0.3, 1.57]],
+            "obstacles": [{"polygon": [[0.8, 1.2], [1.5, 1.1], [1.4, 1.5], [0.9, 1.6]]},
+                          {"circle": {"center": [1.6, 2.3], "radius": 0.15}}],
+            "flow": {"panel_length": 1e-300}}"#,
+    );
+    let t0 = std::time::Instant::now();
+    let (ok, err, peak) = panelnav_peak(&["sim", path.to_str().unwrap(), "--json"]);
+    let secs = t0.elapsed().as_secs_f64();
+    assert!(!ok && err.contains("flow.panel_length"), "{err}");
+    assert!(secs < 1.0, "took {secs:.2} s");
+    if let Some(mib) = peak {
+        assert!(mib < 100.0, "peak memory {mib:.0} MiB");
+    }
+}

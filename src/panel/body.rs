@@ -81,18 +81,18 @@ pub fn build_bodies(
 ) -> Result<Vec<Body>> {
     if !(panel_length.is_finite() && panel_length > 0.0) {
         return Err(Error::InvalidArgument(format!(
-            "panel_length must be a positive number of metres (got {panel_length})"
+            "panel_length must be a positive number of metres (got {panel_length:?})"
         )));
     }
     if !(inflation.is_finite() && inflation >= 0.0) {
         return Err(Error::InvalidArgument(format!(
-            "inflation must be >= 0 m (got {inflation})"
+            "inflation must be >= 0 m (got {inflation:?})"
         )));
     }
     let estimate = estimated_panels(shapes, inflation, panel_length);
     if estimate > MAX_PANELS as f64 {
         return Err(Error::InvalidArgument(format!(
-            "panel_length {panel_length} m would make about {} panels of these obstacles, over the \
+            "panel_length {panel_length:?} m would make about {} panels of these obstacles, over the \
              limit of {MAX_PANELS}; use a larger panel_length",
             count_text(estimate)
         )));

@@ -34,7 +34,7 @@ fn positive(path: &str, v: f64) -> Result<()> {
     } else {
         Err(Error::scenario(
             path,
-            format!("must be a positive number (got {v})"),
+            format!("must be a positive number (got {v:?})"),
         ))
     }
 }
@@ -43,7 +43,7 @@ fn non_negative(path: &str, v: f64) -> Result<()> {
     if v.is_finite() && v >= 0.0 {
         Ok(())
     } else {
-        Err(Error::scenario(path, format!("must be >= 0 (got {v})")))
+        Err(Error::scenario(path, format!("must be >= 0 (got {v:?})")))
     }
 }
 
@@ -53,7 +53,7 @@ fn at_most(path: &str, v: f64, max: f64, unit: &str) -> Result<()> {
     } else {
         Err(Error::scenario(
             path,
-            format!("must be at most {max}{unit} (got {v})"),
+            format!("must be at most {max}{unit} (got {v:?})"),
         ))
     }
 }
@@ -107,7 +107,7 @@ impl Scenario {
             return Err(Error::scenario(
                 "flow.panel_length",
                 format!(
-                    "must be at least {MIN_PANEL_LENGTH_M} m (got {})",
+                    "must be at least {MIN_PANEL_LENGTH_M} m (got {:?})",
                     f.panel_length
                 ),
             ));
@@ -267,7 +267,7 @@ impl Scenario {
             return Err(Error::scenario(
                 "flow.panel_length",
                 format!(
-                    "{} m panels make about {} panels of the inflated obstacles, over the limit of \
+                    "{:?} m panels make about {} panels of the inflated obstacles, over the limit of \
                      {MAX_PANELS}; use a larger panel_length",
                     self.flow.panel_length,
                     count_text(panels)
