@@ -284,7 +284,7 @@ fn documented_defaults_are_what_a_minimal_scenario_gets() {
                 // A required field of an obstacle: leave it out of the first obstacle that has it.
                 let segs = segments(&f.path);
                 let (parent, key) = segs.split_at(segs.len() - 1);
-                let mut v = full_with_obstacles();
+                let mut v = example_full();
                 if let Some((obj, _)) = locate(&mut v, parent, String::new())
                     && let Some(obj) = obj.as_object_mut()
                     && obj.len() > 1
@@ -298,10 +298,6 @@ fn documented_defaults_are_what_a_minimal_scenario_gets() {
             }
         }
     }
-}
-
-fn full_with_obstacles() -> Value {
-    example_full()
 }
 
 /// Documented enumerations (`"a" | "b"` in the type column, no number) list what the parser
