@@ -9,14 +9,14 @@ pub use crate::geometry::arena::Arena;
 pub use crate::geometry::point::{P2, Pose};
 use crate::panel::{CirculationPolicy, Method};
 pub use crate::sensor::spec::{Memory, SensorSpec};
+use glam::DVec2;
+use serde::{Deserialize, Serialize};
 pub use validate::{
     MAX_ANGLE_DEG, MAX_DELAYED_FLOWS, MAX_FOLLOWER_DELAY_S, MAX_RAYS, MAX_ROBOT_STEPS, MAX_ROBOTS,
     MAX_SCAN_EVERY, MAX_STEPS, MIN_PANEL_LENGTH_M,
 };
 
 mod validate;
-use glam::DVec2;
-use serde::{Deserialize, Serialize};
 
 /// Circle obstacle.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
