@@ -101,7 +101,10 @@ fn the_dipole_error_is_second_order_for_the_default_method() {
             .fold(0.0, f64::max)
     };
     let ratio = error(64) / error(256);
-    assert!(ratio >= 12.0, "error falls only {ratio:.1}x from N=64 to N=256");
+    assert!(
+        ratio >= 12.0,
+        "error falls only {ratio:.1}x from N=64 to N=256"
+    );
 }
 
 #[test]
@@ -110,9 +113,7 @@ fn moving_at_minus_u_in_still_fluid_is_the_fixed_body_in_a_stream_u() {
     for method in Method::ALL {
         for bodies in [circle(DVec2::ZERO, 0.5, 96), ellipse(0.8, 0.3, 96)] {
             let system = PanelSystem::new(method, bodies).expect("system");
-            let fixed = system
-                .solve(&moving(u, RigidMotion::STILL))
-                .expect("fixed");
+            let fixed = system.solve(&moving(u, RigidMotion::STILL)).expect("fixed");
             let mover = system
                 .solve(&moving(DVec2::ZERO, RigidMotion::translation(-u)))
                 .expect("moving");
@@ -193,7 +194,11 @@ fn rigid_motion_carries_no_net_flux() {
                 _ => 0.0,
             })
             .sum();
-        assert!(q < tolerance, "{}: interior sources total {q:e}", method.name());
+        assert!(
+            q < tolerance,
+            "{}: interior sources total {q:e}",
+            method.name()
+        );
     }
 }
 
@@ -220,6 +225,9 @@ fn a_motion_list_of_the_wrong_length_is_refused() {
     let system = PanelSystem::new(Method::LinearVortex, circle(DVec2::ZERO, 0.5, 32)).expect("s");
     let mut c = moving(DVec2::X, RigidMotion::STILL);
     c.wall_motions.push(RigidMotion::STILL);
-    let e = system.solve(&c).expect_err("two motions for one body").to_string();
+    let e = system
+        .solve(&c)
+        .expect_err("two motions for one body")
+        .to_string();
     assert!(e.contains("2 wall motions given for 1 bodies"), "{e}");
 }
