@@ -276,13 +276,13 @@ impl Session {
     pub fn add_obstacle_at(&mut self, p: DVec2, circle: bool) -> Result<()> {
         use crate::sim::scenario::{CircleSpec, ObstacleSpec, P2};
         let o = if circle {
-            ObstacleSpec::Circle(CircleSpec {
+            ObstacleSpec::from_circle(CircleSpec {
                 center: P2(p),
                 radius: NEW_CIRCLE_M,
             })
         } else {
             let h = NEW_BOX_HALF_M;
-            ObstacleSpec::Polygon(
+            ObstacleSpec::from_polygon(
                 [(-h, -h), (h, -h), (h, h), (-h, h)]
                     .iter()
                     .map(|&(x, y)| P2(p + DVec2::new(x, y)))

@@ -165,6 +165,22 @@ fn locate<'a>(
     locate(child, rest, join(&concrete, first))
 }
 
+/// The value at a concrete path (`obstacles[1].motion`).
+fn at_concrete<'a>(v: &'a mut Value, path: &str) -> Option<&'a mut Value> {
+    let mut at = v;
+    for part in path.split('.').filter(|p| !p.is_empty()) {
+        let (name, index) = match part.split_once('[') {
+            Some((n, i)) => (n, Some(i.trim_end_matches(']').parse::<usize>().ok()?)),
+            None => (part, None),
+        };
+        at = at.as_object_mut()?.get_mut(name)?;
+        if let Some(i) = index {
+            at = at.as_array_mut()?.get_mut(i)?;
+        }
+    }
+    Some(at)
+}
+
 /// Parse `v` as a scenario; the error text when it is refused.
 fn refusal(v: &Value) -> Option<String> {
     Scenario::from_json(&v.to_string())
@@ -260,6 +276,32 @@ fn documented_defaults_are_what_a_minimal_scenario_gets() {
     let example: Value = serde_json::from_str(example_text()).expect("example is JSON");
     for f in fields() {
         match &f.default {
+            Some(text) if f.path.contains("[]") => {
+                // A defaulted field of an obstacle: leave it out of the first obstacle that has
+                // it and read what the parser fills in.
+                let want: Value = serde_json::from_str(text)
+                    .unwrap_or_else(|e| panic!("{}: default '{text}' is not JSON: {e}", f.path));
+                let segs = segments(&f.path);
+                let key = segs[segs.len() - 1];
+                let mut v = example_full();
+                let (_, concrete) = locate(&mut v, &segs, String::new())
+                    .unwrap_or_else(|| panic!("{}: the example has no such field", f.path));
+                let parent_path = concrete.rsplit_once('.').map_or("", |p| p.0);
+                let obj = at_concrete(&mut v, parent_path)
+                    .unwrap_or_else(|| panic!("{}: the example has no such object", f.path));
+                obj.as_object_mut().expect("an object").remove(key);
+                let mut parsed = serde_json::to_value(
+                    Scenario::from_json(&v.to_string()).expect("parses without the field"),
+                )
+                .expect("json");
+                let (got, _) = locate(&mut parsed, &segs, String::new())
+                    .unwrap_or_else(|| panic!("{} has a default but no value", f.path));
+                assert!(
+                    same(got, &want),
+                    "{}: parsed {got}, documented {want}",
+                    f.path
+                );
+            }
             Some(text) => {
                 let want: Value = serde_json::from_str(text)
                     .unwrap_or_else(|e| panic!("{}: default '{text}' is not JSON: {e}", f.path));
@@ -283,9 +325,15 @@ fn documented_defaults_are_what_a_minimal_scenario_gets() {
             None => {
                 // A required field of an obstacle: leave it out of the first obstacle that has it.
                 let segs = segments(&f.path);
-                let (parent, key) = segs.split_at(segs.len() - 1);
+                let key = &segs[segs.len() - 1..];
                 let mut v = example_full();
-                if let Some((obj, _)) = locate(&mut v, parent, String::new())
+                // The obstacle whose object holds the field, not merely the first with `parent`.
+                let concrete = locate(&mut v, &segs, String::new()).map(|(_, c)| c);
+                let parent_path = concrete
+                    .as_deref()
+                    .and_then(|c| c.rsplit_once('.'))
+                    .map(|p| p.0);
+                if let Some(obj) = parent_path.and_then(|p| at_concrete(&mut v, p))
                     && let Some(obj) = obj.as_object_mut()
                     && obj.len() > 1
                 {

@@ -133,13 +133,15 @@ fn unreachable_target_ends_cleanly_not_reached() {
     sc.obstacles = (0..16)
         .map(|k| {
             let a = std::f64::consts::TAU * k as f64 / 16.0;
-            panelnav::sim::scenario::ObstacleSpec::Circle(panelnav::sim::scenario::CircleSpec {
-                center: panelnav::sim::scenario::P2(glam::DVec2::new(
-                    1.2 + 0.45 * a.cos(),
-                    2.7 + 0.45 * a.sin(),
-                )),
-                radius: 0.09,
-            })
+            panelnav::sim::scenario::ObstacleSpec::from_circle(
+                panelnav::sim::scenario::CircleSpec {
+                    center: panelnav::sim::scenario::P2(glam::DVec2::new(
+                        1.2 + 0.45 * a.cos(),
+                        2.7 + 0.45 * a.sin(),
+                    )),
+                    radius: 0.09,
+                },
+            )
         })
         .collect();
     sc.sim.max_time = 120.0;

@@ -149,9 +149,12 @@ pub(crate) fn right_hand_side(
         .map(|(body, g)| g / body.perimeter())
         .collect();
     for (i, (c, nrm)) in layout.controls().enumerate() {
-        // No penetration relative to the wall: (v_external + v_induced - V_wall) . n = 0.
-        let wall = motion_of(&conditions.wall_motions, layout.row_body(i)).wall_velocity(c);
-        let mut value = (wall - base.external(c).0).dot(nrm);
+        let mut value = -base.external(c).0.dot(nrm);
+        if !conditions.wall_motions.is_empty() {
+            // No penetration relative to the wall: (v_external + v_induced - V_wall) . n = 0.
+            let wall = motion_of(&conditions.wall_motions, layout.row_body(i)).wall_velocity(c);
+            value += wall.dot(nrm);
+        }
         if method == Method::SourceVortex {
             for (bi, gamma) in sheet.iter().enumerate() {
                 value -= gamma * vortex[i * nb + bi];

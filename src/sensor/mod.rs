@@ -4,6 +4,7 @@
 pub mod laser;
 pub mod perception;
 pub mod spec;
+pub mod tracker;
 
 pub use laser::{Hit, LaserSpec, Ray, Scan};
 pub use perception::Perception;

@@ -16,6 +16,34 @@ use std::collections::HashSet;
 pub const MAX_ARC_SEGMENTS: usize = 6000;
 /// Grid used to thin accumulated hits (m).
 pub const MEMORY_CELL_M: f64 = 0.01;
+/// A remembered point is forgotten only when both rays beside it reach this much farther (m).
+pub const SEEN_THROUGH_MARGIN_M: f64 = 0.03;
+
+fn memory_cell(p: DVec2) -> (i64, i64) {
+    (
+        (p.x / MEMORY_CELL_M).round() as i64,
+        (p.y / MEMORY_CELL_M).round() as i64,
+    )
+}
+
+/// True when both rays of `scan` on either side of `p` reach past it by the margin: the
+/// laser sees free space where `p` was.
+fn seen_through(scan: &Scan, p: DVec2) -> bool {
+    let d = p - scan.origin;
+    let r = d.length();
+    if r >= scan.range_m || scan.rays.len() < 2 {
+        return false;
+    }
+    let rel = |a: f64| geometry::wrap_angle(a - scan.cone_axis);
+    let at = rel(d.y.atan2(d.x));
+    // Rays are in increasing angle about the cone's axis.
+    let i = scan.rays.partition_point(|ray| rel(ray.angle) < at);
+    if i == 0 || i >= scan.rays.len() {
+        return false;
+    }
+    let reach = scan.rays[i - 1].range_m.min(scan.rays[i].range_m);
+    r < reach - SEEN_THROUGH_MARGIN_M
+}
 
 /// Obstacle perception with optional memory.
 #[derive(Clone, Debug)]
@@ -28,6 +56,8 @@ pub struct Perception {
     cells: HashSet<(i64, i64)>,
     /// Convex hull of each cluster of `points`, kept in step with them.
     hulls: Vec<Vec<DVec2>>,
+    /// Forget remembered points that a newer ray passes through (for worlds that move).
+    forget_seen_through: bool,
 }
 
 impl Perception {
@@ -41,7 +71,16 @@ impl Perception {
             points: Vec::new(),
             cells: HashSet::new(),
             hulls: Vec::new(),
+            forget_seen_through: false,
         }
+    }
+
+    /// Also forget remembered points that a newer ray passes clear through: where an obstacle
+    /// has moved on, its old points would otherwise stay as a ghost. Off for still worlds,
+    /// where every remembered point is still on a surface.
+    pub fn with_forgetting_seen_through(mut self, on: bool) -> Self {
+        self.forget_seen_through = on;
+        self
     }
 
     /// Points currently remembered (m).
@@ -67,17 +106,15 @@ impl Perception {
     pub fn update_with_touch(&mut self, scan: &Scan, touch: &[DVec2]) -> Vec<(String, Shape)> {
         if self.memory == Memory::CurrentScan {
             self.clear();
+        } else if self.forget_seen_through {
+            self.forget_points_seen_through(scan);
         }
         let hits = scan.rays.iter().filter_map(|ray| match ray.hit {
             Hit::Obstacle(_) => Some(ray.end(scan.origin)),
             _ => None,
         });
         for p in hits.chain(touch.iter().copied()) {
-            let cell = (
-                (p.x / MEMORY_CELL_M).round() as i64,
-                (p.y / MEMORY_CELL_M).round() as i64,
-            );
-            if self.cells.insert(cell) {
+            if self.cells.insert(memory_cell(p)) {
                 self.points.push(p);
             }
         }
@@ -89,6 +126,14 @@ impl Perception {
             })
             .collect();
         self.contours()
+    }
+
+    fn forget_points_seen_through(&mut self, scan: &Scan) {
+        let before = self.points.len();
+        self.points.retain(|&p| !seen_through(scan, p));
+        if self.points.len() != before {
+            self.cells = self.points.iter().map(|&p| memory_cell(p)).collect();
+        }
     }
 
     /// What was sensed, before inflation: the convex hull of each cluster of remembered points

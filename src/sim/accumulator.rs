@@ -15,6 +15,9 @@ pub struct StepSample<'a> {
     pub time_s: f64,
     /// Each robot body's clearance to the nearest true obstacle (m; negative in contact).
     pub clearances_m: &'a [f64],
+    /// The gap between every two robot bodies, pairs in order `(0,1), (0,2), .., (1,2), ..`
+    /// (m; negative when they overlap).
+    pub robot_gaps_m: &'a [f64],
     /// Largest distance of any follower from its goal point (m).
     pub follower_gap_m: f64,
     /// `(now, wanted)` length of each formation pair (m).
@@ -29,6 +32,9 @@ pub struct MetricsAccumulator {
     collisions: u32,
     in_contact: Vec<bool>,
     min_clearance_m: f64,
+    robot_collisions: u32,
+    pairs_in_contact: Vec<bool>,
+    min_robot_gap_m: f64,
     formation_sq_sum_m2: f64,
     formation_samples: u64,
     path_length_m: f64,
@@ -42,6 +48,9 @@ impl MetricsAccumulator {
             collisions: 0,
             in_contact: vec![false; robots],
             min_clearance_m: f64::INFINITY,
+            robot_collisions: 0,
+            pairs_in_contact: vec![false; robots * robots.saturating_sub(1) / 2],
+            min_robot_gap_m: f64::INFINITY,
             formation_sq_sum_m2: 0.0,
             formation_samples: 0,
             path_length_m: 0.0,
@@ -67,6 +76,14 @@ impl MetricsAccumulator {
             *touching_before = touching;
         }
         self.min_clearance_m = self.min_clearance_m.min(step_clearance);
+        for (touching_before, &gap) in self.pairs_in_contact.iter_mut().zip(s.robot_gaps_m) {
+            self.min_robot_gap_m = self.min_robot_gap_m.min(gap);
+            let touching = gap < 0.0;
+            if touching && !*touching_before {
+                self.robot_collisions += 1;
+            }
+            *touching_before = touching;
+        }
         self.follower_gaps_m.push(s.time_s, s.follower_gap_m);
         // En route only: after the transient and until the leader arrives (the formation then
         // re-forms round the waiting leader, which would dilute the figure with standing still).
@@ -89,6 +106,18 @@ impl MetricsAccumulator {
         self.min_clearance_m
             .is_finite()
             .then_some(self.min_clearance_m)
+    }
+
+    /// Contacts between two robot bodies begun so far.
+    pub fn robot_collisions(&self) -> u32 {
+        self.robot_collisions
+    }
+
+    /// Smallest gap seen between two robot bodies (m; `None` with one robot).
+    pub fn min_robot_separation_m(&self) -> Option<f64> {
+        self.min_robot_gap_m
+            .is_finite()
+            .then_some(self.min_robot_gap_m)
     }
 
     /// RMS error of the formation sides en route (m; 0 before any sample).
@@ -119,6 +148,7 @@ mod tests {
         StepSample {
             time_s: t,
             clearances_m: clear,
+            robot_gaps_m: &[],
             follower_gap_m: gap,
             sides_m: sides,
             en_route: true,
@@ -140,6 +170,25 @@ mod tests {
         assert_eq!(m.collisions(), 3);
         assert_eq!(m.min_clearance_m(), Some(-0.02));
         assert_eq!(MetricsAccumulator::new(1).min_clearance_m(), None);
+    }
+
+    #[test]
+    fn robot_contacts_count_per_pair_once_while_they_last() {
+        let mut m = MetricsAccumulator::new(3);
+        for (t, gaps) in [
+            (0.1, [0.2, 0.3, 0.1]),
+            (0.2, [-0.01, 0.3, 0.1]),
+            (0.3, [-0.01, 0.3, -0.02]),
+            (0.4, [0.05, 0.3, -0.01]),
+        ] {
+            m.observe(&StepSample {
+                robot_gaps_m: &gaps,
+                ..sample(t, &[1.0, 1.0, 1.0], 0.0, &[])
+            });
+        }
+        assert_eq!(m.robot_collisions(), 2);
+        assert_eq!(m.min_robot_separation_m(), Some(-0.02));
+        assert_eq!(MetricsAccumulator::new(1).min_robot_separation_m(), None);
     }
 
     #[test]

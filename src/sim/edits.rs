@@ -17,7 +17,10 @@ impl Simulation {
     ) -> Result<()> {
         let saved = self.world.clone();
         let result = edit(&mut self.world.scenario, &mut self.world.robots)
-            .and_then(|()| self.world.check())
+            .and_then(|()| {
+                self.world.sync_motions();
+                self.world.check()
+            })
             .and_then(|()| {
                 self.replanner.mark_world_changed();
                 self.replan()

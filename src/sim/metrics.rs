@@ -81,6 +81,10 @@ pub struct Summary {
     pub collisions: u32,
     /// Smallest gap between any robot body and any true obstacle (m).
     pub min_clearance_m: f64,
+    /// Contacts between two robot bodies (each contact of a pair counted once).
+    pub robot_collisions: u32,
+    /// Smallest gap between two robot bodies over the run (m; -1 with a single robot).
+    pub min_robot_separation_m: f64,
     /// RMS error of the formation sides from 20 s until the leader arrives (m).
     pub formation_rms_error_m: f64,
     /// Re-plans with refactorisation.

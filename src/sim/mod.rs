@@ -13,6 +13,7 @@ mod edits;
 pub mod followers;
 pub mod goals;
 pub mod metrics;
+pub mod motion;
 pub mod presets;
 pub mod random;
 pub mod replanner;
@@ -276,7 +277,10 @@ impl Simulation {
                 (desired, ctl.k_follower, ctl.max_speed)
             };
             let contacts = self.world.contacts(robot.position);
-            let desired = slide(desired, &contacts, GUARD_RANGE_M, GUARD_MIN_CLEARANCE_M);
+            let mut desired = slide(desired, &contacts, GUARD_RANGE_M, GUARD_MIN_CLEARANCE_M);
+            if self.world.has_moving_obstacles() {
+                desired += self.world.evasion_velocity(robot.position);
+            }
             let mut cmd = steer(robot.theta, desired, gain, max_speed, ctl.max_turn_rate);
             cmd.v_mps = safe_speed(
                 cmd.v_mps,
@@ -293,6 +297,7 @@ impl Simulation {
             robot.step(cmd.v_mps, cmd.w_radps, dt);
         }
         self.commands = commands;
+        self.world.advance_obstacles(dt);
         self.step_index += 1;
         self.time_s = self.step_index as f64 * dt;
         self.totals
@@ -327,9 +332,15 @@ impl Simulation {
             .iter()
             .map(|&(i, j, want)| (positions[i].distance(positions[j]), want))
             .collect();
+        let two_radii = 2.0 * self.world.scenario.robot_radius;
+        let robot_gaps: Vec<f64> = (0..positions.len())
+            .flat_map(|i| (i + 1..positions.len()).map(move |j| (i, j)))
+            .map(|(i, j)| positions[i].distance(positions[j]) - two_radii)
+            .collect();
         let step_clearance = self.totals.observe(&StepSample {
             time_s: self.time_s,
             clearances_m: &clearances,
+            robot_gaps_m: &robot_gaps,
             follower_gap_m: self.goals.gap_m(&positions),
             sides_m: &sides,
             en_route: self.leader_arrived_s.is_none(),
@@ -419,6 +430,8 @@ impl Simulation {
             time_s: self.time_s,
             steps: self.step_index,
             collisions: self.totals.collisions(),
+            robot_collisions: self.totals.robot_collisions(),
+            min_robot_separation_m: self.totals.min_robot_separation_m().unwrap_or(-1.0),
             min_clearance_m: self.totals.min_clearance_m().unwrap_or(-1.0),
             formation_rms_error_m: self.totals.formation_rms_error_m(),
             replans: self.events.len() as u32,

@@ -51,15 +51,19 @@ pub struct MotionSpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mode: Option<PathMode>,
     /// Spin about the centroid (rad/s, counter-clockwise positive).
-    #[serde(default, skip_serializing_if = "is_zero")]
+    #[serde(default)]
     pub angular_velocity: f64,
 }
 
-fn is_zero(v: &f64) -> bool {
-    *v == 0.0
-}
-
 impl MotionSpec {
+    /// The motion with its defaults made explicit (a waypoint path loops unless told).
+    pub fn normalized(mut self) -> Self {
+        if self.waypoints.is_some() && self.mode.is_none() {
+            self.mode = Some(PathMode::Loop);
+        }
+        self
+    }
+
     /// Check the motion of the obstacle at JSON path `path` (`obstacles[2]`) in `arena`;
     /// errors name the offending key.
     pub fn validate(&self, path: &str, arena: &Arena) -> Result<()> {
@@ -288,14 +292,21 @@ mod tests {
         let mut x = 1.7;
         let mut xs = Vec::new();
         for _ in 0..4 {
-            let (d, turn) = m.advance(0.5, (DVec2::new(x - 0.1, 0.9), DVec2::new(x + 0.1, 1.1)), &arena());
+            let (d, turn) = m.advance(
+                0.5,
+                (DVec2::new(x - 0.1, 0.9), DVec2::new(x + 0.1, 1.1)),
+                &arena(),
+            );
             assert_eq!(turn, 0.0);
             x += d.x;
             xs.push(x);
         }
         assert!(xs.iter().all(|&x| x + 0.1 <= 2.0 + 1e-12), "{xs:?}");
         assert!(xs[3] < xs[0], "{xs:?}");
-        assert_eq!(m.rigid_motion(DVec2::ZERO).velocity_mps, DVec2::new(-0.5, 0.0));
+        assert_eq!(
+            m.rigid_motion(DVec2::ZERO).velocity_mps,
+            DVec2::new(-0.5, 0.0)
+        );
     }
 
     #[test]
@@ -318,9 +329,15 @@ mod tests {
         // Out and back along one 1 m leg at 0.25 m/s: at 4 s at the waypoint, at 8 s home.
         for mode in ["loop", "bounce"] {
             let t = lap(mode);
-            assert!((t[3].0 - DVec2::new(1.5, 0.5)).length() < 1e-12, "{mode}: {t:?}");
+            assert!(
+                (t[3].0 - DVec2::new(1.5, 0.5)).length() < 1e-12,
+                "{mode}: {t:?}"
+            );
             assert!((t[7].0 - start).length() < 1e-12, "{mode}: {t:?}");
-            assert!((t[5].1 - DVec2::new(-0.25, 0.0)).length() < 1e-12, "{mode}: {t:?}");
+            assert!(
+                (t[5].1 - DVec2::new(-0.25, 0.0)).length() < 1e-12,
+                "{mode}: {t:?}"
+            );
         }
     }
 
@@ -332,22 +349,45 @@ mod tests {
         let (d, turn) = m.advance(0.2, (DVec2::ZERO, DVec2::ONE), &arena());
         assert_eq!(d, DVec2::ZERO);
         assert!((turn - 0.1).abs() < 1e-15);
-        let wall = m.rigid_motion(DVec2::ONE).wall_velocity(DVec2::new(2.0, 1.0));
+        let wall = m
+            .rigid_motion(DVec2::ONE)
+            .wall_velocity(DVec2::new(2.0, 1.0));
         assert!((wall - DVec2::new(0.0, 0.5)).length() < 1e-15);
     }
 
     #[test]
     fn bad_motions_name_the_key() {
         let cases = [
-            (r#"{"velocity": [3.0, 0.0]}"#, "obstacles[2].motion.velocity"),
-            (r#"{"velocity": [0.1, 0.0], "waypoints": [[1, 1]]}"#, "obstacles[2].motion"),
+            (
+                r#"{"velocity": [3.0, 0.0]}"#,
+                "obstacles[2].motion.velocity",
+            ),
+            (
+                r#"{"velocity": [0.1, 0.0], "waypoints": [[1, 1]]}"#,
+                "obstacles[2].motion",
+            ),
             (r#"{"waypoints": [[1, 1]]}"#, "obstacles[2].motion.speed"),
-            (r#"{"waypoints": [[1, 1]], "speed": -1}"#, "obstacles[2].motion.speed"),
-            (r#"{"waypoints": [[1, 9]], "speed": 0.1}"#, "obstacles[2].motion.waypoints[0]"),
-            (r#"{"waypoints": [], "speed": 0.1}"#, "obstacles[2].motion.waypoints"),
-            (r#"{"angular_velocity": 50}"#, "obstacles[2].motion.angular_velocity"),
+            (
+                r#"{"waypoints": [[1, 1]], "speed": -1}"#,
+                "obstacles[2].motion.speed",
+            ),
+            (
+                r#"{"waypoints": [[1, 9]], "speed": 0.1}"#,
+                "obstacles[2].motion.waypoints[0]",
+            ),
+            (
+                r#"{"waypoints": [], "speed": 0.1}"#,
+                "obstacles[2].motion.waypoints",
+            ),
+            (
+                r#"{"angular_velocity": 50}"#,
+                "obstacles[2].motion.angular_velocity",
+            ),
             (r#"{}"#, "obstacles[2].motion"),
-            (r#"{"velocity": [0.1, 0], "speed": 1}"#, "obstacles[2].motion"),
+            (
+                r#"{"velocity": [0.1, 0], "speed": 1}"#,
+                "obstacles[2].motion",
+            ),
         ];
         for (json, path) in cases {
             let e = parse(json)

@@ -12,6 +12,8 @@ pub const PRESETS: &[(&str, &str)] = &[
     ("cluttered", include_str!("presets/cluttered.json")),
     ("thin-wall", include_str!("presets/thin-wall.json")),
     ("narrow-gap", include_str!("presets/narrow-gap.json")),
+    ("crossing", include_str!("presets/crossing.json")),
+    ("moving-gate", include_str!("presets/moving-gate.json")),
 ];
 
 /// Names of all presets.

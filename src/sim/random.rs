@@ -49,7 +49,7 @@ pub fn random_scenario(seed: u64) -> Scenario {
         }
         placed.push((c, r));
         if rng.uniform() < 0.5 {
-            obstacles.push(ObstacleSpec::Circle(CircleSpec {
+            obstacles.push(ObstacleSpec::from_circle(CircleSpec {
                 center: P2(c),
                 radius: r,
             }));
@@ -62,7 +62,7 @@ pub fn random_scenario(seed: u64) -> Scenario {
                     P2(c + r * rng.range(0.7, 1.0) * DVec2::new(a.cos(), a.sin()))
                 })
                 .collect();
-            obstacles.push(ObstacleSpec::Polygon(poly));
+            obstacles.push(ObstacleSpec::from_polygon(poly));
         }
     }
     sc.obstacles = obstacles;
@@ -134,7 +134,7 @@ fn wedge_base(seed: u64, robots: usize, leader: DVec2, target: DVec2) -> Scenari
 /// A thin wall of `thickness_m` from `a` to `b` as a polygon.
 fn wall(a: DVec2, b: DVec2, thickness_m: f64) -> ObstacleSpec {
     let n = (b - a).normalize_or_zero().perp() * (0.5 * thickness_m);
-    ObstacleSpec::Polygon(vec![P2(a - n), P2(b - n), P2(b + n), P2(a + n)])
+    ObstacleSpec::from_polygon(vec![P2(a - n), P2(b - n), P2(b + n), P2(a + n)])
 }
 
 /// One attempt at a hard layout; `None` when it breaks a rule.
@@ -216,7 +216,9 @@ fn hard_layout(seed: u64, attempt: u64, robots: usize) -> Option<Scenario> {
     let trap_r = 0.5 * w.hypot(depth);
     if fits(&placed, c, trap_r) {
         placed.push((c, trap_r));
-        obstacles.push(ObstacleSpec::Polygon(trap.into_iter().map(P2).collect()));
+        obstacles.push(ObstacleSpec::from_polygon(
+            trap.into_iter().map(P2).collect(),
+        ));
     }
     // In a third of the scenes: a thin wall whose tip is beside the formation at the start,
     // between a follower and the leader's way around it.

@@ -8,14 +8,17 @@ use super::world::World;
 use super::{Clock, flow_or_escape};
 use crate::error::{Error, Result};
 use crate::geometry::{self, Shape};
-use crate::panel::{self, Body, Flow, FlowConditions, Planner, Sink};
+use crate::panel::{self, Body, Flow, FlowConditions, Planner, RigidMotion, Sink};
 use crate::rng::Rng;
-use crate::sensor::laser::{self, LaserSpec, Scan};
+use crate::sensor::laser::{self, Hit, LaserSpec, Scan};
 use crate::sensor::perception::{self, Perception};
+use crate::sensor::tracker::ContourTracker;
 use glam::DVec2;
 use std::collections::VecDeque;
 use std::sync::Arc;
 
+/// Smallest gap that splits the laser's hits into separate tracked obstacles (m).
+pub const TRACK_CLUSTER_GAP_M: f64 = 0.05;
 /// A contour that moved less than this keeps the current factorisation (m).
 pub const REPLAN_TOLERANCE_M: f64 = 0.01;
 
@@ -23,6 +26,12 @@ pub const REPLAN_TOLERANCE_M: f64 = 0.01;
 pub struct Replanner {
     laser: LaserSpec,
     perception: Perception,
+    /// Velocity estimates of the sensed contours (worlds with moving obstacles only).
+    tracker: ContourTracker,
+    /// Latest velocity estimate of each sensed contour, in perception's order (m/s).
+    sensed_velocities: Vec<DVec2>,
+    /// Some obstacle of the scenario moves: solve with moving walls.
+    moving_world: bool,
     /// The laser's noise stream.
     rng: Rng,
     planner: Planner,
@@ -44,13 +53,18 @@ pub struct Replanner {
 impl Replanner {
     /// A re-planner for `scenario` (nothing planned yet); `clock` (ms) times re-plans.
     pub fn new(scenario: &Scenario, clock: Option<Clock>) -> Self {
+        let moving_world = scenario.obstacles.iter().any(|o| o.motion.is_some());
         Replanner {
             laser: LaserSpec::from(&scenario.sensor),
             perception: Perception::new(
                 scenario.sensor.memory,
                 scenario.inflation(),
                 scenario.flow.panel_length,
-            ),
+            )
+            .with_forgetting_seen_through(moving_world),
+            tracker: ContourTracker::new(),
+            sensed_velocities: Vec::new(),
+            moving_world,
             rng: Rng::new(scenario.sim.seed),
             planner: Planner::new(),
             sensed: Vec::new(),
@@ -102,10 +116,28 @@ impl Replanner {
             );
             if world_changed && step_index > 0 {
                 self.perception.clear();
+                self.tracker.clear();
             }
-            let shapes = self
-                .perception
-                .update_with_touch(&scan, &world.proximity_points());
+            let touch = world.proximity_points();
+            let shapes = self.perception.update_with_touch(&scan, &touch);
+            if self.moving_world {
+                // What the robots sense now: the laser's hits and the proximity ring's points.
+                let hits: Vec<DVec2> = scan
+                    .rays
+                    .iter()
+                    .filter(|r| matches!(r.hit, Hit::Obstacle(_)))
+                    .map(|r| r.end(scan.origin))
+                    .chain(touch.iter().copied())
+                    .collect();
+                self.tracker
+                    .observe(time_s, &hits, sc.inflation().max(TRACK_CLUSTER_GAP_M));
+                self.sensed_velocities = self
+                    .perception
+                    .sensed_hulls()
+                    .iter()
+                    .map(|h| self.tracker.velocity_of(h))
+                    .collect();
+            }
             self.last_scan = Some(scan);
             shapes
         };
@@ -140,6 +172,54 @@ impl Replanner {
         self.conditions_at(world, leader, target, dir)
     }
 
+    /// The wall motion of every current body, in the flow's units: the true motion of the
+    /// obstacles it stands for with a known map, the tracked velocity of its sensed contours
+    /// otherwise; a body merged from parts that move differently is taken as still. Empty in a
+    /// still world.
+    ///
+    /// Robots move at `control.speed_gain` times the flow, so a wall that moves at `V` m/s
+    /// moves at `V / speed_gain` in the flow: then a robot riding the flow beside it keeps
+    /// pace with it instead of being caught.
+    fn wall_motions(&self, world: &World) -> Vec<RigidMotion> {
+        if !self.moving_world {
+            return Vec::new();
+        }
+        let to_flow = 1.0 / world.scenario.control.speed_gain;
+        let truth: Vec<RigidMotion> = world
+            .wall_motions()
+            .into_iter()
+            .map(|m| RigidMotion {
+                velocity_mps: m.velocity_mps * to_flow,
+                angular_velocity_radps: m.angular_velocity_radps * to_flow,
+                center: m.center,
+            })
+            .collect();
+        self.bodies
+            .iter()
+            .map(|body| {
+                let parts: Vec<RigidMotion> = body_sources(&body.name)
+                    .into_iter()
+                    .map(|(sensed, k)| {
+                        if sensed {
+                            let v = self.sensed_velocities.get(k).copied().unwrap_or_default()
+                                * to_flow;
+                            RigidMotion {
+                                center: body.interior,
+                                ..RigidMotion::translation(v)
+                            }
+                        } else {
+                            truth.get(k).copied().unwrap_or(RigidMotion::STILL)
+                        }
+                    })
+                    .collect();
+                match parts.split_first() {
+                    Some((first, rest)) if rest.iter().all(|m| m == first) => *first,
+                    _ => RigidMotion::STILL,
+                }
+            })
+            .collect()
+    }
+
     /// Flow conditions for a robot at `p` heading for `goal` along `dir`.
     fn conditions_at(&self, world: &World, p: DVec2, goal: DVec2, dir: DVec2) -> FlowConditions {
         let spec = &world.scenario.flow;
@@ -159,7 +239,7 @@ impl Replanner {
             ),
             freestream,
             sink,
-            wall_motions: Vec::new(),
+            wall_motions: self.wall_motions(world),
         }
     }
 
@@ -283,6 +363,20 @@ impl Replanner {
     pub fn max_panels(&self) -> usize {
         self.max_panels
     }
+}
+
+/// What a body stands for, from its name: `(sensed, index)` for each of `obstacle k` or
+/// `sensed contour k` joined by `+` where bodies merged (`obstacle 1+3`).
+fn body_sources(name: &str) -> Vec<(bool, usize)> {
+    let sensed = name.starts_with("sensed contour ");
+    name.split('+')
+        .filter_map(|part| {
+            let index = part
+                .trim_start_matches("sensed contour ")
+                .trim_start_matches("obstacle ");
+            index.trim().parse().ok().map(|k| (sensed, k))
+        })
+        .collect()
 }
 
 /// Whether and why a new set of contours needs a refactorisation.

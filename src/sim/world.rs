@@ -6,23 +6,31 @@
 
 use crate::error::{Error, Result};
 use crate::geometry::{self, Shape};
+use crate::panel::RigidMotion;
 use crate::robot::Unicycle;
 use glam::DVec2;
 
+use super::motion::{MotionSpec, MotionState};
 use super::scenario::Scenario;
 
 /// Range of the short-range proximity (infrared) guard (m).
 pub const GUARD_RANGE_M: f64 = 0.10;
+/// Range within which a robot steps aside from an approaching moving surface (m): in full
+/// inside [`GUARD_RANGE_M`], fading to nothing here.
+pub const EVASION_RANGE_M: f64 = 0.2;
 /// Spacing of the surface points the infrared ring reports (m).
 pub const PROXIMITY_STEP_M: f64 = 0.01;
 
 /// The scenario being simulated (with any edits) and the robots in it.
 #[derive(Clone, Debug)]
 pub struct World {
-    /// Scenario, obstacles and target as edited; the robots' start poses stay as given.
+    /// Scenario, obstacles (where they are now) and target as edited; the robots' start poses
+    /// stay as given.
     pub scenario: Scenario,
     /// Robot states; `robots[0]` is the leader.
     pub robots: Vec<Unicycle>,
+    /// Each obstacle's motion state (`None`: it stands still), with the spec it was made from.
+    motions: Vec<Option<(MotionSpec, MotionState)>>,
 }
 
 impl World {
@@ -36,7 +44,72 @@ impl World {
                 theta: p.theta,
             })
             .collect();
-        World { scenario, robots }
+        let mut world = World {
+            scenario,
+            robots,
+            motions: Vec::new(),
+        };
+        world.sync_motions();
+        world
+    }
+
+    /// Make the motion states match the obstacles' motions after an edit: an obstacle whose
+    /// motion is new or changed (or that moved in the list) starts its motion afresh from where
+    /// it is; the others keep theirs.
+    pub fn sync_motions(&mut self) {
+        let old = std::mem::take(&mut self.motions);
+        self.motions = self
+            .scenario
+            .obstacles
+            .iter()
+            .enumerate()
+            .map(|(k, o)| {
+                let spec = o.motion.as_ref()?;
+                match old.get(k) {
+                    Some(Some((was, state))) if was == spec => Some((was.clone(), state.clone())),
+                    _ => Some((spec.clone(), MotionState::new(spec, o.centroid()))),
+                }
+            })
+            .collect();
+    }
+
+    /// True when some obstacle moves.
+    pub fn has_moving_obstacles(&self) -> bool {
+        self.motions.iter().any(Option::is_some)
+    }
+
+    /// Move every moving obstacle over one step of `dt_s`.
+    pub fn advance_obstacles(&mut self, dt_s: f64) {
+        let arena = self.scenario.arena.clone();
+        for (o, motion) in self.scenario.obstacles.iter_mut().zip(&mut self.motions) {
+            let Some((_, state)) = motion else {
+                continue;
+            };
+            let outline = o.shape().outline(32);
+            let bounds = outline
+                .iter()
+                .fold((DVec2::INFINITY, DVec2::NEG_INFINITY), |(lo, hi), p| {
+                    (lo.min(*p), hi.max(*p))
+                });
+            let (delta, turn) = state.advance(dt_s, bounds, &arena);
+            o.translate(delta);
+            if turn != 0.0 {
+                o.rotate(turn);
+            }
+        }
+    }
+
+    /// The wall motion of every obstacle now (at rest for the still ones).
+    pub fn wall_motions(&self) -> Vec<RigidMotion> {
+        self.scenario
+            .obstacles
+            .iter()
+            .zip(&self.motions)
+            .map(|(o, m)| {
+                m.as_ref()
+                    .map_or(RigidMotion::STILL, |(_, s)| s.rigid_motion(o.centroid()))
+            })
+            .collect()
     }
 
     /// Robot positions (m).
@@ -119,6 +192,47 @@ impl World {
         out
     }
 
+    /// The velocity (m/s) with which a robot body at `p` must move to keep clear of the
+    /// moving obstacles that it senses approaching: for each surface within
+    /// [`EVASION_RANGE_M`] that moves toward the robot, that approach speed along the surface's
+    /// outward normal, in full inside [`GUARD_RANGE_M`] and fading to none at the evasion
+    /// range (zero in a still world).
+    pub fn evasion_velocity(&self, p: DVec2) -> DVec2 {
+        let r = self.scenario.robot_radius;
+        let mut out = DVec2::ZERO;
+        for (o, motion) in self.scenario.obstacles.iter().zip(&self.motions) {
+            let Some((_, state)) = motion else {
+                continue;
+            };
+            let shape = o.shape();
+            let (closest, dist) = match &shape {
+                Shape::Circle { center, radius } => (
+                    *center + (p - *center).normalize_or_zero() * *radius,
+                    p.distance(*center) - radius,
+                ),
+                Shape::Polygon(v) => {
+                    let (q, d) = geometry::closest_on_boundary(v, p);
+                    (q, if geometry::contains(v, p) { -d } else { d })
+                }
+            };
+            let clearance = dist - r;
+            if clearance >= EVASION_RANGE_M {
+                continue;
+            }
+            let away = (p - closest).normalize_or_zero() * dist.signum();
+            let approach = state
+                .rigid_motion(o.centroid())
+                .wall_velocity(closest)
+                .dot(away);
+            if approach > 0.0 {
+                let weight = ((EVASION_RANGE_M - clearance) / (EVASION_RANGE_M - GUARD_RANGE_M))
+                    .clamp(0.0, 1.0);
+                out += away * approach * weight;
+            }
+        }
+        out
+    }
+
     /// Surface points of the true obstacles within the guard's reach of any robot, every
     /// [`PROXIMITY_STEP_M`]: what the robots' short-range (infrared) ring senses.
     pub fn proximity_points(&self) -> Vec<DVec2> {
@@ -166,7 +280,7 @@ mod tests {
 
     fn world_with_circle(center: DVec2, radius: f64) -> World {
         let mut sc = crate::sim::presets::preset("paper-fig4").expect("preset");
-        sc.obstacles = vec![ObstacleSpec::Circle(CircleSpec {
+        sc.obstacles = vec![ObstacleSpec::from_circle(CircleSpec {
             center: P2(center),
             radius,
         })];
@@ -179,13 +293,10 @@ mod tests {
         let r = w.scenario.robot_radius;
         let c = w.clearance(DVec2::new(1.2 + 0.5, 1.7));
         assert!((c - (0.3 - r)).abs() < 1e-12, "{c}");
-        let empty = World {
-            scenario: Scenario {
-                obstacles: Vec::new(),
-                ..w.scenario.clone()
-            },
-            robots: w.robots.clone(),
-        };
+        let empty = World::new(Scenario {
+            obstacles: Vec::new(),
+            ..w.scenario.clone()
+        });
         assert_eq!(empty.clearance(DVec2::new(1.0, 1.0)), f64::INFINITY);
     }
 

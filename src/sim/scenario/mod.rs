@@ -3,6 +3,7 @@
 //!
 #![doc = include_str!("../scenario.md")]
 
+pub use super::motion::{MotionSpec, PathMode};
 use crate::error::{Error, Result};
 use crate::geometry::Shape;
 pub use crate::geometry::arena::Arena;
@@ -28,33 +29,115 @@ pub struct CircleSpec {
     pub radius: f64,
 }
 
-/// One obstacle: `{"polygon": [[x, y], ...]}` or `{"circle": {"center": [x, y], "radius": r}}`.
+/// An obstacle's outline: `{"polygon": [[x, y], ...]}` or
+/// `{"circle": {"center": [x, y], "radius": r}}`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase", deny_unknown_fields)]
-pub enum ObstacleSpec {
+pub enum ShapeSpec {
     /// Closed polygon, either orientation, at least 3 points.
     Polygon(Vec<P2>),
     /// Disc.
     Circle(CircleSpec),
 }
 
+/// One obstacle: its outline (`polygon` or `circle`) and, optionally, how it moves
+/// (`motion`, see [`MotionSpec`]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "RawObstacle", into = "RawObstacle")]
+pub struct ObstacleSpec {
+    /// The outline where the obstacle starts.
+    pub outline: ShapeSpec,
+    /// How it moves; `None`: it stands still.
+    pub motion: Option<MotionSpec>,
+}
+
+/// The obstacle object as JSON has it: exactly one of `polygon` and `circle`, and `motion`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawObstacle {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    polygon: Option<Vec<P2>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    circle: Option<CircleSpec>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    motion: Option<MotionSpec>,
+}
+
+impl TryFrom<RawObstacle> for ObstacleSpec {
+    type Error = String;
+    fn try_from(raw: RawObstacle) -> std::result::Result<Self, String> {
+        let outline = match (raw.polygon, raw.circle) {
+            (Some(p), None) => ShapeSpec::Polygon(p),
+            (None, Some(c)) => ShapeSpec::Circle(c),
+            _ => return Err("an obstacle needs exactly one of `polygon` and `circle`".into()),
+        };
+        Ok(ObstacleSpec {
+            outline,
+            motion: raw.motion.map(MotionSpec::normalized),
+        })
+    }
+}
+
+impl From<ObstacleSpec> for RawObstacle {
+    fn from(o: ObstacleSpec) -> Self {
+        let (polygon, circle) = match o.outline {
+            ShapeSpec::Polygon(p) => (Some(p), None),
+            ShapeSpec::Circle(c) => (None, Some(c)),
+        };
+        RawObstacle {
+            polygon,
+            circle,
+            motion: o.motion,
+        }
+    }
+}
+
+impl From<ShapeSpec> for ObstacleSpec {
+    fn from(outline: ShapeSpec) -> Self {
+        ObstacleSpec {
+            outline,
+            motion: None,
+        }
+    }
+}
+
 impl ObstacleSpec {
+    /// A still disc.
+    pub fn from_circle(circle: CircleSpec) -> Self {
+        ShapeSpec::Circle(circle).into()
+    }
+
+    /// A still polygon.
+    pub fn from_polygon(points: Vec<P2>) -> Self {
+        ShapeSpec::Polygon(points).into()
+    }
+
     /// The geometric shape.
     pub fn shape(&self) -> Shape {
-        match self {
-            ObstacleSpec::Polygon(p) => Shape::Polygon(p.iter().map(|q| q.0).collect()),
-            ObstacleSpec::Circle(c) => Shape::Circle {
+        match &self.outline {
+            ShapeSpec::Polygon(p) => Shape::Polygon(p.iter().map(|q| q.0).collect()),
+            ShapeSpec::Circle(c) => Shape::Circle {
                 center: c.center.0,
                 radius: c.radius,
             },
         }
     }
 
+    /// The centroid (a circle's centre) (m).
+    pub fn centroid(&self) -> DVec2 {
+        match &self.outline {
+            ShapeSpec::Polygon(p) => {
+                let pts: Vec<DVec2> = p.iter().map(|q| q.0).collect();
+                crate::geometry::centroid(&pts)
+            }
+            ShapeSpec::Circle(c) => c.center.0,
+        }
+    }
+
     /// Rotate the obstacle by `angle` (rad) about its centroid (a circle is unchanged).
     pub fn rotate(&mut self, angle: f64) {
-        if let ObstacleSpec::Polygon(p) = self {
-            let pts: Vec<DVec2> = p.iter().map(|q| q.0).collect();
-            let c = crate::geometry::centroid(&pts);
+        let c = self.centroid();
+        if let ShapeSpec::Polygon(p) = &mut self.outline {
             let rot = DVec2::from_angle(angle);
             p.iter_mut().for_each(|q| q.0 = c + rot.rotate(q.0 - c));
         }
@@ -62,9 +145,9 @@ impl ObstacleSpec {
 
     /// Move the obstacle by `delta` (m).
     pub fn translate(&mut self, delta: DVec2) {
-        match self {
-            ObstacleSpec::Polygon(p) => p.iter_mut().for_each(|q| q.0 += delta),
-            ObstacleSpec::Circle(c) => c.center.0 += delta,
+        match &mut self.outline {
+            ShapeSpec::Polygon(p) => p.iter_mut().for_each(|q| q.0 += delta),
+            ShapeSpec::Circle(c) => c.center.0 += delta,
         }
     }
 }

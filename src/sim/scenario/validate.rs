@@ -260,6 +260,9 @@ impl Scenario {
                     positive(&format!("obstacles[{k}].circle.radius"), *radius)?;
                 }
             }
+            if let Some(motion) = &self.obstacles[k].motion {
+                motion.validate(&format!("obstacles[{k}]"), &self.arena)?;
+            }
         }
         let inflation = self.inflation();
         let panels = estimated_panels(&shapes, inflation, self.flow.panel_length);

@@ -1,0 +1,106 @@
+//! The dynamic world: obstacles that move, seen by the laser or known, and robots that keep
+//! clear of them on the moving-body flow.
+
+use glam::DVec2;
+use panelnav::sim::metrics::Summary;
+use panelnav::sim::scenario::{MotionSpec, P2, Scenario};
+use panelnav::sim::{PlannerKind, Simulation, presets};
+
+fn run(sc: Scenario) -> Summary {
+    Simulation::new(sc, PlannerKind::Flow)
+        .expect("valid scenario")
+        .run()
+        .expect("run")
+}
+
+fn assert_clean_arrival(s: &Summary) {
+    assert!(s.reached, "{s:?}");
+    assert_eq!(s.collisions, 0, "{s:?}");
+    assert_eq!(s.robot_collisions, 0, "{s:?}");
+    assert!(s.min_clearance_m > 0.0, "{s:?}");
+}
+
+#[test]
+fn crossing_is_reached_without_contact_sensed_and_known() {
+    let sc = presets::preset("crossing").expect("preset");
+    assert_clean_arrival(&run(sc.clone()));
+    let mut known = sc;
+    known.sensor.known_map = true;
+    assert_clean_arrival(&run(known));
+}
+
+#[test]
+fn moving_gate_is_reached_without_contact() {
+    assert_clean_arrival(&run(presets::preset("moving-gate").expect("preset")));
+}
+
+#[test]
+fn motion_keeps_the_summary_a_pure_function_of_the_scenario() {
+    let sc = presets::preset("crossing").expect("preset");
+    let a = serde_json::to_string(&run(sc.clone())).expect("json");
+    let b = serde_json::to_string(&run(sc)).expect("json");
+    assert_eq!(a, b);
+}
+
+#[test]
+fn a_bouncing_obstacle_stays_in_the_arena_and_a_still_one_stays_put() {
+    let mut sc = presets::preset("paper-fig4").expect("preset");
+    sc.sensor.known_map = true;
+    sc.sim.max_time = 60.0;
+    sc.obstacles[1].motion = Some(MotionSpec {
+        velocity: Some(P2(DVec2::new(0.3, 0.2))),
+        ..MotionSpec::default()
+    });
+    let still = sc.obstacles[0].clone();
+    let mut sim = Simulation::new(sc, PlannerKind::Flow).expect("valid");
+    let (lo, hi) = sim.scenario().arena.corners();
+    let mut moved = 0.0f64;
+    let start = sim.scenario().obstacles[1].centroid();
+    for _ in 0..1200 {
+        sim.step().expect("step");
+        let o = &sim.scenario().obstacles[1];
+        for p in o.shape().outline(32) {
+            assert!(p.cmpge(lo - 1e-9).all() && p.cmple(hi + 1e-9).all(), "{p} left the arena");
+        }
+        moved = moved.max(o.centroid().distance(start));
+    }
+    assert!(moved > 0.5, "the obstacle moved only {moved} m");
+    assert_eq!(sim.scenario().obstacles[0], still);
+}
+
+#[test]
+fn the_flow_meets_the_moving_wall_condition_in_the_simulation() {
+    let mut sc = presets::preset("crossing").expect("preset");
+    sc.sensor.known_map = true;
+    let mut sim = Simulation::new(sc, PlannerKind::Flow).expect("valid");
+    for _ in 0..200 {
+        sim.step().expect("step");
+    }
+    let flow = sim.flow();
+    assert_eq!(flow.wall_motions.len(), flow.bodies.len());
+    let wall = flow.wall_motions[0];
+    // In the flow's units: the true 0.0175 m/s divided by the speed gain.
+    let gain = sim.scenario().control.speed_gain;
+    assert!((wall.velocity_mps.length() * gain - 0.0175).abs() < 1e-9, "{wall:?}");
+    let residual = panelnav::panel::solver::relative_residual(sim.scenario().flow.method, flow);
+    assert!(residual < 1e-8, "boundary-condition residual {residual:e}");
+}
+
+#[test]
+fn a_dragged_moving_obstacle_keeps_moving_from_where_it_was_put() {
+    let sc = presets::preset("crossing").expect("preset");
+    let mut sim = Simulation::new(sc, PlannerKind::Flow).expect("valid");
+    for _ in 0..20 {
+        sim.step().expect("step");
+    }
+    let mut dragged = sim.scenario().obstacles[0].clone();
+    dragged.translate(DVec2::new(0.0, 0.3));
+    sim.set_obstacle(0, dragged).expect("drag");
+    let after_drag = sim.scenario().obstacles[0].centroid();
+    for _ in 0..20 {
+        sim.step().expect("step");
+    }
+    let later = sim.scenario().obstacles[0].centroid();
+    assert!(later.x > after_drag.x + 0.01, "{after_drag} -> {later}");
+    assert!((later.y - after_drag.y).abs() < 1e-9, "{after_drag} -> {later}");
+}
