@@ -425,11 +425,7 @@ pub fn bench_render(width: u32, height: u32) -> Result<()> {
     );
     for n in [100usize, 682, 2000] {
         let flow = ring_flow(n)?;
-        let frame = Frame {
-            flow,
-            arena: (DVec2::ZERO, DVec2::new(2.4, 3.4)),
-            ..Default::default()
-        };
+        let frame = Frame::of_flow(&flow, (DVec2::ZERO, DVec2::new(2.4, 3.4)));
         let view = frame_view(&frame, width, height);
         // CPU: every 10th pixel in x and y, scaled by 100 (the full grid takes minutes on one core).
         let pts: Vec<DVec2> = (0..height)
@@ -518,11 +514,8 @@ pub fn bench_render(width: u32, height: u32) -> Result<()> {
          particles: one step of the particles in use ({} here, of {}) with its trail pass",
         panelnav::render::particle_pass::particles_in_use(
             (DVec2::ZERO, DVec2::new(2.4, 3.4)),
-            &frame_view(
-                &Frame {
-                    arena: (DVec2::ZERO, DVec2::new(2.4, 3.4)),
-                    ..Default::default()
-                },
+            &panelnav::render::headless::arena_view(
+                (DVec2::ZERO, DVec2::new(2.4, 3.4)),
                 width,
                 height
             )

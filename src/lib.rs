@@ -24,7 +24,6 @@ pub use error::{Error, Result};
 pub mod render;
 pub mod robot;
 pub mod sensor;
-#[cfg(feature = "render")]
 pub mod session;
 pub mod sim;
 #[cfg(all(feature = "native", not(target_arch = "wasm32")))]

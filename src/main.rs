@@ -74,9 +74,7 @@ enum Cmd {
         /// Simulate this many seconds first.
         #[arg(long, default_value_t = 0.0)]
         time: f64,
-        /// Comma-separated layers to draw (default all): speed, streamlines, obstacles,
-        /// contours, laser, robots, trails, target, path.
-        #[arg(long)]
+        #[arg(long, help = panelnav::session::Layers::help())]
         layers: Option<String>,
         /// How the field is evaluated: compute or fragment (default: compute where available).
         #[arg(long)]

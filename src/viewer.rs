@@ -117,7 +117,7 @@ impl Gpu {
             self.config.height,
             0.02,
         );
-        let frame = session.frame();
+        let frame = crate::render::scene::Frame::from_simulation(&session.sim, session.predicted());
         let redraw = flow_changed || std::mem::take(&mut self.force_field);
         self.renderer.update(
             &self.device,

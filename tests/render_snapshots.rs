@@ -9,7 +9,8 @@ use glam::DVec2;
 use panelnav::panel::Method;
 use panelnav::render::FieldPath;
 use panelnav::render::headless::{HeadlessGpu, Image, frame_view};
-use panelnav::render::scene::{Frame, Layers, predicted_path};
+use panelnav::render::scene::{Frame, Layer, Layers};
+use panelnav::sim::predicted::predicted_path;
 use panelnav::sim::{PlannerKind, Simulation, presets};
 use std::path::PathBuf;
 
@@ -107,7 +108,8 @@ fn render_with(
     path: FieldPath,
 ) -> Image {
     let sim = simulated(preset, time_s);
-    let frame = Frame::from_simulation(&sim, predicted_path(&sim));
+    let predicted = predicted_path(&sim);
+    let frame = Frame::from_simulation(&sim, &predicted);
     gpu.render(&frame, size.0, size.1, layers, path)
         .expect("render")
 }
@@ -129,13 +131,11 @@ fn snapshot_fragment_path_corridor() {
 #[test]
 fn snapshot_field_only_u_trap() {
     let Some(gpu) = gpu() else { return };
-    let layers = Layers {
-        laser: false,
-        robots: false,
-        trails: false,
-        predicted_path: false,
-        ..Layers::default()
-    };
+    let layers = Layers::default()
+        .without(Layer::Laser)
+        .without(Layer::Robots)
+        .without(Layer::Trails)
+        .without(Layer::Path);
     let img = render_with(&gpu, "u-trap", 10.0, (240, 320), &layers, gpu.best_path);
     compare("u-trap-10s-field", &img);
 }
@@ -158,7 +158,7 @@ fn gpu_field_matches_cpu_on_both_paths() {
 
 fn field_matches_cpu(gpu: &HeadlessGpu, sc: panelnav::sim::scenario::Scenario) {
     let sim = Simulation::new(sc, PlannerKind::Flow).unwrap();
-    let frame = Frame::from_simulation(&sim, Vec::new());
+    let frame = Frame::from_simulation(&sim, &[]);
     let (w, h) = (96, 128);
     let view = frame_view(&frame, w, h);
     let flow = sim.flow();
@@ -218,10 +218,7 @@ fn field_matches_cpu(gpu: &HeadlessGpu, sc: panelnav::sim::scenario::Scenario) {
 #[test]
 fn snapshot_particles_paper_fig4() {
     let Some(gpu) = gpu() else { return };
-    let layers = Layers {
-        streamlines: false,
-        ..Layers::default()
-    };
+    let layers = Layers::default().without(Layer::Streamlines);
     let img = render_with(&gpu, "paper-fig4", 20.0, (360, 480), &layers, gpu.best_path);
     compare("paper-fig4-20s-particles", &img);
 }
@@ -236,7 +233,7 @@ fn gpu_particles_follow_the_flow_on_both_paths() {
     let mut sc = presets::preset("cluttered").unwrap();
     sc.sensor.known_map = true;
     let sim = Simulation::new(sc, PlannerKind::Flow).unwrap();
-    let frame = Frame::from_simulation(&sim, Vec::new());
+    let frame = Frame::from_simulation(&sim, &[]);
     let flow = sim.flow();
     let (w, h) = (300, 400);
     let view = frame_view(&frame, w, h);
@@ -352,7 +349,7 @@ fn rendered_frame_is_not_blank_and_shows_the_obstacle() {
     );
     // The polygon obstacle's centre (1.15, 1.35) is drawn in the obstacle colour.
     let sim = Simulation::new(presets::preset("paper-fig4").unwrap(), PlannerKind::Flow).unwrap();
-    let frame = Frame::from_simulation(&sim, Vec::new());
+    let frame = Frame::from_simulation(&sim, &[]);
     let view = panelnav::render::headless::frame_view(&frame, 120, 160);
     let px = view.pixel_from_world(glam::DVec2::new(1.15, 1.35));
     let i = (px.y as usize * 120 + px.x as usize) * 4;

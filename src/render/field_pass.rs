@@ -2,7 +2,7 @@
 //! draws speed colours and isolines from it every frame.
 
 use super::pipeline::{self, texture_entry, uniform_entry};
-use super::scene::{self, Frame, Layers};
+use super::scene::{self, Frame, Layer, Layers};
 use super::view::View;
 use bytemuck::{Pod, Zeroable};
 
@@ -280,7 +280,7 @@ impl FieldPass {
         frame: &Frame,
         view: &View,
     ) {
-        let packed = scene::pack_elements(&frame.flow);
+        let packed = scene::pack_elements(frame.flow);
         let texels = packed.len() as u32;
         if texels > self.element_capacity {
             self.element_capacity = texels.div_ceil(ELEMENT_TEXTURE_WIDTH) * ELEMENT_TEXTURE_WIDTH;
@@ -311,7 +311,7 @@ impl FieldPass {
                 },
             );
         }
-        let flow = &frame.flow;
+        let flow = frame.flow;
         let spacing = scene::psi_spacing(
             flow,
             frame.arena.1.y - frame.arena.0.y,
@@ -432,21 +432,21 @@ impl CompositePass {
         field: &FieldPass,
     ) {
         let spacing = scene::psi_spacing(
-            &frame.flow,
+            frame.flow,
             frame.arena.1.y - frame.arena.0.y,
             scene::ISOLINES_ACROSS_ARENA,
         );
         let u = CompositeUniforms {
             world_from_clip: view.world_from_clip(),
             style: [
-                (scene::SPEED_COLOUR_RANGE * scene::reference_speed(&frame.flow)) as f32,
+                (scene::SPEED_COLOUR_RANGE * scene::reference_speed(frame.flow)) as f32,
                 spacing as f32,
                 view.meters_per_pixel() as f32,
                 1.6,
             ],
             layers: [
-                f32::from(u8::from(layers.speed)),
-                f32::from(u8::from(layers.streamlines)),
+                f32::from(u8::from(layers.contains(Layer::Speed))),
+                f32::from(u8::from(layers.contains(Layer::Streamlines))),
                 f32::from(u8::from(self.decode_srgb)),
                 0.0,
             ],

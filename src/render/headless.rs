@@ -1,7 +1,7 @@
 //! Native headless rendering: an adapter without a window (lavapipe in CI), render to a
 //! texture, read it back, write PNG.
 
-use super::scene::{self, Frame, Layers};
+use super::scene::{Frame, Layer, Layers};
 use super::view::View;
 use super::{FieldPath, Renderer};
 use crate::error::{Error, Result};
@@ -200,10 +200,7 @@ impl HeadlessGpu {
     ) -> Result<Vec<[f32; 4]>> {
         let view = frame_view(frame, width, height);
         let mut renderer = self.renderer(width, height, path)?;
-        let layers = Layers {
-            particles: true,
-            ..Layers::none()
-        };
+        let layers = Layers::none().with(Layer::Particles);
         renderer.update(&self.device, &self.queue, frame, &view, &layers, true);
         let mut encoder = self.device.create_command_encoder(&Default::default());
         renderer.step_particles(&mut encoder, steps);
@@ -241,7 +238,7 @@ impl HeadlessGpu {
         renderer.update(&self.device, &self.queue, frame, &view, layers, true);
         let target = target_texture(&self.device, width, height);
         let mut encoder = self.device.create_command_encoder(&Default::default());
-        if layers.particles {
+        if layers.contains(Layer::Particles) {
             renderer.step_particles(&mut encoder, PARTICLE_WARMUP_STEPS.saturating_sub(1));
         }
         renderer.render(&mut encoder, &target.create_view(&Default::default()));
@@ -360,7 +357,12 @@ pub fn f16_to_f32(h: u16) -> f32 {
 
 /// The view a headless frame uses: the arena with a 2 % margin.
 pub fn frame_view(frame: &Frame, width: u32, height: u32) -> View {
-    View::fit(frame.arena.0, frame.arena.1, width, height, 0.02)
+    arena_view(frame.arena, width, height)
+}
+
+/// The view of `arena` (min, max) that headless frames use: the arena with a 2 % margin.
+pub fn arena_view(arena: (glam::DVec2, glam::DVec2), width: u32, height: u32) -> View {
+    View::fit(arena.0, arena.1, width, height, 0.02)
 }
 
 /// Render the simulation's current state on the first adapter found (`path`: the adapter's
@@ -373,6 +375,7 @@ pub async fn render_simulation(
     path: Option<FieldPath>,
 ) -> Result<Image> {
     let gpu = HeadlessGpu::new().await?;
-    let frame = Frame::from_simulation(sim, scene::predicted_path(sim));
+    let predicted = crate::sim::predicted::predicted_path(sim);
+    let frame = Frame::from_simulation(sim, &predicted);
     gpu.render(&frame, width, height, layers, path.unwrap_or(gpu.best_path))
 }

@@ -10,7 +10,7 @@
 
 use super::field_pass::{ELEMENT_TEXTURE_WIDTH, FieldPass, FieldPath};
 use super::pipeline::{self, storage_entry, texture_entry, uniform_entry};
-use super::scene::{self, Frame, Layers};
+use super::scene::{self, Frame, Layer, Layers};
 use super::view::View;
 use bytemuck::{Pod, Zeroable};
 
@@ -379,10 +379,10 @@ impl ParticlePass {
         layers: &Layers,
         field: &FieldPass,
     ) {
-        if layers.particles && !self.active {
+        if layers.contains(Layer::Particles) && !self.active {
             self.clear_trails = true;
         }
-        self.active = layers.particles;
+        self.active = layers.contains(Layer::Particles);
         if !self.active {
             return;
         }
@@ -414,7 +414,7 @@ impl ParticlePass {
         }
         self.in_use = particles_in_use(frame.arena, view);
         let m_per_px = view.meters_per_pixel();
-        let reference = scene::reference_speed(&frame.flow);
+        let reference = scene::reference_speed(frame.flow);
         let sink = frame.flow.sink.map_or([0.0; 4], |s| {
             [
                 s.position.x as f32,

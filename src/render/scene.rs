@@ -9,115 +9,8 @@ use crate::sim::Simulation;
 use bytemuck::{Pod, Zeroable};
 use glam::DVec2;
 
-/// Switchable render layers.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Layers {
-    /// Speed colour map.
-    pub speed: bool,
-    /// Stream-function isolines.
-    pub streamlines: bool,
-    /// Particles advected on the GPU, with fading trails.
-    pub particles: bool,
-    /// True obstacles.
-    pub obstacles: bool,
-    /// What the laser has sensed: remembered hit points and their convex hulls.
-    pub sensed: bool,
-    /// Inflated planning contours.
-    pub contours: bool,
-    /// Panels coloured by their solved strength.
-    pub panels: bool,
-    /// Laser rays and cone.
-    pub laser: bool,
-    /// Robots and formation edges.
-    pub robots: bool,
-    /// Trails.
-    pub trails: bool,
-    /// Target.
-    pub target: bool,
-    /// Leader's predicted path.
-    pub predicted_path: bool,
-}
-
-impl Default for Layers {
-    fn default() -> Self {
-        Layers {
-            speed: true,
-            streamlines: true,
-            particles: true,
-            obstacles: true,
-            sensed: true,
-            contours: true,
-            panels: true,
-            laser: true,
-            robots: true,
-            trails: true,
-            target: true,
-            predicted_path: true,
-        }
-    }
-}
-
-impl Layers {
-    /// Names accepted by [`Layers::set`], in drawing order.
-    pub const NAMES: [&'static str; 12] = [
-        "speed",
-        "streamlines",
-        "particles",
-        "obstacles",
-        "sensed",
-        "contours",
-        "panels",
-        "laser",
-        "robots",
-        "trails",
-        "target",
-        "path",
-    ];
-
-    /// Every layer off.
-    pub fn none() -> Self {
-        Layers {
-            speed: false,
-            streamlines: false,
-            particles: false,
-            obstacles: false,
-            sensed: false,
-            contours: false,
-            panels: false,
-            laser: false,
-            robots: false,
-            trails: false,
-            target: false,
-            predicted_path: false,
-        }
-    }
-
-    /// Switch the layer called `name` (one of [`Layers::NAMES`]).
-    pub fn set(&mut self, name: &str, on: bool) -> crate::Result<()> {
-        let slot = match name {
-            "speed" => &mut self.speed,
-            "streamlines" => &mut self.streamlines,
-            "particles" => &mut self.particles,
-            "obstacles" => &mut self.obstacles,
-            "sensed" => &mut self.sensed,
-            "contours" => &mut self.contours,
-            "panels" => &mut self.panels,
-            "laser" => &mut self.laser,
-            "robots" => &mut self.robots,
-            "trails" => &mut self.trails,
-            "target" => &mut self.target,
-            "path" => &mut self.predicted_path,
-            other => {
-                return Err(crate::Error::InvalidArgument(format!(
-                    "unknown layer '{other}' (known: {})",
-                    Self::NAMES.join(", ")
-                )));
-            }
-        };
-        *slot = on;
-        Ok(())
-    }
-}
+pub use crate::session::layers::{Layer, Layers};
+pub use crate::sim::predicted::predicted_path;
 
 /// One overlay vertex: world position (m) and sRGB colour with alpha.
 #[repr(C)]
@@ -129,23 +22,23 @@ pub struct OverlayVertex {
     pub color: [f32; 4],
 }
 
-/// Everything a frame draws.
-#[derive(Clone, Debug, Default)]
-pub struct Frame {
+/// Everything a frame draws, borrowed from the simulation (nothing big is copied per frame).
+#[derive(Clone, Debug)]
+pub struct Frame<'a> {
     /// The flow to evaluate per pixel.
-    pub flow: Flow,
+    pub flow: &'a Flow,
     /// Arena bounds (m).
     pub arena: (DVec2, DVec2),
     /// True obstacles.
     pub obstacles: Vec<Shape>,
     /// Inflated contours the flow was solved for.
-    pub contours: Vec<Body>,
+    pub contours: &'a [Body],
     /// Remembered laser hits (m).
-    pub sensed_points: Vec<DVec2>,
+    pub sensed_points: &'a [DVec2],
     /// Convex hulls of the remembered hits, before inflation.
-    pub sensed_hulls: Vec<Vec<DVec2>>,
+    pub sensed_hulls: &'a [Vec<DVec2>],
     /// Latest laser scan.
-    pub scan: Option<Scan>,
+    pub scan: Option<&'a Scan>,
     /// Robot poses `(position, heading)`; the first is the leader.
     pub robots: Vec<(DVec2, f64)>,
     /// Robot radius (m).
@@ -153,25 +46,26 @@ pub struct Frame {
     /// Formation pairs.
     pub formation: Vec<(usize, usize)>,
     /// Trails, one per robot.
-    pub trails: Vec<Vec<DVec2>>,
+    pub trails: &'a [Vec<DVec2>],
     /// Target.
     pub target: DVec2,
     /// Predicted leader path (a streamline from the leader).
-    pub predicted: Vec<DVec2>,
+    pub predicted: &'a [DVec2],
 }
 
-impl Frame {
-    /// The frame for the simulation's current state. `predicted` is the leader's streamline.
-    pub fn from_simulation(sim: &Simulation, predicted: Vec<DVec2>) -> Frame {
+impl<'a> Frame<'a> {
+    /// The frame for the simulation's current state. `predicted` is the leader's streamline
+    /// (see [`predicted_path`]).
+    pub fn from_simulation(sim: &'a Simulation, predicted: &'a [DVec2]) -> Frame<'a> {
         let sc = sim.scenario();
         Frame {
-            flow: sim.flow().clone(),
+            flow: sim.flow(),
             arena: (sc.arena.min.0, sc.arena.max.0),
             obstacles: sc.obstacles.iter().map(|o| o.shape()).collect(),
-            contours: sim.bodies().to_vec(),
-            sensed_points: sim.perceived_points().to_vec(),
-            sensed_hulls: sim.sensed_hulls().to_vec(),
-            scan: sim.last_scan().cloned(),
+            contours: sim.bodies(),
+            sensed_points: sim.perceived_points(),
+            sensed_hulls: sim.sensed_hulls(),
+            scan: sim.last_scan(),
             robots: sim.robots().iter().map(|r| (r.position, r.theta)).collect(),
             robot_radius: sc.robot_radius,
             formation: sc
@@ -180,30 +74,30 @@ impl Frame {
                 .iter()
                 .map(|&(i, j, _)| (i, j))
                 .collect(),
-            trails: sim.trails.clone(),
+            trails: &sim.trails,
             target: sc.target.0,
             predicted,
         }
     }
-}
 
-/// The leader's predicted path: the streamline through its position, to the sink or 6 m.
-pub fn predicted_path(sim: &Simulation) -> Vec<DVec2> {
-    let sc = sim.scenario();
-    let opts = crate::panel::streamline::TraceOptions {
-        max_length: 6.0,
-        max_step: 0.03,
-        tolerance: 1e-4,
-        sink_radius: sc.sim.goal_radius,
-        bounds: Some((sc.arena.min.0, sc.arena.max.0)),
-        max_steps: 600,
-        ..Default::default()
-    };
-    let start = sim.robots()[0].position;
-    if sim.flow().body_at(start).is_some() {
-        return Vec::new();
+    /// A frame showing only `flow` in `arena` (benchmarks and tests).
+    pub fn of_flow(flow: &'a Flow, arena: (DVec2, DVec2)) -> Frame<'a> {
+        Frame {
+            flow,
+            arena,
+            obstacles: Vec::new(),
+            contours: &[],
+            sensed_points: &[],
+            sensed_hulls: &[],
+            scan: None,
+            robots: Vec::new(),
+            robot_radius: 0.0,
+            formation: Vec::new(),
+            trails: &[],
+            target: DVec2::ZERO,
+            predicted: &[],
+        }
     }
-    crate::panel::streamline::trace(sim.flow(), start, &opts).points
 }
 
 /// Elements packed two RGBA32F texels each: `(ax, ay, bx, by)`, `(sigma, gamma, kind, 0)`
@@ -377,7 +271,7 @@ pub struct Legend {
 impl Legend {
     /// The legend of `frame`.
     pub fn of(frame: &Frame) -> Legend {
-        Legend::of_flow(&frame.flow, frame.arena.1.y - frame.arena.0.y)
+        Legend::of_flow(frame.flow, frame.arena.1.y - frame.arena.0.y)
     }
 
     /// The legend of `flow` drawn in an arena `arena_height_m` high.
@@ -521,21 +415,21 @@ pub fn overlay(frame: &Frame, view: &View, layers: &Layers) -> Vec<OverlayVertex
     let (lo, hi) = frame.arena;
     let arena = [lo, DVec2::new(hi.x, lo.y), hi, DVec2::new(lo.x, hi.y)];
     p.polyline(&arena, true, 2.0, [0.85, 0.85, 0.90, 1.0]);
-    if layers.contours {
-        for body in &frame.contours {
+    if layers.contains(Layer::Contours) {
+        for body in frame.contours {
             p.fill(&body.contour, [0.20, 0.22, 0.30, 0.55]);
             p.polyline(&body.contour, true, 1.2, [0.75, 0.80, 1.0, 0.9]);
         }
     }
-    if layers.obstacles {
+    if layers.contains(Layer::Obstacles) {
         for shape in &frame.obstacles {
             let outline = shape.outline(48);
             p.fill(&outline, [0.13, 0.13, 0.16, 1.0]);
             p.polyline(&outline, true, 1.5, [0.55, 0.55, 0.60, 1.0]);
         }
     }
-    if layers.panels {
-        let strengths = panel_strengths(&frame.flow);
+    if layers.contains(Layer::Panels) {
+        let strengths = panel_strengths(frame.flow);
         let scale = if strengths.max_abs > 0.0 {
             1.0 / strengths.max_abs
         } else {
@@ -545,17 +439,17 @@ pub fn overlay(frame: &Frame, view: &View, layers: &Layers) -> Vec<OverlayVertex
             p.segment(a, b, 3.0, strength_colour(value * scale));
         }
     }
-    if layers.sensed {
+    if layers.contains(Layer::Sensed) {
         let color = [1.0, 0.55, 0.45, 0.95];
-        for hull in &frame.sensed_hulls {
+        for hull in frame.sensed_hulls {
             p.polyline(hull, hull.len() > 2, 1.2, color);
         }
-        for &q in &frame.sensed_points {
+        for &q in frame.sensed_points {
             p.disc(q, 1.5 * p.m_per_px, color);
         }
     }
-    if layers.laser
-        && let Some(scan) = &frame.scan
+    if layers.contains(Layer::Laser)
+        && let Some(scan) = frame.scan
     {
         for ray in &scan.rays {
             let color = if matches!(ray.hit, crate::sensor::Hit::Obstacle(_)) {
@@ -571,22 +465,22 @@ pub fn overlay(frame: &Frame, view: &View, layers: &Layers) -> Vec<OverlayVertex
             }
         }
     }
-    if layers.trails {
+    if layers.contains(Layer::Trails) {
         for (k, trail) in frame.trails.iter().enumerate() {
             let c = if k == 0 { ROBOT_LEADER } else { ROBOT_FOLLOWER };
             p.polyline(trail, false, 1.5, [c[0], c[1], c[2], 0.8]);
         }
     }
-    if layers.predicted_path {
-        p.polyline(&frame.predicted, false, 2.5, [1.0, 1.0, 1.0, 0.9]);
+    if layers.contains(Layer::Path) {
+        p.polyline(frame.predicted, false, 2.5, [1.0, 1.0, 1.0, 0.9]);
     }
-    if layers.target {
+    if layers.contains(Layer::Target) {
         let r = frame.robot_radius.max(0.02);
         p.disc(frame.target, 0.6 * r, [0.3, 1.0, 0.5, 1.0]);
         let ring = geometry::circle_polygon(frame.target, 1.2 * r, 32, 0.0);
         p.polyline(&ring, true, 2.0, [0.3, 1.0, 0.5, 1.0]);
     }
-    if layers.robots {
+    if layers.contains(Layer::Robots) {
         for &(i, j) in &frame.formation {
             if let (Some(a), Some(b)) = (frame.robots.get(i), frame.robots.get(j)) {
                 p.segment(a.0, b.0, 1.5, [1.0, 0.9, 0.6, 0.8]);
@@ -662,19 +556,12 @@ mod tests {
     #[test]
     fn panels_layer_draws_the_extremes_in_the_end_colours() {
         let flow = solved(Method::SourceVortex);
-        let frame = Frame {
-            flow,
-            arena: (DVec2::new(-1.0, -1.0), DVec2::new(2.0, 1.5)),
-            ..Default::default()
-        };
+        let frame = Frame::of_flow(&flow, (DVec2::new(-1.0, -1.0), DVec2::new(2.0, 1.5)));
         let view = View::fit(frame.arena.0, frame.arena.1, 300, 250, 0.0);
-        let layers = Layers {
-            panels: true,
-            ..Layers::none()
-        };
+        let layers = Layers::none().with(Layer::Panels);
         let verts = overlay(&frame, &view, &layers);
         let has = |c: [f32; 4]| verts.iter().any(|v| v.color == c);
-        let strengths = panel_strengths(&frame.flow);
+        let strengths = panel_strengths(frame.flow);
         let extreme = strengths
             .panels
             .iter()
@@ -687,11 +574,8 @@ mod tests {
 
     #[test]
     fn legend_speed_range_is_twice_the_freestream() {
-        let frame = Frame {
-            flow: solved(Method::SourceVortex),
-            arena: (DVec2::ZERO, DVec2::new(2.0, 3.0)),
-            ..Default::default()
-        };
+        let flow = solved(Method::SourceVortex);
+        let frame = Frame::of_flow(&flow, (DVec2::ZERO, DVec2::new(2.0, 3.0)));
         let legend = Legend::of(&frame);
         let u = frame.flow.freestream.length();
         assert!((legend.speed_max_mps - SPEED_COLOUR_RANGE * u).abs() < 1e-12);

@@ -4,6 +4,7 @@
 pub mod apf;
 pub mod followers;
 pub mod metrics;
+pub mod predicted;
 pub mod presets;
 pub mod random;
 pub mod scenario;

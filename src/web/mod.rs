@@ -207,7 +207,10 @@ impl App {
                 false
             }
         };
-        let frame = self.session.frame();
+        let frame = crate::render::scene::Frame::from_simulation(
+            &self.session.sim,
+            self.session.predicted(),
+        );
         let redraw_field = flow_changed || std::mem::take(&mut self.force_field);
         self.renderer.update(
             &self.gpu.device,

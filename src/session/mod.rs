@@ -2,11 +2,13 @@
 //! the cached predicted path). Shared by the browser demo and the native window, so both behave
 //! the same; it owns no GPU or window state.
 
+pub mod layers;
+
 use crate::error::{Error, Result};
-use crate::render::scene::{self, Frame, Layers};
 use crate::sim::scenario::Scenario;
 use crate::sim::{Clock, PlannerKind, Simulation, Status};
 use glam::DVec2;
+pub use layers::{Layer, Layers};
 
 /// How far outside an obstacle a press still picks it (m).
 pub const PICK_SLACK_M: f64 = 0.03;
@@ -154,7 +156,7 @@ impl Session {
         let changed = solves != self.flow_version;
         if changed {
             self.flow_version = solves;
-            self.predicted = scene::predicted_path(&self.sim);
+            self.predicted = crate::sim::predicted::predicted_path(&self.sim);
         }
         changed
     }
@@ -162,11 +164,6 @@ impl Session {
     /// The leader's predicted path (the streamline from its position) as last traced.
     pub fn predicted(&self) -> &[DVec2] {
         &self.predicted
-    }
-
-    /// The frame to draw now.
-    pub fn frame(&self) -> Frame {
-        Frame::from_simulation(&self.sim, self.predicted.clone())
     }
 
     /// The obstacle under world point `p`, if any (the closest within [`PICK_SLACK_M`]).

@@ -1,0 +1,50 @@
+//! The leader's predicted path: where the planned flow would carry it from where it is now.
+
+use super::Simulation;
+use crate::panel::streamline::{TraceOptions, trace};
+use glam::DVec2;
+
+/// Longest predicted path (m).
+pub const PREDICTED_MAX_LENGTH_M: f64 = 6.0;
+
+/// The leader's predicted path: the streamline through its position, to the sink or
+/// [`PREDICTED_MAX_LENGTH_M`]; empty when the leader is inside a planning contour.
+pub fn predicted_path(sim: &Simulation) -> Vec<DVec2> {
+    let sc = sim.scenario();
+    let opts = TraceOptions {
+        max_length: PREDICTED_MAX_LENGTH_M,
+        max_step: 0.03,
+        tolerance: 1e-4,
+        sink_radius: sc.sim.goal_radius,
+        bounds: Some((sc.arena.min.0, sc.arena.max.0)),
+        max_steps: 600,
+        ..Default::default()
+    };
+    let Some(leader) = sim.robots().first() else {
+        return Vec::new();
+    };
+    let start = leader.position;
+    if sim.flow().body_at(start).is_some() {
+        return Vec::new();
+    }
+    trace(sim.flow(), start, &opts).points
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::{PlannerKind, presets};
+
+    #[test]
+    fn the_path_starts_at_the_leader_and_heads_for_the_target() {
+        let sim =
+            Simulation::new(presets::preset("paper-fig4").unwrap(), PlannerKind::Flow).unwrap();
+        let path = predicted_path(&sim);
+        assert!(path.len() > 2);
+        let leader = sim.robots()[0].position;
+        assert!(path[0].distance(leader) < 1e-9);
+        let target = sim.scenario().target.0;
+        let end = path[path.len() - 1];
+        assert!(end.distance(target) < leader.distance(target));
+    }
+}
