@@ -1,15 +1,17 @@
-//! The native window (`panelnav view`): the same session and renderer as the browser demo, in a
-//! winit window. Mouse: drag obstacles. Keys: space pause, s step, r reset, Esc quit.
+//! The native window (`panelnav view`): the same session, actions, keys and renderer as the
+//! browser demo, in a winit window. Mouse: drag an obstacle, the target or (paused) a robot;
+//! wheel rotates, double-click adds a box (shift: a circle), right-click deletes. Keys: see
+//! [`Action::from_key`] (space pause, s step, r reset, q/e rotate, Delete, +/-, Esc quit).
 
 use crate::error::{Error, Result};
 use crate::render::view::View;
 use crate::render::{FieldPath, Renderer};
-use crate::session::Session;
+use crate::session::{Action, Modifiers, Outcome, Session};
 use crate::sim::scenario::Scenario;
 use glam::DVec2;
 use std::sync::Arc;
 use winit::application::ApplicationHandler;
-use winit::event::{ElementState, KeyEvent, MouseButton, WindowEvent};
+use winit::event::{ElementState, KeyEvent, MouseButton, MouseScrollDelta, WindowEvent};
 use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
 use winit::keyboard::{Key, NamedKey};
 use winit::window::{Window, WindowId};
@@ -32,6 +34,8 @@ struct Gpu {
     renderer: Renderer,
     view: View,
     force_field: bool,
+    /// The last refusal, shown in the title until the next edit works.
+    note: Option<String>,
 }
 
 impl Gpu {
@@ -95,6 +99,7 @@ impl Gpu {
             view: View::fit(DVec2::ZERO, DVec2::ONE, config.width, config.height, 0.02),
             config,
             force_field: true,
+            note: None,
         })
     }
 
@@ -142,20 +147,30 @@ impl Gpu {
         self.queue.submit([encoder.finish()]);
         self.queue.present(texture);
         self.window.set_title(&format!(
-            "panelnav: {} - t = {:.1} s, {} re-plans, {}",
+            "panelnav: {} - t = {:.1} s, {} re-plans, {}{}",
             sc.name,
             session.sim.time_s(),
             session.sim.events.len(),
-            session.status_text()
+            session.status_text(),
+            self.note
+                .as_deref()
+                .map(|n| format!(" - refused: {n}"))
+                .unwrap_or_default()
         ));
         Ok(())
     }
 }
 
+/// Two presses closer than this in time (ms) and space (px) make a double-click.
+const DOUBLE_CLICK_MS: f64 = 400.0;
+const DOUBLE_CLICK_PX: f64 = 6.0;
+
 struct Viewer {
     session: Session,
     gpu: Option<Gpu>,
     cursor_px: DVec2,
+    modifiers: Modifiers,
+    last_press: Option<(f64, DVec2)>,
     error: Option<Error>,
 }
 
@@ -163,6 +178,43 @@ impl Viewer {
     fn fail(&mut self, event_loop: &ActiveEventLoop, e: Error) {
         self.error = Some(e);
         event_loop.exit();
+    }
+
+    /// Apply `action`; a refusal is reported (log and title) and the window stays open.
+    fn act(&mut self, event_loop: &ActiveEventLoop, action: Action) {
+        match self.session.apply(action) {
+            Ok(Outcome::Quit) => event_loop.exit(),
+            Ok(Outcome::Ignored) => {}
+            Ok(_) => {
+                if let Some(gpu) = &mut self.gpu {
+                    gpu.note = None;
+                }
+            }
+            Err(e) => {
+                log::warn!("refused: {e}");
+                if let Some(gpu) = &mut self.gpu {
+                    gpu.note = Some(e.to_string());
+                }
+            }
+        }
+    }
+
+    fn cursor_world(&self) -> Option<DVec2> {
+        self.gpu
+            .as_ref()
+            .map(|g| g.view.world_from_pixel(self.cursor_px))
+    }
+}
+
+/// The web name of a winit key (as [`Action::from_key`] reads it).
+fn key_name(key: &Key) -> Option<&str> {
+    match key {
+        Key::Character(c) => Some(c.as_str()),
+        Key::Named(NamedKey::Space) => Some(" "),
+        Key::Named(NamedKey::Delete) => Some("Delete"),
+        Key::Named(NamedKey::Backspace) => Some("Backspace"),
+        Key::Named(NamedKey::Escape) => Some("Escape"),
+        _ => None,
     }
 }
 
@@ -192,26 +244,61 @@ impl ApplicationHandler for Viewer {
                 }
                 gpu.window.request_redraw();
             }
+            WindowEvent::ModifiersChanged(m) => {
+                let s = m.state();
+                self.modifiers = Modifiers {
+                    shift: s.shift_key(),
+                    ctrl: s.control_key(),
+                    alt: s.alt_key(),
+                    meta: s.super_key(),
+                };
+            }
             WindowEvent::CursorMoved { position, .. } => {
                 self.cursor_px = DVec2::new(position.x, position.y);
-                if self.session.dragging() {
-                    let p = gpu.view.world_from_pixel(self.cursor_px);
-                    if let Err(e) = self.session.drag_to(p) {
-                        log::info!("edit refused: {e}");
-                    }
+                if let Some(p) = self.cursor_world() {
+                    self.act(event_loop, Action::PointerMove(p));
                 }
             }
-            WindowEvent::MouseInput {
-                state,
-                button: MouseButton::Left,
-                ..
-            } => match state {
-                ElementState::Pressed => {
-                    let p = gpu.view.world_from_pixel(self.cursor_px);
-                    self.session.begin_drag(p);
+            WindowEvent::MouseInput { state, button, .. } => {
+                let Some(p) = self.cursor_world() else { return };
+                match (button, state) {
+                    (MouseButton::Left, ElementState::Pressed) => {
+                        let now = wall_ms();
+                        let double = self.last_press.is_some_and(|(t, at)| {
+                            now - t < DOUBLE_CLICK_MS
+                                && at.distance(self.cursor_px) < DOUBLE_CLICK_PX
+                        });
+                        self.last_press = Some((now, self.cursor_px));
+                        if double && self.session.pick(p).is_none() {
+                            self.last_press = None;
+                            let add = if self.modifiers.shift {
+                                Action::AddCircle(p)
+                            } else {
+                                Action::AddBox(p)
+                            };
+                            self.act(event_loop, add);
+                        } else {
+                            self.act(event_loop, Action::PointerDown(p));
+                        }
+                    }
+                    (MouseButton::Left, ElementState::Released) => {
+                        self.act(event_loop, Action::PointerUp)
+                    }
+                    (MouseButton::Right, ElementState::Pressed) => {
+                        self.act(event_loop, Action::DeleteAt(p))
+                    }
+                    _ => {}
                 }
-                ElementState::Released => self.session.end_drag(),
-            },
+            }
+            WindowEvent::MouseWheel { delta, .. } => {
+                let notches = match delta {
+                    MouseScrollDelta::LineDelta(_, y) => -f64::from(y),
+                    MouseScrollDelta::PixelDelta(d) => -d.y,
+                };
+                if let Some(at) = self.cursor_world() {
+                    self.act(event_loop, Action::RotateAt { at, notches });
+                }
+            }
             WindowEvent::KeyboardInput {
                 event:
                     KeyEvent {
@@ -221,21 +308,10 @@ impl ApplicationHandler for Viewer {
                     },
                 ..
             } => {
-                let result = match logical_key.as_ref() {
-                    Key::Named(NamedKey::Space) => {
-                        self.session.paused = !self.session.paused;
-                        Ok(())
-                    }
-                    Key::Named(NamedKey::Escape) => {
-                        event_loop.exit();
-                        Ok(())
-                    }
-                    Key::Character("r") => self.session.reset(),
-                    Key::Character("s") if self.session.paused => self.session.single_step(),
-                    _ => Ok(()),
-                };
-                if let Err(e) = result {
-                    self.fail(event_loop, e);
+                if let Some(action) =
+                    key_name(&logical_key).and_then(|k| Action::from_key(k, self.modifiers))
+                {
+                    self.act(event_loop, action);
                 }
             }
             _ => {}
@@ -254,6 +330,8 @@ pub fn run(scenario: Scenario) -> Result<()> {
         session,
         gpu: None,
         cursor_px: DVec2::ZERO,
+        modifiers: Modifiers::default(),
+        last_press: None,
         error: None,
     };
     event_loop

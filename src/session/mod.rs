@@ -2,11 +2,13 @@
 //! the cached predicted path). Shared by the browser demo and the native window, so both behave
 //! the same; it owns no GPU or window state.
 
+pub mod action;
 pub mod layers;
 
 use crate::error::{Error, Result};
 use crate::sim::scenario::Scenario;
 use crate::sim::{Clock, PlannerKind, Simulation, Status};
+pub use action::{Action, Modifiers, Outcome};
 use glam::DVec2;
 pub use layers::{Layer, Layers};
 

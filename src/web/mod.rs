@@ -402,26 +402,25 @@ pub async fn start(preset: Option<String>) -> Result<(), JsValue> {
         "keydown",
         &app,
         |a, e: web_sys::KeyboardEvent| {
-            let result = match e.key().as_str() {
-                " " => {
-                    a.session.paused = !a.session.paused;
-                    Ok(())
-                }
-                "r" => a.session.reset(),
-                "s" if a.session.paused => a.session.single_step(),
-                "Delete" | "Backspace" => match a.session.selected {
-                    Some(k) => a.session.delete_obstacle(k),
-                    None => Ok(()),
-                },
-                "q" | "e" => match a.session.selected {
-                    Some(k) => a
-                        .session
-                        .rotate_obstacle(k, if e.key() == "q" { 0.087 } else { -0.087 }),
-                    None => Ok(()),
-                },
-                _ => Ok(()),
+            // Typing into the side panel's fields is not a command.
+            let typing = e
+                .target()
+                .and_then(|t| t.dyn_into::<web_sys::HtmlElement>().ok())
+                .is_some_and(|el| {
+                    matches!(el.tag_name().as_str(), "INPUT" | "SELECT" | "TEXTAREA")
+                });
+            let modifiers = crate::session::Modifiers {
+                shift: e.shift_key(),
+                ctrl: e.ctrl_key(),
+                alt: e.alt_key(),
+                meta: e.meta_key(),
             };
-            report(result);
+            if typing {
+                return;
+            }
+            if let Some(action) = crate::session::Action::from_key(&e.key(), modifiers) {
+                report(a.session.apply(action).map(|_| ()));
+            }
         },
     )?;
     // The animation loop: a closure that re-schedules itself.

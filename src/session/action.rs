@@ -1,0 +1,373 @@
+//! Every user action a viewer offers, in one place: the page and the native window turn their
+//! events into an [`Action`] (keys through the one key map, [`Action::from_key`]) and hand it to
+//! [`Session::apply`], so both behave the same. A refused action leaves the session as it was
+//! and returns the reason; it never ends the session.
+
+use super::{Layer, Session};
+use crate::error::Result;
+use glam::DVec2;
+
+/// Rotation of the selected obstacle per key press (rad, about 5 degrees).
+pub const KEY_ROTATE_RAD: f64 = 0.087;
+/// Rotation of an obstacle per wheel notch (rad).
+pub const WHEEL_ROTATE_RAD: f64 = 5.0 * std::f64::consts::PI / 180.0;
+/// The time scales (simulation steps per frame) that speed up and down step through.
+pub const SPEEDS: [u32; 4] = [1, 2, 5, 10];
+/// Most simulation steps per frame.
+pub const MAX_STEPS_PER_FRAME: u32 = 50;
+
+/// Modifier keys held with a key or a click.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Modifiers {
+    /// Shift.
+    pub shift: bool,
+    /// Control.
+    pub ctrl: bool,
+    /// Alt (option).
+    pub alt: bool,
+    /// Meta (command, Windows key).
+    pub meta: bool,
+}
+
+/// One user action on a [`Session`]. Points are in world coordinates (m).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Action {
+    /// Pause or resume.
+    TogglePause,
+    /// Pause (`true`) or resume (`false`).
+    SetPaused(bool),
+    /// Pause and advance by one simulation step.
+    Step,
+    /// Restart from the initial poses, keeping the obstacles and the target as edited.
+    Reset,
+    /// Rotate the selected obstacle a key step, counter-clockwise (`true`) or clockwise.
+    RotateSelected {
+        /// Counter-clockwise when true.
+        counter_clockwise: bool,
+    },
+    /// Rotate the obstacle under `at` by `notches` wheel notches (sign: direction).
+    RotateAt {
+        /// Where the wheel turned.
+        at: DVec2,
+        /// Wheel notches; only the sign counts.
+        notches: f64,
+    },
+    /// Delete the selected obstacle.
+    DeleteSelected,
+    /// Delete the obstacle under `at`.
+    DeleteAt(DVec2),
+    /// Add a box centred at the point, unless an obstacle is there.
+    AddBox(DVec2),
+    /// Add a circle centred at the point, unless an obstacle is there.
+    AddCircle(DVec2),
+    /// Flip a layer.
+    ToggleLayer(Layer),
+    /// Switch a layer on or off.
+    SetLayer(Layer, bool),
+    /// The next faster time scale of [`SPEEDS`].
+    SpeedUp,
+    /// The next slower time scale of [`SPEEDS`].
+    SpeedDown,
+    /// Set the simulation steps per frame (at most [`MAX_STEPS_PER_FRAME`]).
+    SetSpeed(u32),
+    /// Press at a point: starts dragging what is there.
+    PointerDown(DVec2),
+    /// The pointer moved: drags what was picked.
+    PointerMove(DVec2),
+    /// Release: ends the drag.
+    PointerUp,
+    /// Close the viewer (the page ignores it).
+    Quit,
+}
+
+/// What applying an action did.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Outcome {
+    /// Nothing applied (no obstacle there, nothing selected, nothing dragged).
+    Ignored,
+    /// Applied; the scene (obstacles, target, robots) is as it was.
+    Done,
+    /// Applied and the scene changed (worth saving, e.g. in the page's address).
+    Edited,
+    /// The viewer should close.
+    Quit,
+}
+
+impl Action {
+    /// The action of key `key` (named as the web's `KeyboardEvent.key`: `" "`, `"r"`,
+    /// `"Delete"`, `"Escape"`, ...) pressed with `modifiers`. Keys with control, alt or meta are
+    /// left to the browser or the window system.
+    ///
+    /// Space pauses, `s` steps, `r` resets, `q`/`e` rotate the selected obstacle, Delete or
+    /// Backspace removes it, `+`/`-` change the time scale, Escape closes the window.
+    pub fn from_key(key: &str, modifiers: Modifiers) -> Option<Action> {
+        if modifiers.ctrl || modifiers.alt || modifiers.meta {
+            return None;
+        }
+        Some(match key {
+            " " => Action::TogglePause,
+            "s" | "S" => Action::Step,
+            "r" | "R" => Action::Reset,
+            "q" | "Q" => Action::RotateSelected {
+                counter_clockwise: true,
+            },
+            "e" | "E" => Action::RotateSelected {
+                counter_clockwise: false,
+            },
+            "Delete" | "Backspace" => Action::DeleteSelected,
+            "+" | "=" => Action::SpeedUp,
+            "-" | "_" => Action::SpeedDown,
+            "Escape" => Action::Quit,
+            _ => return None,
+        })
+    }
+
+    /// Every key [`Action::from_key`] knows, for help texts.
+    pub const KEYS: [(&'static str, &'static str); 7] = [
+        ("space", "pause"),
+        ("s", "step"),
+        ("r", "reset"),
+        ("q / e", "rotate the selected obstacle"),
+        ("Delete", "remove the selected obstacle"),
+        ("+ / -", "time scale"),
+        ("Esc", "close the window"),
+    ];
+}
+
+impl Session {
+    /// Apply `action`. A refused edit (say, a box on a robot, or a reset the scenario rules
+    /// refuse) leaves the session unchanged and returns the reason.
+    pub fn apply(&mut self, action: Action) -> Result<Outcome> {
+        use Outcome::{Done, Edited, Ignored};
+        Ok(match action {
+            Action::TogglePause => {
+                self.paused = !self.paused;
+                Done
+            }
+            Action::SetPaused(p) => {
+                self.paused = p;
+                Done
+            }
+            Action::Step => {
+                self.paused = true;
+                self.single_step()?;
+                Done
+            }
+            Action::Reset => {
+                self.reset()?;
+                Done
+            }
+            Action::RotateSelected { counter_clockwise } => match self.selected {
+                Some(k) => {
+                    let angle = if counter_clockwise {
+                        KEY_ROTATE_RAD
+                    } else {
+                        -KEY_ROTATE_RAD
+                    };
+                    self.rotate_obstacle(k, angle)?;
+                    Edited
+                }
+                None => Ignored,
+            },
+            Action::RotateAt { at, notches } => match self.pick(at) {
+                Some(k) if notches != 0.0 => {
+                    self.rotate_obstacle(k, WHEEL_ROTATE_RAD * notches.signum())?;
+                    Edited
+                }
+                _ => Ignored,
+            },
+            Action::DeleteSelected => match self.selected {
+                Some(k) => {
+                    self.delete_obstacle(k)?;
+                    Edited
+                }
+                None => Ignored,
+            },
+            Action::DeleteAt(at) => match self.pick(at) {
+                Some(k) => {
+                    self.delete_obstacle(k)?;
+                    Edited
+                }
+                None => Ignored,
+            },
+            Action::AddBox(at) | Action::AddCircle(at) => {
+                if self.pick(at).is_some() {
+                    Ignored
+                } else {
+                    self.add_obstacle_at(at, matches!(action, Action::AddCircle(_)))?;
+                    Edited
+                }
+            }
+            Action::ToggleLayer(layer) => {
+                self.layers.toggle(layer);
+                Done
+            }
+            Action::SetLayer(layer, on) => {
+                self.layers.switch(layer, on);
+                Done
+            }
+            Action::SpeedUp => {
+                let now = self.steps_per_frame;
+                self.steps_per_frame = SPEEDS.into_iter().find(|&s| s > now).unwrap_or(now);
+                Done
+            }
+            Action::SpeedDown => {
+                let now = self.steps_per_frame;
+                self.steps_per_frame = SPEEDS.into_iter().rev().find(|&s| s < now).unwrap_or(now);
+                Done
+            }
+            Action::SetSpeed(steps) => {
+                self.steps_per_frame = steps.min(MAX_STEPS_PER_FRAME);
+                Done
+            }
+            Action::PointerDown(at) => {
+                if self.begin_drag(at) {
+                    Done
+                } else {
+                    Ignored
+                }
+            }
+            Action::PointerMove(at) => {
+                if self.dragging() {
+                    self.drag_to(at)?;
+                    Edited
+                } else {
+                    Ignored
+                }
+            }
+            Action::PointerUp => {
+                let was = self.dragging();
+                self.end_drag();
+                if was { Done } else { Ignored }
+            }
+            Action::Quit => Outcome::Quit,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::presets;
+
+    fn session() -> Session {
+        Session::new(presets::preset("paper-fig4").unwrap(), None).unwrap()
+    }
+
+    #[test]
+    fn the_key_map() {
+        let none = Modifiers::default();
+        assert_eq!(Action::from_key(" ", none), Some(Action::TogglePause));
+        assert_eq!(Action::from_key("s", none), Some(Action::Step));
+        assert_eq!(Action::from_key("r", none), Some(Action::Reset));
+        assert_eq!(
+            Action::from_key("q", none),
+            Some(Action::RotateSelected {
+                counter_clockwise: true
+            })
+        );
+        assert_eq!(
+            Action::from_key("e", none),
+            Some(Action::RotateSelected {
+                counter_clockwise: false
+            })
+        );
+        assert_eq!(
+            Action::from_key("Delete", none),
+            Some(Action::DeleteSelected)
+        );
+        assert_eq!(
+            Action::from_key("Backspace", none),
+            Some(Action::DeleteSelected)
+        );
+        assert_eq!(Action::from_key("+", none), Some(Action::SpeedUp));
+        assert_eq!(Action::from_key("-", none), Some(Action::SpeedDown));
+        assert_eq!(Action::from_key("Escape", none), Some(Action::Quit));
+        assert_eq!(Action::from_key("x", none), None);
+        // Shortcuts with control or meta stay with the browser (ctrl+r reloads).
+        let ctrl = Modifiers { ctrl: true, ..none };
+        assert_eq!(Action::from_key("r", ctrl), None);
+        let shift = Modifiers {
+            shift: true,
+            ..none
+        };
+        assert_eq!(Action::from_key("R", shift), Some(Action::Reset));
+    }
+
+    #[test]
+    fn pause_step_speed_and_layers() {
+        let mut s = session();
+        assert_eq!(s.apply(Action::TogglePause).unwrap(), Outcome::Done);
+        assert!(s.paused);
+        let t = s.sim.time_s();
+        s.apply(Action::SetPaused(false)).unwrap();
+        s.apply(Action::Step).unwrap();
+        assert!(s.paused && s.sim.time_s() > t);
+        assert_eq!(s.steps_per_frame, 2);
+        s.apply(Action::SpeedUp).unwrap();
+        assert_eq!(s.steps_per_frame, 5);
+        for _ in 0..5 {
+            s.apply(Action::SpeedUp).unwrap();
+        }
+        assert_eq!(s.steps_per_frame, 10);
+        s.apply(Action::SetSpeed(1000)).unwrap();
+        assert_eq!(s.steps_per_frame, MAX_STEPS_PER_FRAME);
+        s.apply(Action::SpeedDown).unwrap();
+        assert_eq!(s.steps_per_frame, 10);
+        s.apply(Action::ToggleLayer(Layer::Laser)).unwrap();
+        assert!(!s.layers.contains(Layer::Laser));
+        s.apply(Action::SetLayer(Layer::Laser, true)).unwrap();
+        assert!(s.layers.contains(Layer::Laser));
+        assert_eq!(s.apply(Action::Quit).unwrap(), Outcome::Quit);
+    }
+
+    #[test]
+    fn edits_by_pointer_and_keys() {
+        let mut s = session();
+        let free = DVec2::new(0.4, 2.8);
+        assert_eq!(s.apply(Action::DeleteSelected).unwrap(), Outcome::Ignored);
+        assert_eq!(s.apply(Action::AddBox(free)).unwrap(), Outcome::Edited);
+        assert_eq!(s.sim.scenario().obstacles.len(), 3);
+        // A second box on the first is not added.
+        assert_eq!(s.apply(Action::AddCircle(free)).unwrap(), Outcome::Ignored);
+        let before = s.current_scenario().obstacles;
+        s.apply(Action::RotateSelected {
+            counter_clockwise: true,
+        })
+        .unwrap();
+        assert_ne!(s.current_scenario().obstacles, before);
+        assert_eq!(
+            s.apply(Action::RotateAt {
+                at: free,
+                notches: -1.0
+            })
+            .unwrap(),
+            Outcome::Edited
+        );
+        assert_eq!(s.apply(Action::DeleteSelected).unwrap(), Outcome::Edited);
+        assert_eq!(s.sim.scenario().obstacles.len(), 2);
+        // Drag obstacle 1 by the pointer.
+        let c = s.obstacle_center(1).unwrap();
+        assert_eq!(s.apply(Action::PointerDown(c)).unwrap(), Outcome::Done);
+        let to = c + DVec2::new(-0.2, 0.1);
+        assert_eq!(s.apply(Action::PointerMove(to)).unwrap(), Outcome::Edited);
+        assert_eq!(s.apply(Action::PointerUp).unwrap(), Outcome::Done);
+        assert!(s.obstacle_center(1).unwrap().distance(to) < 1e-9);
+        assert_eq!(s.apply(Action::PointerMove(c)).unwrap(), Outcome::Ignored);
+        assert_eq!(s.apply(Action::DeleteAt(to)).unwrap(), Outcome::Edited);
+        assert_eq!(s.sim.scenario().obstacles.len(), 1);
+        assert_eq!(s.apply(Action::DeleteAt(free)).unwrap(), Outcome::Ignored);
+    }
+
+    #[test]
+    fn a_refused_action_reports_and_keeps_the_session() {
+        let mut s = session();
+        let leader = s.sim.robots()[0].position;
+        let before = s.current_scenario();
+        assert!(s.apply(Action::AddBox(leader)).is_err());
+        assert_eq!(s.current_scenario(), before);
+        // The session goes on after the refusal.
+        s.tick(0.0).unwrap();
+        assert_eq!(s.apply(Action::Reset).unwrap(), Outcome::Done);
+    }
+}
