@@ -4,8 +4,8 @@
 //! [`Action::from_key`] (space pause, s step, r reset, q/e rotate, Delete, +/-, Esc quit).
 
 use crate::error::{Error, Result};
-use crate::render::view::View;
-use crate::render::{FieldPath, Renderer};
+use crate::render::scene::Frame;
+use crate::render::screen::Screen;
 use crate::session::{Action, Modifiers, Outcome, Session};
 use crate::sim::scenario::Scenario;
 use glam::DVec2;
@@ -25,15 +25,11 @@ fn wall_ms() -> f64 {
         * 1e3
 }
 
+/// The window with its GPU and screen.
 struct Gpu {
     window: Arc<Window>,
-    surface: wgpu::Surface<'static>,
-    device: wgpu::Device,
-    queue: wgpu::Queue,
-    config: wgpu::SurfaceConfiguration,
-    renderer: Renderer,
-    view: View,
-    force_field: bool,
+    gpu: crate::render::gpu::Gpu,
+    screen: Screen,
     /// The last refusal, shown in the title until the next edit works.
     note: Option<String>,
 }
@@ -54,101 +50,30 @@ impl Gpu {
         let surface = instance
             .create_surface(window.clone())
             .map_err(|e| Error::Gpu(format!("could not create a surface for the window: {e}")))?;
-        let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
-            power_preference: wgpu::PowerPreference::HighPerformance,
-            compatible_surface: Some(&surface),
-            force_fallback_adapter: false,
-            apply_limit_buckets: false,
-        }))
-        .map_err(|e| Error::Gpu(format!("no GPU adapter can draw to this window ({e})")))?;
-        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
-            label: Some("panelnav view"),
-            required_features: wgpu::Features::empty(),
-            required_limits: wgpu::Limits::downlevel_defaults().using_resolution(adapter.limits()),
-            experimental_features: Default::default(),
-            memory_hints: wgpu::MemoryHints::Performance,
-            trace: Default::default(),
-        }))
-        .map_err(|e| Error::Gpu(format!("could not open the GPU device: {e}")))?;
+        let gpu = pollster::block_on(crate::render::gpu::Gpu::new(&instance, Some(&surface)))?;
         let size = window.inner_size();
-        let mut config = surface
-            .get_default_config(&adapter, size.width.max(1), size.height.max(1))
-            .ok_or_else(|| {
-                Error::Gpu("the window surface is not supported by the adapter".into())
-            })?;
-        let caps = surface.get_capabilities(&adapter);
-        if let Some(f) = caps.formats.iter().copied().find(|f| !f.is_srgb()) {
-            config.format = f;
-        }
-        surface.configure(&device, &config);
-        let path = FieldPath::best_for(adapter.get_downlevel_capabilities().flags);
-        let renderer = Renderer::new(
-            &device,
-            config.format,
-            (config.width, config.height),
-            1,
-            path,
-            crate::render::particle_pass::particles_supported(&adapter, path),
-        );
+        let path = gpu.path;
+        let screen = Screen::new(&gpu, surface, (size.width, size.height), 1, path)?;
         Ok(Gpu {
             window,
-            surface,
-            device,
-            queue,
-            renderer,
-            view: View::fit(DVec2::ZERO, DVec2::ONE, config.width, config.height, 0.02),
-            config,
-            force_field: true,
+            gpu,
+            screen,
             note: None,
         })
     }
 
     fn resize(&mut self, width: u32, height: u32) {
-        self.config.width = width.max(1);
-        self.config.height = height.max(1);
-        self.surface.configure(&self.device, &self.config);
-        self.renderer
-            .resize(&self.device, (self.config.width, self.config.height));
-        self.force_field = true;
+        self.screen.resize(&self.gpu.device, (width, height));
     }
 
     fn draw(&mut self, session: &mut Session) -> Result<()> {
         let flow_changed = session.tick(wall_ms())?;
-        let sc = session.sim.scenario();
-        self.view = View::fit(
-            sc.arena.min.0,
-            sc.arena.max.0,
-            self.config.width,
-            self.config.height,
-            0.02,
-        );
-        let frame = crate::render::scene::Frame::from_simulation(&session.sim, session.predicted());
-        let redraw = flow_changed || std::mem::take(&mut self.force_field);
-        self.renderer.update(
-            &self.device,
-            &self.queue,
-            &frame,
-            &self.view,
-            &session.layers,
-            redraw,
-        );
-        let texture = match self.surface.get_current_texture() {
-            wgpu::CurrentSurfaceTexture::Success(t)
-            | wgpu::CurrentSurfaceTexture::Suboptimal(t) => t,
-            _ => {
-                self.surface.configure(&self.device, &self.config);
-                self.force_field = true;
-                return Ok(());
-            }
-        };
-        let target = texture.texture.create_view(&Default::default());
-        let mut encoder = self.device.create_command_encoder(&Default::default());
-        self.renderer.render(&mut encoder, &target);
-        self.queue.submit([encoder.finish()]);
-        self.queue.present(texture);
+        let frame = Frame::from_simulation(&session.sim, session.predicted());
+        self.screen
+            .draw(&self.gpu, &frame, &session.layers, flow_changed);
         self.window.set_title(&format!(
             "panelnav: {} - t = {:.1} s, {} re-plans, {}{}",
-            sc.name,
+            session.sim.scenario().name,
             session.sim.time_s(),
             session.sim.events.len(),
             session.status_text(),
@@ -202,7 +127,7 @@ impl Viewer {
     fn cursor_world(&self) -> Option<DVec2> {
         self.gpu
             .as_ref()
-            .map(|g| g.view.world_from_pixel(self.cursor_px))
+            .map(|g| g.screen.view.world_from_pixel(self.cursor_px))
     }
 }
 

@@ -1,6 +1,17 @@
-// The page glue: load the wasm, start the demo, wire the side panel to the exported API, keep the
-// scene in the URL, and turn any failure into a visible message. Simulation and rendering live in Rust.
-import init, * as pn from "./pkg/panelnav.js";
+// The page glue: load the wasm, start the demo (one `App`), wire the side panel to its methods,
+// keep the scene in the URL, and turn any failure into a visible message. Simulation and
+// rendering live in Rust.
+import init, { App } from "./pkg/panelnav.js";
+
+// The running app; `pn` holds its methods under the names `window.panelnav` offers.
+let app = null;
+const METHODS = [
+  "load_preset", "load_scenario_json", "scenario_json", "set_param", "set_paused", "is_paused",
+  "step_once", "reset", "set_steps_per_frame", "legend", "set_layer", "toggle_layer",
+  "trajectories_csv", "plot_data", "field_at", "gpu_bytes", "predicted_path",
+  "obstacle_screen_position", "status", "recover",
+];
+const pn = {};
 
 const $ = (id) => document.getElementById(id);
 const banner = (text) => { const el = $("error"); el.textContent = text; el.hidden = false; };
@@ -8,8 +19,15 @@ const note = (text) => { $("dragnote").textContent = text; };
 window.addEventListener("error", (e) => banner(`panelnav error: ${e.message}`));
 window.addEventListener("unhandledrejection", (e) => banner(`panelnav error: ${e.reason}`));
 
+// Call an app method; a refusal shows in the note line. A call that crashed (a Rust panic
+// surfaces as a WebAssembly.RuntimeError) is recovered from at once: the app restarts from the
+// last scene that worked and the note says what failed.
 const call = (f, ...args) => {
-  try { f(...args); note(""); return true; } catch (err) { note(String(err?.message ?? err)); return false; }
+  try { f(...args); note(""); return true; } catch (err) {
+    const recovered = err instanceof WebAssembly.RuntimeError ? app?.recover() : undefined;
+    note(recovered ?? String(err?.message ?? err));
+    return false;
+  }
 };
 
 // --- scene <-> URL -------------------------------------------------------------------------
@@ -111,7 +129,9 @@ function download(name, blob) {
 async function main() {
   await init({ module_or_path: new URL("./pkg/panelnav_bg.wasm", import.meta.url) });
   const preset = new URLSearchParams(location.search).get("preset") ?? undefined;
-  await pn.start(preset);
+  app = await App.start(preset);
+  for (const name of METHODS) pn[name] = (...args) => app[name](...args);
+  pn.preset_names = () => App.preset_names();
   $("loading").hidden = true;
   const shared = sceneFromUrl();
   if (shared && !call(pn.load_scenario_json, shared)) banner(`the scene in this link could not be loaded: ${$("dragnote").textContent}`);
@@ -147,7 +167,14 @@ async function main() {
     e.target.setAttribute("aria-expanded", String(!collapsed));
   });
   $("legend-toggle").addEventListener("change", (e) => { $("legend").hidden = !e.target.checked; });
-  setInterval(() => { $("play").textContent = pn.is_paused() ? "Play" : "Pause"; drawPlot(); drawLegend(); }, 400);
+  setInterval(() => {
+    try {
+      const st = JSON.parse(pn.status());
+      $("play").textContent = st.paused ? "Play" : "Pause";
+      if ([...$("speed").options].some((o) => Number(o.value) === st.steps_per_frame)) $("speed").value = String(st.steps_per_frame);
+      drawPlot(); drawLegend();
+    } catch (err) { note(app?.recover() ?? String(err?.message ?? err)); }
+  }, 400);
   drawLegend();
   refreshInputs();
   saveToUrl();

@@ -1,6 +1,7 @@
 //! Native headless rendering: an adapter without a window (lavapipe in CI), render to a
 //! texture, read it back, write PNG.
 
+use super::gpu::Gpu;
 use super::scene::{Frame, Layer, Layers};
 use super::view::View;
 use super::{FieldPath, Renderer};
@@ -101,42 +102,15 @@ impl HeadlessGpu {
         // display only prints noise.
         desc.backends = wgpu::Backends::from_env().unwrap_or(wgpu::Backends::PRIMARY);
         let instance = wgpu::Instance::new(desc);
-        let adapter = instance
-            .request_adapter(&wgpu::RequestAdapterOptions {
-                power_preference: wgpu::PowerPreference::HighPerformance,
-                compatible_surface: None,
-                force_fallback_adapter: false,
-                apply_limit_buckets: false,
-            })
-            .await
-            .map_err(|e| {
-                Error::Gpu(format!(
-                    "no GPU adapter found ({e}); for a software Vulkan adapter install \
-                     `mesa-vulkan-drivers libvulkan1` (Debian/Ubuntu)"
-                ))
-            })?;
-        let info = adapter.get_info();
-        let (device, queue) = adapter
-            .request_device(&wgpu::DeviceDescriptor {
-                label: Some("panelnav headless"),
-                required_features: wgpu::Features::empty(),
-                required_limits: wgpu::Limits::downlevel_defaults()
-                    .using_resolution(adapter.limits()),
-                experimental_features: Default::default(),
-                memory_hints: wgpu::MemoryHints::Performance,
-                trace: Default::default(),
-            })
-            .await
-            .map_err(|e| Error::Gpu(format!("could not open a device on {}: {e}", info.name)))?;
-        // Report validation errors through error scopes (see `render`) rather than panicking.
-        device.on_uncaptured_error(std::sync::Arc::new(|e| log::error!("wgpu: {e}")));
+        // Validation errors are reported through error scopes (see `render`), others logged.
+        let gpu = Gpu::new(&instance, None).await?;
         Ok(HeadlessGpu {
-            device,
-            queue,
-            adapter: format!("{} ({:?}, {:?})", info.name, info.backend, info.device_type),
-            is_software: info.device_type == wgpu::DeviceType::Cpu,
-            best_path: FieldPath::best_for(adapter.get_downlevel_capabilities().flags),
-            wgpu_adapter: adapter,
+            adapter: gpu.describe(),
+            is_software: gpu.is_software(),
+            best_path: gpu.path,
+            device: gpu.device,
+            queue: gpu.queue,
+            wgpu_adapter: gpu.adapter,
         })
     }
 
@@ -235,13 +209,25 @@ impl HeadlessGpu {
     ) -> Result<Image> {
         let view = frame_view(frame, width, height);
         let mut renderer = self.renderer(width, height, path)?;
-        renderer.update(&self.device, &self.queue, frame, &view, layers, true);
-        let target = target_texture(&self.device, width, height);
-        let mut encoder = self.device.create_command_encoder(&Default::default());
-        if layers.contains(Layer::Particles) {
+        // Particles first run the warm-up steps on the field of this frame.
+        let warm = layers.contains(Layer::Particles);
+        if warm {
+            renderer.update(&self.device, &self.queue, frame, &view, layers, true);
+            let mut encoder = self.device.create_command_encoder(&Default::default());
             renderer.step_particles(&mut encoder, PARTICLE_WARMUP_STEPS.saturating_sub(1));
+            self.queue.submit([encoder.finish()]);
         }
-        renderer.render(&mut encoder, &target.create_view(&Default::default()));
+        let target = target_texture(&self.device, width, height);
+        renderer.draw(
+            &self.device,
+            &self.queue,
+            frame,
+            &view,
+            layers,
+            !warm,
+            &target.create_view(&Default::default()),
+        );
+        let encoder = self.device.create_command_encoder(&Default::default());
         let rgba = self.read_texture(encoder, &target, 4, |row| row.to_vec())?;
         Ok(Image {
             width,
@@ -294,7 +280,10 @@ impl HeadlessGpu {
         let slice = buffer.slice(..);
         let (tx, rx) = std::sync::mpsc::channel();
         slice.map_async(wgpu::MapMode::Read, move |r| {
-            let _ = tx.send(r);
+            // The receiver waits below; it is only gone if this function already returned.
+            if tx.send(r).is_err() {
+                log::warn!("readback finished after its caller gave up");
+            }
         });
         self.device
             .poll(wgpu::PollType::Wait {
@@ -362,7 +351,7 @@ pub fn frame_view(frame: &Frame, width: u32, height: u32) -> View {
 
 /// The view of `arena` (min, max) that headless frames use: the arena with a 2 % margin.
 pub fn arena_view(arena: (glam::DVec2, glam::DVec2), width: u32, height: u32) -> View {
-    View::fit(arena.0, arena.1, width, height, 0.02)
+    View::of_arena(arena, width, height)
 }
 
 /// Render the simulation's current state on the first adapter found (`path`: the adapter's

@@ -8,12 +8,14 @@
 //! (obstacles, contours and panels, laser, robots, trails, target).
 
 pub mod field_pass;
+pub mod gpu;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod headless;
 pub mod overlay_pass;
 pub mod particle_pass;
 mod pipeline;
 pub mod scene;
+pub mod screen;
 pub mod view;
 
 pub use field_pass::FieldPath;
@@ -93,6 +95,26 @@ impl Renderer {
         }
         let verts = scene::overlay(frame, view, layers);
         self.overlay.update(device, queue, &verts, view);
+    }
+
+    /// The one draw path (page, window, headless): upload `frame` seen through `view` with
+    /// `layers` (re-evaluating the field when `flow_changed`), record it drawing into `target`
+    /// and submit it.
+    #[allow(clippy::too_many_arguments)]
+    pub fn draw(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        frame: &Frame,
+        view: &View,
+        layers: &Layers,
+        flow_changed: bool,
+        target: &wgpu::TextureView,
+    ) {
+        self.update(device, queue, frame, view, layers, flow_changed);
+        let mut encoder = device.create_command_encoder(&Default::default());
+        self.render(&mut encoder, target);
+        queue.submit([encoder.finish()]);
     }
 
     /// Record the frame into `encoder`, drawing into `target`.

@@ -2,6 +2,9 @@
 
 use glam::DVec2;
 
+/// Margin around the arena in every view (fraction of its larger side).
+pub const ARENA_MARGIN: f64 = 0.02;
+
 /// Maps a world rectangle onto a viewport of `width_px` x `height_px`, letterboxed so that
 /// one metre is the same number of pixels in x and y. Pixel (0, 0) is the top-left corner.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -33,6 +36,11 @@ impl View {
             width_px: width_px.max(1),
             height_px: height_px.max(1),
         }
+    }
+
+    /// The view every front-end uses: the arena `(min, max)` with a [`ARENA_MARGIN`] margin.
+    pub fn of_arena(arena: (DVec2, DVec2), width_px: u32, height_px: u32) -> View {
+        View::fit(arena.0, arena.1, width_px, height_px, ARENA_MARGIN)
     }
 
     /// Metres per pixel.

@@ -4,6 +4,8 @@
 
 pub mod action;
 pub mod layers;
+pub mod readout;
+pub mod slot;
 
 use crate::error::{Error, Result};
 use crate::sim::scenario::Scenario;
@@ -352,20 +354,18 @@ fn json_path_mut<'a>(
 
 /// Trajectories of the run so far as CSV (`time_s, x0, y0, theta0, ...`).
 pub fn trajectories_csv(sim: &Simulation) -> String {
-    use std::fmt::Write as _;
     let mut out = String::from("time_s");
     for i in 0..sim.robots().len() {
-        let _ = write!(out, ",x{i},y{i},theta{i},v{i},w{i}");
+        out.push_str(&format!(",x{i},y{i},theta{i},v{i},w{i}"));
     }
     out.push('\n');
     for rec in &sim.log {
-        let _ = write!(out, "{:.3}", rec.time_s);
+        out.push_str(&format!("{:.3}", rec.time_s));
         for (p, c) in rec.poses.iter().zip(&rec.commands) {
-            let _ = write!(
-                out,
+            out.push_str(&format!(
                 ",{:.6},{:.6},{:.6},{:.6},{:.6}",
                 p[0], p[1], p[2], c[0], c[1]
-            );
+            ));
         }
         out.push('\n');
     }

@@ -222,6 +222,24 @@ try {
   const banner2 = await page.$eval("#error", (e) => (e.hidden ? "" : e.textContent));
   check(!banner2, `no error banner after the soak${banner2 ? `: ${banner2}` : ""}`);
 
+  // Bad input never wedges the page: a panel length of 1e-300 typed into its field is refused
+  // (or, should it crash, recovered from), the refusal is shown, and the simulation goes on.
+  const panelLength = '[data-path="flow.panel_length"]';
+  await page.fill(panelLength, "1e-300");
+  await page.dispatchEvent(panelLength, "change");
+  await page.waitForTimeout(300);
+  const refusal = await page.textContent("#dragnote");
+  check(refusal.includes("panel_length"), `a panel length of 1e-300 is refused with a reason (${refusal})`);
+  const simTime = async () => parseFloat(await page.textContent("#simtime"));
+  const tRefused = await simTime();
+  await page.waitForTimeout(1000);
+  const tLater = await simTime();
+  check(tLater > tRefused, `the simulation goes on after the refusal (${tRefused} -> ${tLater} s)`);
+  const calls = await page.evaluate(() => { window.panelnav.set_paused(false); return JSON.parse(window.panelnav.status()).status; });
+  check(calls !== undefined, `later calls answer (status: ${calls})`);
+  const value = await page.inputValue(panelLength);
+  check(value !== "1e-300", `the field shows the panel length in use again (${value})`);
+
   // Drag re-plans in dense known-map scenes (measured and reported, not asserted): the
   // "Last solve" read-out after each step of a drag of obstacle 0.
   await page.evaluate(() => window.panelnav.set_param("sensor.known_map", "true"));

@@ -1,0 +1,213 @@
+//! The canvas's pointer, wheel and click events and the page's keys, turned into session
+//! actions (keys through the one key map, [`Action::from_key`]), and the animation loop.
+
+use super::dom::{self, now_ms, report, set_text, show_error};
+use super::shared::Shared;
+use crate::render::scene::Frame;
+use crate::session::readout::Readout;
+use crate::session::{Action, Modifiers};
+use glam::DVec2;
+use std::cell::RefCell;
+use std::rc::Rc;
+use wasm_bindgen::JsCast;
+use wasm_bindgen::prelude::*;
+
+/// World point under a mouse event on the canvas.
+fn world_at(shared: &Shared, view: &crate::render::view::View, e: &web_sys::MouseEvent) -> DVec2 {
+    let css = DVec2::new(e.offset_x() as f64, e.offset_y() as f64);
+    view.world_from_pixel(css * shared.pixels_per_css())
+}
+
+fn listen<E: JsCast + 'static>(
+    target: &web_sys::EventTarget,
+    name: &'static str,
+    shared: &Rc<Shared>,
+    f: impl Fn(&Shared, E) + 'static,
+) -> Result<(), JsValue> {
+    let shared = shared.clone();
+    let cb = Closure::<dyn FnMut(web_sys::Event)>::new(move |e: web_sys::Event| {
+        if let Ok(e) = e.dyn_into::<E>() {
+            f(&shared, e);
+        }
+    });
+    target.add_event_listener_with_callback(name, cb.as_ref().unchecked_ref())?;
+    cb.forget();
+    Ok(())
+}
+
+/// Apply the action `make` builds from the world point of a mouse event; reports the outcome
+/// and returns whether the action applied.
+fn act_at(
+    shared: &Shared,
+    what: &'static str,
+    e: &web_sys::MouseEvent,
+    make: impl FnOnce(DVec2) -> Action,
+) -> bool {
+    let applied = shared.with(what, |p| {
+        let action = make(world_at(p.shared, &p.screen.view, e));
+        let result = p.session.apply(action);
+        report(&result);
+        result.is_ok_and(|o| o != crate::session::Outcome::Ignored)
+    });
+    applied.unwrap_or(false)
+}
+
+/// Listen to the canvas and the page's keys.
+pub fn install(shared: &Rc<Shared>) -> Result<(), JsValue> {
+    let canvas = shared.canvas.clone();
+    let target: &web_sys::EventTarget = canvas.as_ref();
+    listen(
+        target,
+        "pointerdown",
+        shared,
+        |s, e: web_sys::PointerEvent| {
+            if act_at(s, "pointerdown", &e, Action::PointerDown) {
+                if let Err(err) = s.canvas.set_pointer_capture(e.pointer_id()) {
+                    log::warn!("pointer capture: {err:?}");
+                }
+                e.prevent_default();
+            }
+        },
+    )?;
+    listen(
+        target,
+        "pointermove",
+        shared,
+        |s, e: web_sys::PointerEvent| {
+            act_at(s, "pointermove", &e, Action::PointerMove);
+        },
+    )?;
+    for name in ["pointerup", "pointercancel"] {
+        listen(target, name, shared, |s, _e: web_sys::PointerEvent| {
+            if let Err(e) = s.with("pointerup", |p| p.session.apply(Action::PointerUp)) {
+                log::warn!("pointer up: {e:?}");
+            }
+        })?;
+    }
+    // Wheel over an obstacle rotates it (5 degrees a notch).
+    listen(target, "wheel", shared, |s, e: web_sys::WheelEvent| {
+        let notches = e.delta_y().signum();
+        if act_at(s, "wheel", &e, |at| Action::RotateAt { at, notches }) {
+            e.prevent_default();
+        }
+    })?;
+    // Double-click on free space adds a box (with shift: a circle).
+    listen(target, "dblclick", shared, |s, e: web_sys::MouseEvent| {
+        let circle = e.shift_key();
+        act_at(s, "dblclick", &e, |at| {
+            if circle {
+                Action::AddCircle(at)
+            } else {
+                Action::AddBox(at)
+            }
+        });
+    })?;
+    // Right-click on an obstacle deletes it.
+    listen(
+        target,
+        "contextmenu",
+        shared,
+        |s, e: web_sys::MouseEvent| {
+            if act_at(s, "contextmenu", &e, Action::DeleteAt) {
+                e.prevent_default();
+            }
+        },
+    )?;
+    let win = dom::window()?;
+    listen(
+        win.as_ref(),
+        "keydown",
+        shared,
+        |s, e: web_sys::KeyboardEvent| {
+            // Typing into the side panel's fields is not a command.
+            let typing = e
+                .target()
+                .and_then(|t| t.dyn_into::<web_sys::Element>().ok())
+                .is_some_and(|el| {
+                    matches!(el.tag_name().as_str(), "INPUT" | "SELECT" | "TEXTAREA")
+                });
+            let modifiers = Modifiers {
+                shift: e.shift_key(),
+                ctrl: e.ctrl_key(),
+                alt: e.alt_key(),
+                meta: e.meta_key(),
+            };
+            if typing {
+                return;
+            }
+            if let Some(action) = Action::from_key(&e.key(), modifiers)
+                && let Err(err) = s.with("keydown", |p| report(&p.session.apply(action)))
+            {
+                log::warn!("key: {err:?}");
+            }
+        },
+    )?;
+    Ok(())
+}
+
+/// Draw one frame: advance the session, render, update the read-outs.
+fn frame(shared: &Shared) {
+    let result = shared.with("frame", |p| {
+        let t = now_ms();
+        let (last, _) = p.shared.frame_times.get();
+        p.shared.frame_times.set((t, t - last));
+        p.shared.fit_canvas(p.screen);
+        let flow_changed = match p.session.tick(t) {
+            Ok(changed) => changed,
+            Err(e) => {
+                show_error(&format!("simulation error: {e}"));
+                p.session.paused = true;
+                false
+            }
+        };
+        let frame = Frame::from_simulation(&p.session.sim, p.session.predicted());
+        p.screen
+            .draw(&p.shared.gpu, &frame, &p.session.layers, flow_changed);
+        update_dom(p.shared, &Readout::of(p.session), t - last);
+    });
+    if let Err(e) = result {
+        log::debug!("frame skipped: {e:?}");
+    }
+}
+
+fn update_dom(shared: &Shared, r: &Readout, frame_ms: f64) {
+    set_text("backend", shared.gpu.backend_name());
+    set_text("fieldpath", shared.path.name());
+    set_text("replans", &r.replans.to_string());
+    set_text("simtime", &r.sim_time_text());
+    set_text("panels", &r.panels.to_string());
+    set_text("solvems", &r.solve_text());
+    set_text("framems", &format!("{frame_ms:.1} ms"));
+    set_text("status", r.status);
+}
+
+/// The animation-frame closure, shared so that it can re-schedule itself.
+type FrameCallback = Rc<RefCell<Option<Closure<dyn FnMut()>>>>;
+
+fn request_frame(f: &Closure<dyn FnMut()>) -> Result<(), JsValue> {
+    dom::window()?.request_animation_frame(f.as_ref().unchecked_ref())?;
+    Ok(())
+}
+
+/// Start the animation loop. Each frame schedules the next before drawing, so a frame that
+/// fails does not stop the loop.
+pub fn animate(shared: &Rc<Shared>) -> Result<(), JsValue> {
+    let tick: FrameCallback = Rc::new(RefCell::new(None));
+    let next = tick.clone();
+    let shared = shared.clone();
+    *tick.borrow_mut() = Some(Closure::new(move || {
+        let scheduled = match next.try_borrow() {
+            Ok(f) => f.as_ref().map(request_frame),
+            Err(_) => None,
+        };
+        if let Some(Err(e)) = scheduled {
+            show_error(&format!("animation stopped: {e:?}"));
+        }
+        frame(&shared);
+    }));
+    // The closure holds `next`, a handle on itself: the loop lives as long as the page.
+    if let Some(f) = tick.borrow().as_ref() {
+        request_frame(f)?;
+    }
+    Ok(())
+}

@@ -1,0 +1,217 @@
+//! The page's state and the guard every call goes through. A call takes the session and the
+//! screen out of their slots and puts them back when it returns. A panic in wasm aborts the
+//! call where it is (no unwinding), so it would leave them taken: the panic hook records what
+//! failed, and the next call rebuilds whatever is missing (the session from the last scene that
+//! worked, the screen on the same canvas) instead of answering "busy" for ever.
+
+use super::dom::{self, now_ms, set_text, show_error};
+use crate::render::FieldPath;
+use crate::render::gpu::Gpu;
+use crate::render::screen::Screen;
+use crate::session::Session;
+use crate::session::slot::Slot;
+use crate::sim::scenario::Scenario;
+use std::cell::{Cell, RefCell};
+use wasm_bindgen::prelude::*;
+
+thread_local! {
+    /// What the call in progress does (for the panic message).
+    static CALL: RefCell<String> = const { RefCell::new(String::new()) };
+    /// The message of a panic that aborted a call, until the next call recovers from it.
+    static PANIC: RefCell<Option<String>> = const { RefCell::new(None) };
+}
+
+/// Record a panic (from the panic hook): the next call recovers.
+pub fn record_panic(info: &std::panic::PanicHookInfo<'_>) {
+    let call = CALL.with(|c| c.try_borrow().map(|c| c.clone()).unwrap_or_default());
+    let message = if call.is_empty() {
+        format!("{info}")
+    } else {
+        format!("{call} failed: {info}")
+    };
+    PANIC.with(|p| {
+        if let Ok(mut p) = p.try_borrow_mut() {
+            *p = Some(message);
+        }
+    });
+}
+
+fn set_call(what: &str) {
+    CALL.with(|c| {
+        if let Ok(mut c) = c.try_borrow_mut() {
+            c.clear();
+            c.push_str(what);
+        }
+    });
+}
+
+fn take_panic() -> Option<String> {
+    PANIC.with(|p| p.try_borrow_mut().ok().and_then(|mut p| p.take()))
+}
+
+/// Everything the page's calls share.
+pub struct Shared {
+    /// The GPU.
+    pub gpu: Gpu,
+    /// The instance the canvas surface comes from.
+    pub instance: wgpu::Instance,
+    /// The canvas `#view`.
+    pub canvas: web_sys::HtmlCanvasElement,
+    /// The field is evaluated at `1 / divisor` of the canvas resolution.
+    pub divisor: u32,
+    /// The field path.
+    pub path: FieldPath,
+    session: Slot<Session>,
+    screen: Slot<Screen>,
+    last_good: RefCell<Option<Scenario>>,
+    /// Wall time of the last frame (ms) and the time between the last two (ms).
+    pub frame_times: Cell<(f64, f64)>,
+}
+
+/// What a call may touch.
+pub struct Parts<'a> {
+    /// The session.
+    pub session: &'a mut Session,
+    /// The canvas and its renderer.
+    pub screen: &'a mut Screen,
+    /// The rest.
+    pub shared: &'a Shared,
+}
+
+impl Shared {
+    /// The shared state of a started page.
+    pub fn new(
+        gpu: Gpu,
+        instance: wgpu::Instance,
+        canvas: web_sys::HtmlCanvasElement,
+        divisor: u32,
+        session: Session,
+        screen: Screen,
+    ) -> Shared {
+        let scenario = session.current_scenario();
+        Shared {
+            path: gpu.path,
+            gpu,
+            instance,
+            canvas,
+            divisor,
+            session: Slot::new(session),
+            screen: Slot::new(screen),
+            last_good: RefCell::new(Some(scenario)),
+            frame_times: Cell::new((now_ms(), 0.0)),
+        }
+    }
+
+    /// Run `f` on the session and the screen; `what` names the call in a panic message. After
+    /// the call the scene is remembered as the last that worked. Fails only when another call
+    /// is in progress (an event during a call) or when recovery from a panic failed.
+    pub fn with<R>(
+        &self,
+        what: &str,
+        f: impl FnOnce(Parts<'_>) -> R,
+    ) -> Result<R, JsValue> {
+        self.recover();
+        let Some(mut session) = self.session.take() else {
+            return Err(JsValue::from_str("the demo is busy"));
+        };
+        let Some(mut screen) = self.screen.take() else {
+            self.session.put(session);
+            return Err(JsValue::from_str("the demo is busy"));
+        };
+        set_call(what);
+        let r = f(Parts {
+            session: &mut session,
+            screen: &mut screen,
+            shared: self,
+        });
+        set_call("");
+        if what != "frame"
+            && let Ok(mut last) = self.last_good.try_borrow_mut()
+        {
+            *last = Some(session.current_scenario());
+        }
+        self.session.put(session);
+        self.screen.put(screen);
+        Ok(r)
+    }
+
+    /// After a panic: rebuild what the aborted call left taken and say so in the note line.
+    /// Returns the panic's message, if there was one.
+    pub fn recover(&self) -> Option<String> {
+        let message = take_panic()?;
+        let mut restored = Vec::new();
+        if self.session.is_empty() {
+            match self.rebuild_session() {
+                Ok(s) => {
+                    self.session.put(Box::new(s));
+                    restored.push("restarted from the last scene that worked");
+                }
+                Err(e) => show_error(&format!("{message}; could not restart: {e}")),
+            }
+        }
+        if self.screen.is_empty() {
+            match self.rebuild_screen() {
+                Ok(s) => {
+                    self.screen.put(Box::new(s));
+                    restored.push("the renderer was set up again");
+                }
+                Err(e) => show_error(&format!(
+                    "{message}; the renderer could not be set up again ({e}): reload the page \
+                     (the scene is kept in the address bar)"
+                )),
+            }
+        }
+        let note = if restored.is_empty() {
+            message.clone()
+        } else {
+            format!("{message}; {}", restored.join(", "))
+        };
+        log::error!("{note}");
+        set_text("dragnote", &note);
+        Some(note)
+    }
+
+    fn rebuild_session(&self) -> crate::Result<Session> {
+        let scenario = self
+            .last_good
+            .try_borrow()
+            .ok()
+            .and_then(|s| s.clone())
+            .ok_or_else(|| crate::Error::InvalidArgument("no scene to restart from".into()))?;
+        Session::new(scenario, Some(now_ms))
+    }
+
+    fn rebuild_screen(&self) -> Result<Screen, String> {
+        let surface = self
+            .instance
+            .create_surface(wgpu::SurfaceTarget::Canvas(self.canvas.clone()))
+            .map_err(|e| e.to_string())?;
+        let size = (self.canvas.width(), self.canvas.height());
+        Screen::new(&self.gpu, surface, size, self.divisor, self.path).map_err(|e| e.to_string())
+    }
+
+    /// Match the canvas's backing store to its CSS size times the device pixel ratio.
+    pub fn fit_canvas(&self, screen: &mut Screen) {
+        let dpr = dom::window()
+            .map(|w| w.device_pixel_ratio())
+            .unwrap_or(1.0)
+            .max(0.5);
+        let css = |v: i32| ((v as f64) * dpr).round().max(1.0) as u32;
+        let max = self.gpu.device.limits().max_texture_dimension_2d;
+        let w = css(self.canvas.client_width()).min(max);
+        let h = css(self.canvas.client_height()).min(max);
+        if (w, h) != screen.size() {
+            self.canvas.set_width(w);
+            self.canvas.set_height(h);
+            screen.resize(&self.gpu.device, (w, h));
+        }
+    }
+
+    /// Canvas backing pixels per CSS pixel, in x and y.
+    pub fn pixels_per_css(&self) -> glam::DVec2 {
+        glam::DVec2::new(
+            self.canvas.width() as f64 / self.canvas.client_width().max(1) as f64,
+            self.canvas.height() as f64 / self.canvas.client_height().max(1) as f64,
+        )
+    }
+}
