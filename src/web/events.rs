@@ -13,9 +13,8 @@ use wasm_bindgen::JsCast;
 use wasm_bindgen::prelude::*;
 
 /// World point under a mouse event on the canvas.
-fn world_at(shared: &Shared, view: &crate::render::view::View, e: &web_sys::MouseEvent) -> DVec2 {
-    let css = DVec2::new(e.offset_x() as f64, e.offset_y() as f64);
-    view.world_from_pixel(css * shared.pixels_per_css())
+fn world_at(shared: &Shared, e: &web_sys::MouseEvent) -> DVec2 {
+    shared.world_from_css(DVec2::new(e.offset_x() as f64, e.offset_y() as f64))
 }
 
 fn listen<E: JsCast + 'static>(
@@ -43,9 +42,9 @@ fn act_at(
     e: &web_sys::MouseEvent,
     make: impl FnOnce(DVec2) -> Action,
 ) -> bool {
-    let applied = shared.with(what, |p| {
-        let action = make(world_at(p.shared, &p.screen.view, e));
-        let result = p.session.apply(action);
+    let action = make(world_at(shared, e));
+    let applied = shared.with_session(what, |s| {
+        let result = s.apply(action);
         report(&result);
         result.is_ok_and(|o| o != crate::session::Outcome::Ignored)
     });
@@ -79,7 +78,7 @@ pub fn install(shared: &Rc<Shared>) -> Result<(), JsValue> {
     )?;
     for name in ["pointerup", "pointercancel"] {
         listen(target, name, shared, |s, _e: web_sys::PointerEvent| {
-            if let Err(e) = s.with("pointerup", |p| p.session.apply(Action::PointerUp)) {
+            if let Err(e) = s.with_session("pointerup", |s| s.apply(Action::PointerUp)) {
                 log::warn!("pointer up: {e:?}");
             }
         })?;
@@ -136,7 +135,7 @@ pub fn install(shared: &Rc<Shared>) -> Result<(), JsValue> {
                 return;
             }
             if let Some(action) = Action::from_key(&e.key(), modifiers)
-                && let Err(err) = s.with("keydown", |p| report(&p.session.apply(action)))
+                && let Err(err) = s.with_session("keydown", |s| report(&s.apply(action)))
             {
                 log::warn!("key: {err:?}");
             }
@@ -152,6 +151,7 @@ fn frame(shared: &Shared) {
         let (last, _) = p.shared.frame_times.get();
         p.shared.frame_times.set((t, t - last));
         p.shared.fit_canvas(p.screen);
+        p.shared.apply_pending(p.screen);
         let flow_changed = match p.session.tick(t) {
             Ok(changed) => changed,
             Err(e) => {
@@ -163,6 +163,7 @@ fn frame(shared: &Shared) {
         let frame = Frame::from_simulation(&p.session.sim, p.session.predicted());
         p.screen
             .draw(&p.shared.gpu, &frame, &p.session.layers, flow_changed);
+        p.shared.set_view(p.screen.view);
         update_dom(p.shared, &Readout::of(p.session), t - last);
     });
     if let Err(e) = result {

@@ -128,20 +128,17 @@ impl App {
     /// Replace the scene; on success the field is redrawn and the particles start afresh.
     fn load_scene(&self, what: &'static str, sc: Scenario) -> Result<(), JsValue> {
         self.shared
-            .with(what, |p| {
-                p.session.load(sc)?;
-                p.screen.redraw_field();
-                p.screen.renderer.reset_particles();
-                Ok(())
-            })?
-            .map_err(js_err)
+            .with_session(what, |s| s.load(sc))?
+            .map_err(js_err)?;
+        self.shared.redraw(true);
+        Ok(())
     }
 
     /// The current scenario (initial poses, obstacles as edited) as JSON.
     pub fn scenario_json(&self, pretty: bool) -> Result<String, JsValue> {
         self.shared
-            .with("scenario_json", |p| {
-                let sc = p.session.current_scenario();
+            .with_session("scenario_json", |s| {
+                let sc = s.current_scenario();
                 if pretty {
                     Ok(sc.to_json())
                 } else {
@@ -155,17 +152,15 @@ impl App {
     /// `formation.distances[0][2]`) to a JSON value, and restart. Refused values keep the scene.
     pub fn set_param(&self, path: &str, value: &str) -> Result<(), JsValue> {
         let what = format!("set_param({path}, {value})");
+        self.shared.redraw(false);
         self.shared
-            .with(&what, |p| {
-                p.screen.redraw_field();
-                p.session.set_param(path, value)
-            })?
+            .with_session(&what, |s| s.set_param(path, value))?
             .map_err(js_err)
     }
 
     fn act(&self, what: &'static str, action: Action) -> Result<(), JsValue> {
         self.shared
-            .with(what, |p| p.session.apply(action).map(|_| ()))?
+            .with_session(what, |s| s.apply(action).map(|_| ()))?
             .map_err(js_err)
     }
 
@@ -177,7 +172,7 @@ impl App {
     /// Whether the simulation is paused.
     pub fn is_paused(&self) -> bool {
         self.shared
-            .with("is_paused", |p| p.session.paused)
+            .with_session("is_paused", |s| s.paused)
             .unwrap_or(false)
     }
 
@@ -199,14 +194,14 @@ impl App {
     /// Switch a render layer on or off.
     pub fn set_layer(&self, name: &str, on: bool) -> Result<(), JsValue> {
         self.shared
-            .with("set_layer", |p| p.session.layers.set(name, on))?
+            .with_session("set_layer", |s| s.layers.set(name, on))?
             .map_err(js_err)
     }
 
     /// Status and metrics as JSON (see [`Readout`]).
     pub fn status(&self) -> Result<String, JsValue> {
         self.shared
-            .with("status", |p| readout::to_json(&Readout::of(p.session)))?
+            .with_session("status", |s| readout::to_json(&Readout::of(s)))?
             .map_err(js_err)
     }
 
@@ -227,8 +222,8 @@ impl App {
 
     /// Trajectories of the run so far as CSV.
     pub fn trajectories_csv(&self) -> Result<String, JsValue> {
-        self.shared.with("trajectories_csv", |p| {
-            crate::session::trajectories_csv(&p.session.sim)
+        self.shared.with_session("trajectories_csv", |s| {
+            crate::session::trajectories_csv(&s.sim)
         })
     }
 
@@ -237,19 +232,16 @@ impl App {
     /// most 600 samples.
     pub fn plot_data(&self) -> Result<String, JsValue> {
         self.shared
-            .with("plot_data", |p| {
-                readout::to_json(&PlotData::of(&p.session.sim))
-            })?
+            .with_session("plot_data", |s| readout::to_json(&PlotData::of(&s.sim)))?
             .map_err(js_err)
     }
 
     /// `[x, y, u, v, psi]` of the flow under a CSS-pixel position on the canvas.
     pub fn field_at(&self, css_x: f64, css_y: f64) -> Option<Vec<f64>> {
+        let w = self.shared.world_from_css(DVec2::new(css_x, css_y));
         self.shared
-            .with("field_at", |p| {
-                let px = DVec2::new(css_x, css_y) * p.shared.pixels_per_css();
-                let w = p.screen.view.world_from_pixel(px);
-                let (v, psi) = p.session.sim.flow().eval(w);
+            .with_session("field_at", |s| {
+                let (v, psi) = s.sim.flow().eval(w);
                 vec![w.x, w.y, v.x, v.y, psi]
             })
             .ok()
@@ -258,17 +250,13 @@ impl App {
     /// CSS-pixel position (relative to the canvas) of obstacle `k`'s centre, for tests and
     /// tours.
     pub fn obstacle_screen_position(&self, k: usize) -> Option<Vec<f64>> {
-        self.shared
-            .with("obstacle_screen_position", |p| {
-                let px = p
-                    .screen
-                    .view
-                    .pixel_from_world(p.session.obstacle_center(k)?);
-                let css = px / p.shared.pixels_per_css();
-                Some(vec![css.x, css.y])
-            })
+        let center = self
+            .shared
+            .with_session("obstacle_screen_position", |s| s.obstacle_center(k))
             .ok()
-            .flatten()
+            .flatten()?;
+        let css = self.shared.css_from_world(center);
+        Some(vec![css.x, css.y])
     }
 
     /// Bytes held by the renderer's growable GPU buffers (for leak checks).
@@ -280,12 +268,8 @@ impl App {
 
     /// The leader's predicted path as a flat `[x0, y0, x1, y1, ...]` list (m).
     pub fn predicted_path(&self) -> Result<Vec<f64>, JsValue> {
-        self.shared.with("predicted_path", |p| {
-            p.session
-                .predicted()
-                .iter()
-                .flat_map(|q| [q.x, q.y])
-                .collect()
+        self.shared.with_session("predicted_path", |s| {
+            s.predicted().iter().flat_map(|q| [q.x, q.y]).collect()
         })
     }
 

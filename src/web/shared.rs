@@ -8,9 +8,11 @@ use super::dom::{self, now_ms, set_text, show_error};
 use crate::render::FieldPath;
 use crate::render::gpu::Gpu;
 use crate::render::screen::Screen;
+use crate::render::view::View;
 use crate::session::Session;
 use crate::session::slot::Slot;
 use crate::sim::scenario::Scenario;
+use glam::DVec2;
 use std::cell::{Cell, RefCell};
 use wasm_bindgen::prelude::*;
 
@@ -66,6 +68,10 @@ pub struct Shared {
     last_good: RefCell<Option<Scenario>>,
     /// Wall time of the last frame (ms) and the time between the last two (ms).
     pub frame_times: Cell<(f64, f64)>,
+    /// The next frame re-evaluates the field (`.0`) and restarts the particles (`.1`).
+    pending: Cell<(bool, bool)>,
+    /// The view of the last frame.
+    view: Cell<View>,
 }
 
 /// What a call may touch.
@@ -99,17 +105,15 @@ impl Shared {
             screen: Slot::new(screen),
             last_good: RefCell::new(Some(scenario)),
             frame_times: Cell::new((now_ms(), 0.0)),
+            pending: Cell::new((false, false)),
+            view: Cell::new(View::of_arena((DVec2::ZERO, DVec2::ONE), 1, 1)),
         }
     }
 
     /// Run `f` on the session and the screen; `what` names the call in a panic message. After
     /// the call the scene is remembered as the last that worked. Fails only when another call
     /// is in progress (an event during a call) or when recovery from a panic failed.
-    pub fn with<R>(
-        &self,
-        what: &str,
-        f: impl FnOnce(Parts<'_>) -> R,
-    ) -> Result<R, JsValue> {
+    pub fn with<R>(&self, what: &str, f: impl FnOnce(Parts<'_>) -> R) -> Result<R, JsValue> {
         self.recover();
         let Some(mut session) = self.session.take() else {
             return Err(JsValue::from_str("the demo is busy"));
@@ -135,6 +139,45 @@ impl Shared {
         Ok(r)
     }
 
+    /// Run `f` on the session only (the screen stays put, so a panic in `f` cannot cost the
+    /// renderer); otherwise as [`Shared::with`].
+    pub fn with_session<R>(
+        &self,
+        what: &str,
+        f: impl FnOnce(&mut Session) -> R,
+    ) -> Result<R, JsValue> {
+        self.recover();
+        let Some(mut session) = self.session.take() else {
+            return Err(JsValue::from_str("the demo is busy"));
+        };
+        set_call(what);
+        let r = f(&mut session);
+        set_call("");
+        if let Ok(mut last) = self.last_good.try_borrow_mut() {
+            *last = Some(session.current_scenario());
+        }
+        self.session.put(session);
+        Ok(r)
+    }
+
+    /// Have the next frame re-evaluate the field and, with `restart_particles`, park the
+    /// particles so that they spawn afresh (after another scene was loaded).
+    pub fn redraw(&self, restart_particles: bool) {
+        let (_, restart) = self.pending.get();
+        self.pending.set((true, restart || restart_particles));
+    }
+
+    /// Apply what [`Shared::redraw`] asked for to `screen`.
+    pub fn apply_pending(&self, screen: &mut Screen) {
+        let (field, particles) = self.pending.replace((false, false));
+        if field {
+            screen.redraw_field();
+        }
+        if particles {
+            screen.renderer.reset_particles();
+        }
+    }
+
     /// After a panic: rebuild what the aborted call left taken and say so in the note line.
     /// Returns the panic's message, if there was one.
     pub fn recover(&self) -> Option<String> {
@@ -144,6 +187,7 @@ impl Shared {
             match self.rebuild_session() {
                 Ok(s) => {
                     self.session.put(Box::new(s));
+                    self.redraw(true);
                     restored.push("restarted from the last scene that worked");
                 }
                 Err(e) => show_error(&format!("{message}; could not restart: {e}")),
@@ -207,9 +251,26 @@ impl Shared {
         }
     }
 
+    /// Remember the view of the frame just drawn (pointer events and probes map through it).
+    pub fn set_view(&self, view: View) {
+        self.view.set(view);
+    }
+
+    /// The world point under a CSS-pixel position on the canvas.
+    pub fn world_from_css(&self, css: DVec2) -> DVec2 {
+        self.view
+            .get()
+            .world_from_pixel(css * self.pixels_per_css())
+    }
+
+    /// The CSS-pixel position on the canvas of a world point.
+    pub fn css_from_world(&self, p: DVec2) -> DVec2 {
+        self.view.get().pixel_from_world(p) / self.pixels_per_css()
+    }
+
     /// Canvas backing pixels per CSS pixel, in x and y.
-    pub fn pixels_per_css(&self) -> glam::DVec2 {
-        glam::DVec2::new(
+    pub fn pixels_per_css(&self) -> DVec2 {
+        DVec2::new(
             self.canvas.width() as f64 / self.canvas.client_width().max(1) as f64,
             self.canvas.height() as f64 / self.canvas.client_height().max(1) as f64,
         )
