@@ -7,6 +7,7 @@ pub mod angle;
 pub mod arena;
 pub mod point;
 pub mod shape;
+pub mod triangulate;
 
 pub use angle::wrap_angle;
 pub use arena::Arena;

@@ -235,11 +235,6 @@ impl FieldPass {
         );
     }
 
-    /// Which path fills the field.
-    pub fn path(&self) -> FieldPath {
-        self.path
-    }
-
     /// Resize the field texture (marks the field for re-evaluation).
     pub fn resize(&mut self, device: &wgpu::Device, size: (u32, u32)) {
         if size != self.size {

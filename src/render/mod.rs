@@ -8,14 +8,19 @@
 //! (obstacles, contours and panels, laser, robots, trails, target).
 
 pub mod field_pass;
+pub mod frame;
 pub mod gpu;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod headless;
+pub mod legend;
+pub mod overlay;
 pub mod overlay_pass;
+pub mod pack;
 pub mod particle_pass;
 mod pipeline;
 pub mod scene;
 pub mod screen;
+pub mod trail_image;
 pub mod view;
 
 pub use field_pass::FieldPath;

@@ -11,6 +11,7 @@
 use super::field_pass::{ELEMENT_TEXTURE_WIDTH, FieldPass, FieldPath};
 use super::pipeline::{self, storage_entry, texture_entry, uniform_entry};
 use super::scene::{self, Frame, Layer, Layers};
+use super::trail_image::TrailImage;
 use super::view::View;
 use bytemuck::{Pod, Zeroable};
 
@@ -18,8 +19,6 @@ use bytemuck::{Pod, Zeroable};
 pub const PARTICLE_STATE_WIDTH: u32 = 64;
 /// Format of the particle state textures.
 pub const STATE_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
-/// Format of the trail images (8-bit is plenty for a fading intensity and blends everywhere).
-const TRAIL_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 /// Distance a particle moves per step at the reference speed (px).
 pub const STEP_PX_AT_REFERENCE_SPEED: f64 = 1.6;
 /// Largest distance a particle moves per step (px); the sink's core is much faster.
@@ -28,14 +27,6 @@ pub const MAX_STEP_PX: f64 = 8.0;
 pub const SINK_CAPTURE_PX: f64 = 6.0;
 /// Chance per step that a particle is respawned elsewhere (mean life: 200 steps).
 const RESPAWN_PROBABILITY: f32 = 1.0 / 200.0;
-/// Trail intensity kept per step.
-const TRAIL_FADE: f32 = 0.93;
-/// Intensity of a new segment.
-const SEGMENT_INTENSITY: f32 = 0.8;
-/// Half width of a segment (px).
-const SEGMENT_HALF_WIDTH_PX: f32 = 0.8;
-/// Trail colour (sRGB), a warm white that stands apart from the white isolines.
-const TRAIL_TINT: [f32; 3] = [1.0, 0.93, 0.78];
 /// Parked particles wait here (see `PARTICLE_PARKED` in the shader) and spawn on the first step.
 const PARKED_M: f32 = 1e9;
 
@@ -85,15 +76,6 @@ struct ParticleUniforms {
     sizes: [f32; 4],
 }
 
-#[repr(C)]
-#[derive(Clone, Copy, Pod, Zeroable)]
-struct TrailUniforms {
-    clip_from_world: [f32; 4],
-    target_px: [f32; 4],
-    tint: [f32; 4],
-    particles: [f32; 4],
-}
-
 /// The particle pass: GPU advection plus trail images.
 pub struct ParticlePass {
     path: FieldPath,
@@ -109,24 +91,13 @@ pub struct ParticlePass {
     step_binds: Option<[wgpu::BindGroup; 2]>,
     bound_version: Option<u64>,
     current_state: usize,
-    fade_pipeline: wgpu::RenderPipeline,
-    segment_pipeline: wgpu::RenderPipeline,
-    blit_pipeline: wgpu::RenderPipeline,
-    trail_layout: wgpu::BindGroupLayout,
-    trail_uniforms: wgpu::Buffer,
-    trails: [wgpu::Texture; 2],
-    trail_views: [wgpu::TextureView; 2],
-    /// `trail_binds[i]` reads trail image `i`; `segment_binds[i]` reads state `i`.
-    trail_binds: [wgpu::BindGroup; 2],
-    segment_binds: [wgpu::BindGroup; 2],
-    current_trail: usize,
-    size: (u32, u32),
-    decode_srgb: bool,
+    /// The fading image the particles draw their steps into.
+    trails: TrailImage,
     needs_reset: bool,
-    clear_trails: bool,
     last_view: Option<View>,
     active: bool,
-    steps: u64,
+    /// Whether a step has been drawn into the trail image since the pass was made.
+    stepped: bool,
     in_use: u32,
 }
 
@@ -143,37 +114,9 @@ fn state_textures(device: &wgpu::Device, path: FieldPath) -> [wgpu::Texture; 2] 
     [0, 1].map(|_| pipeline::texture_2d(device, "particle state", size, STATE_FORMAT, usage))
 }
 
-fn trail_textures(device: &wgpu::Device, size: (u32, u32)) -> [wgpu::Texture; 2] {
-    let usage = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING;
-    [0, 1].map(|_| pipeline::texture_2d(device, "particle trails", size, TRAIL_FORMAT, usage))
-}
-
-fn views(textures: &[wgpu::Texture; 2]) -> [wgpu::TextureView; 2] {
+/// Views of a ping-pong pair of textures.
+pub(super) fn views(textures: &[wgpu::Texture; 2]) -> [wgpu::TextureView; 2] {
     [0, 1].map(|i| textures[i].create_view(&Default::default()))
-}
-
-fn bind_source(
-    device: &wgpu::Device,
-    layout: &wgpu::BindGroupLayout,
-    uniforms: &wgpu::Buffer,
-    views: &[wgpu::TextureView; 2],
-) -> [wgpu::BindGroup; 2] {
-    [0, 1].map(|i| {
-        device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("particle trails"),
-            layout,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: uniforms.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: wgpu::BindingResource::TextureView(&views[i]),
-                },
-            ],
-        })
-    })
 }
 
 impl ParticlePass {
@@ -239,60 +182,9 @@ impl ParticlePass {
             std::mem::size_of::<ParticleUniforms>(),
         );
         let sampler = pipeline::linear_clamp_sampler(device, "particle field");
-        let trail_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("particle trails"),
-            entries: &[
-                uniform_entry(0, wgpu::ShaderStages::VERTEX_FRAGMENT),
-                texture_entry(1, false, wgpu::ShaderStages::VERTEX_FRAGMENT),
-            ],
-        });
-        let source = pipeline::with_fullscreen(include_str!("../../shaders/trails.wgsl"));
-        let module = pipeline::shader(device, "trails", &source);
-        let trail = |label: &str, vs: &str, fs: &str, fmt, blend| {
-            pipeline::render_pipeline(device, label, &module, &trail_layout, vs, fs, fmt, blend)
-        };
-        let max_blend = wgpu::BlendComponent {
-            src_factor: wgpu::BlendFactor::One,
-            dst_factor: wgpu::BlendFactor::One,
-            operation: wgpu::BlendOperation::Max,
-        };
-        let fade_pipeline = trail("trail fade", "vs_fullscreen", "fs_fade", TRAIL_FORMAT, None);
-        let segment_pipeline = trail(
-            "trail segments",
-            "vs_segment",
-            "fs_segment",
-            TRAIL_FORMAT,
-            Some(wgpu::BlendState {
-                color: max_blend,
-                alpha: max_blend,
-            }),
-        );
-        let screen = wgpu::BlendComponent {
-            src_factor: wgpu::BlendFactor::One,
-            dst_factor: wgpu::BlendFactor::OneMinusSrc,
-            operation: wgpu::BlendOperation::Add,
-        };
-        let blit_pipeline = trail(
-            "trail blit",
-            "vs_fullscreen",
-            "fs_blit",
-            format,
-            Some(wgpu::BlendState {
-                color: screen,
-                alpha: wgpu::BlendComponent::OVER,
-            }),
-        );
-        let trail_uniforms = pipeline::uniform_buffer(
-            device,
-            "trail uniforms",
-            std::mem::size_of::<TrailUniforms>(),
-        );
         let states = state_textures(device, path);
         let state_views = views(&states);
-        let trails = trail_textures(device, size);
-        let trail_views = views(&trails);
-        let trail_binds = bind_source(device, &trail_layout, &trail_uniforms, &trail_views);
-        let segment_binds = bind_source(device, &trail_layout, &trail_uniforms, &state_views);
+        let trails = TrailImage::new(device, format, size, &state_views);
         ParticlePass {
             path,
             step_render,
@@ -305,63 +197,29 @@ impl ParticlePass {
             step_binds: None,
             bound_version: None,
             current_state: 0,
-            fade_pipeline,
-            segment_pipeline,
-            blit_pipeline,
-            trail_layout,
-            trail_uniforms,
             trails,
-            trail_views,
-            trail_binds,
-            segment_binds,
-            current_trail: 0,
-            size,
-            decode_srgb: format.is_srgb(),
             needs_reset: true,
-            clear_trails: true,
             last_view: None,
             active: false,
-            steps: 0,
+            stepped: false,
             in_use: PARTICLE_COUNT,
         }
     }
 
     /// Follow a resized frame (the trails start again).
     pub fn resize(&mut self, device: &wgpu::Device, size: (u32, u32)) {
-        if size == self.size {
-            return;
-        }
-        self.size = size;
-        self.trails = trail_textures(device, size);
-        self.trail_views = views(&self.trails);
-        self.trail_binds = bind_source(
-            device,
-            &self.trail_layout,
-            &self.trail_uniforms,
-            &self.trail_views,
-        );
-        self.clear_trails = true;
+        self.trails.resize(device, size);
     }
 
     /// Park every particle; they spawn afresh at the next step.
     pub fn reset(&mut self) {
         self.needs_reset = true;
-        self.clear_trails = true;
-    }
-
-    /// Whether the layer is on (set by [`ParticlePass::update`]).
-    pub fn active(&self) -> bool {
-        self.active
+        self.trails.clear();
     }
 
     /// Particles in use at the last update.
     pub fn in_use(&self) -> u32 {
         self.in_use
-    }
-
-    /// Steps taken since creation.
-    pub fn steps(&self) -> u64 {
-        self.steps
     }
 
     /// The texture holding the current particle states (for readback in tests).
@@ -380,7 +238,7 @@ impl ParticlePass {
         field: &FieldPass,
     ) {
         if layers.contains(Layer::Particles) && !self.active {
-            self.clear_trails = true;
+            self.trails.clear();
         }
         self.active = layers.contains(Layer::Particles);
         if !self.active {
@@ -388,7 +246,7 @@ impl ParticlePass {
         }
         if self.last_view != Some(*view) {
             self.last_view = Some(*view);
-            self.clear_trails = true;
+            self.trails.clear();
         }
         if std::mem::take(&mut self.needs_reset) {
             let parked = vec![[PARKED_M; 4]; PARTICLE_COUNT as usize];
@@ -442,23 +300,7 @@ impl ParticlePass {
             ],
         };
         queue.write_buffer(&self.step_uniforms, 0, bytemuck::bytes_of(&u));
-        let t = TrailUniforms {
-            clip_from_world: view.clip_from_world(),
-            target_px: [
-                self.size.0 as f32,
-                self.size.1 as f32,
-                SEGMENT_HALF_WIDTH_PX,
-                TRAIL_FADE,
-            ],
-            tint: [
-                TRAIL_TINT[0],
-                TRAIL_TINT[1],
-                TRAIL_TINT[2],
-                f32::from(u8::from(self.decode_srgb)),
-            ],
-            particles: [PARTICLE_STATE_WIDTH as f32, SEGMENT_INTENSITY, 0.0, 0.0],
-        };
-        queue.write_buffer(&self.trail_uniforms, 0, bytemuck::bytes_of(&t));
+        self.trails.update(queue, view);
         // The field and element textures are replaced on resize and growth: bind them afresh then.
         if self.bound_version == Some(field.textures_version()) {
             return;
@@ -527,30 +369,14 @@ impl ParticlePass {
             pass.draw(0..3, 0..1);
         }
         self.current_state = to;
-        self.steps += 1;
-
-        let (previous, next) = (self.current_trail, 1 - self.current_trail);
-        let clear = std::mem::take(&mut self.clear_trails);
-        let mut pass = pipeline::clear_pass(encoder, "particle trails", &self.trail_views[next]);
-        if !clear {
-            pass.set_pipeline(&self.fade_pipeline);
-            pass.set_bind_group(0, &self.trail_binds[previous], &[]);
-            pass.draw(0..3, 0..1);
-        }
-        pass.set_pipeline(&self.segment_pipeline);
-        pass.set_bind_group(0, &self.segment_binds[to], &[]);
-        // Particles at and beyond `in_use` are parked (see the shader): no need to draw them.
-        pass.draw(0..6 * self.in_use, 0..1);
-        drop(pass);
-        self.current_trail = next;
+        self.stepped = true;
+        self.trails.draw_step(encoder, to, self.in_use);
     }
 
     /// Screen-blend the trails over the frame in an open render pass.
     pub fn render(&self, pass: &mut wgpu::RenderPass<'_>) {
-        if self.active && self.steps > 0 {
-            pass.set_pipeline(&self.blit_pipeline);
-            pass.set_bind_group(0, &self.trail_binds[self.current_trail], &[]);
-            pass.draw(0..3, 0..1);
+        if self.active && self.stepped {
+            self.trails.render(pass);
         }
     }
 }
