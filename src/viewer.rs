@@ -66,8 +66,15 @@ impl Gpu {
         self.screen.resize(&self.gpu.device, (width, height));
     }
 
-    fn draw(&mut self, session: &mut Session) -> Result<()> {
-        let flow_changed = session.tick(wall_ms())?;
+    /// Advance and draw one frame. A simulation error pauses the run and shows in the title
+    /// (the window stays open, as on the page).
+    fn draw(&mut self, session: &mut Session) {
+        let flow_changed = session.tick(wall_ms()).unwrap_or_else(|e| {
+            log::warn!("simulation error: {e}");
+            self.note = Some(format!("simulation error: {e}"));
+            session.paused = true;
+            false
+        });
         let frame = Frame::from_simulation(&session.sim, session.predicted());
         self.screen
             .draw(&self.gpu, &frame, &session.layers, flow_changed);
@@ -79,10 +86,9 @@ impl Gpu {
             session.status_text(),
             self.note
                 .as_deref()
-                .map(|n| format!(" - refused: {n}"))
+                .map(|n| format!(" - {n}"))
                 .unwrap_or_default()
         ));
-        Ok(())
     }
 }
 
@@ -118,7 +124,7 @@ impl Viewer {
             Err(e) => {
                 log::warn!("refused: {e}");
                 if let Some(gpu) = &mut self.gpu {
-                    gpu.note = Some(e.to_string());
+                    gpu.note = Some(format!("refused: {e}"));
                 }
             }
         }
@@ -163,10 +169,7 @@ impl ApplicationHandler for Viewer {
             WindowEvent::CloseRequested => event_loop.exit(),
             WindowEvent::Resized(size) => gpu.resize(size.width, size.height),
             WindowEvent::RedrawRequested => {
-                if let Err(e) = gpu.draw(&mut self.session) {
-                    self.fail(event_loop, e);
-                    return;
-                }
+                gpu.draw(&mut self.session);
                 gpu.window.request_redraw();
             }
             WindowEvent::ModifiersChanged(m) => {
