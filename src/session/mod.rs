@@ -3,6 +3,7 @@
 //! the same; it owns no GPU or window state.
 
 pub mod action;
+pub mod guard;
 pub mod layers;
 pub mod readout;
 pub mod slot;

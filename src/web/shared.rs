@@ -10,45 +10,15 @@ use crate::render::gpu::Gpu;
 use crate::render::screen::Screen;
 use crate::render::view::View;
 use crate::session::Session;
+use crate::session::guard::{self, GuardedSession, set_call, take_panic};
 use crate::session::slot::Slot;
-use crate::sim::scenario::Scenario;
 use glam::DVec2;
-use std::cell::{Cell, RefCell};
+use std::cell::Cell;
 use wasm_bindgen::prelude::*;
-
-thread_local! {
-    /// What the call in progress does (for the panic message).
-    static CALL: RefCell<String> = const { RefCell::new(String::new()) };
-    /// The message of a panic that aborted a call, until the next call recovers from it.
-    static PANIC: RefCell<Option<String>> = const { RefCell::new(None) };
-}
 
 /// Record a panic (from the panic hook): the next call recovers.
 pub fn record_panic(info: &std::panic::PanicHookInfo<'_>) {
-    let call = CALL.with(|c| c.try_borrow().map(|c| c.clone()).unwrap_or_default());
-    let message = if call.is_empty() {
-        format!("{info}")
-    } else {
-        format!("{call} failed: {info}")
-    };
-    PANIC.with(|p| {
-        if let Ok(mut p) = p.try_borrow_mut() {
-            *p = Some(message);
-        }
-    });
-}
-
-fn set_call(what: &str) {
-    CALL.with(|c| {
-        if let Ok(mut c) = c.try_borrow_mut() {
-            c.clear();
-            c.push_str(what);
-        }
-    });
-}
-
-fn take_panic() -> Option<String> {
-    PANIC.with(|p| p.try_borrow_mut().ok().and_then(|mut p| p.take()))
+    guard::record_panic(&info.to_string());
 }
 
 /// Everything the page's calls share.
@@ -63,9 +33,8 @@ pub struct Shared {
     pub divisor: u32,
     /// The field path.
     pub path: FieldPath,
-    session: Slot<Session>,
+    session: GuardedSession,
     screen: Slot<Screen>,
-    last_good: RefCell<Option<Scenario>>,
     /// Wall time of the last frame (ms) and the time between the last two (ms).
     pub frame_times: Cell<(f64, f64)>,
     /// The next frame re-evaluates the field (`.0`) and restarts the particles (`.1`).
@@ -94,16 +63,14 @@ impl Shared {
         session: Session,
         screen: Screen,
     ) -> Shared {
-        let scenario = session.current_scenario();
         Shared {
             path: gpu.path,
             gpu,
             instance,
             canvas,
             divisor,
-            session: Slot::new(session),
+            session: GuardedSession::new(session, Some(now_ms)),
             screen: Slot::new(screen),
-            last_good: RefCell::new(Some(scenario)),
             frame_times: Cell::new((now_ms(), 0.0)),
             pending: Cell::new((false, false)),
             view: Cell::new(View::of_arena((DVec2::ZERO, DVec2::ONE), 1, 1)),
@@ -119,7 +86,7 @@ impl Shared {
             return Err(JsValue::from_str("the demo is busy"));
         };
         let Some(mut screen) = self.screen.take() else {
-            self.session.put(session);
+            self.session.put(session, false);
             return Err(JsValue::from_str("the demo is busy"));
         };
         set_call(what);
@@ -129,12 +96,7 @@ impl Shared {
             shared: self,
         });
         set_call("");
-        if what != "frame"
-            && let Ok(mut last) = self.last_good.try_borrow_mut()
-        {
-            *last = Some(session.current_scenario());
-        }
-        self.session.put(session);
+        self.session.put(session, what != "frame");
         self.screen.put(screen);
         Ok(r)
     }
@@ -153,10 +115,7 @@ impl Shared {
         set_call(what);
         let r = f(&mut session);
         set_call("");
-        if let Ok(mut last) = self.last_good.try_borrow_mut() {
-            *last = Some(session.current_scenario());
-        }
-        self.session.put(session);
+        self.session.put(session, true);
         Ok(r)
     }
 
@@ -183,15 +142,13 @@ impl Shared {
     pub fn recover(&self) -> Option<String> {
         let message = take_panic()?;
         let mut restored = Vec::new();
-        if self.session.is_empty() {
-            match self.rebuild_session() {
-                Ok(s) => {
-                    self.session.put(Box::new(s));
-                    self.redraw(true);
-                    restored.push("restarted from the last scene that worked");
-                }
-                Err(e) => show_error(&format!("{message}; could not restart: {e}")),
+        match self.session.restore() {
+            Ok(true) => {
+                self.redraw(true);
+                restored.push("restarted from the last scene that worked");
             }
+            Ok(false) => {}
+            Err(e) => show_error(&format!("{message}; could not restart: {e}")),
         }
         if self.screen.is_empty() {
             match self.rebuild_screen() {
@@ -213,16 +170,6 @@ impl Shared {
         log::error!("{note}");
         set_text("dragnote", &note);
         Some(note)
-    }
-
-    fn rebuild_session(&self) -> crate::Result<Session> {
-        let scenario = self
-            .last_good
-            .try_borrow()
-            .ok()
-            .and_then(|s| s.clone())
-            .ok_or_else(|| crate::Error::InvalidArgument("no scene to restart from".into()))?;
-        Session::new(scenario, Some(now_ms))
     }
 
     fn rebuild_screen(&self) -> Result<Screen, String> {
