@@ -292,6 +292,16 @@ mod tests {
             ..none
         };
         assert_eq!(Action::from_key("R", shift), Some(Action::Reset));
+        // The help list names keys the map knows.
+        for (keys, _) in Action::KEYS {
+            let first = keys.split(" / ").next().unwrap();
+            let key = match first {
+                "space" => " ",
+                "Esc" => "Escape",
+                k => k,
+            };
+            assert!(Action::from_key(key, none).is_some(), "{keys}");
+        }
     }
 
     #[test]

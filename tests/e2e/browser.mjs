@@ -1,7 +1,8 @@
 // Browser end-to-end test of the demo in headless Chromium.
 // usage: node browser.mjs URL (webgpu|webgl2) CHROMIUM_PATH
 // Checks: backend reported, canvas not blank, picture changes over time, dragging an obstacle
-// re-plans and changes the picture, no console errors. Exits non-zero with a reason on failure.
+// re-plans and changes the picture, bad input (a panel length of 1e-300) is refused and the page
+// keeps running, no console errors. Exits non-zero with a reason on failure.
 import { chromium } from "playwright-core";
 import { inflateSync } from "node:zlib";
 import { mkdirSync, writeFileSync } from "node:fs";
