@@ -76,9 +76,7 @@ enum Cmd {
         /// Simulate this many seconds first (0 to the scenario's sim.max_time).
         #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
         time: f64,
-        /// Comma-separated layers to draw (default all): speed, streamlines, obstacles,
-        /// contours, laser, robots, trails, target, path.
-        #[arg(long)]
+        #[arg(long, help = panelnav::session::Layers::help())]
         layers: Option<String>,
         /// How the field is evaluated: compute or fragment (default: compute where available).
         #[arg(long)]

@@ -1,15 +1,17 @@
-//! The native window (`panelnav view`): the same session and renderer as the browser demo, in a
-//! winit window. Mouse: drag obstacles. Keys: space pause, s step, r reset, Esc quit.
+//! The native window (`panelnav view`): the same session, actions, keys and renderer as the
+//! browser demo, in a winit window. Mouse: drag an obstacle, the target or (paused) a robot;
+//! wheel rotates, double-click adds a box (shift: a circle), right-click deletes. Keys: see
+//! [`Action::from_key`] (space pause, s step, r reset, q/e rotate, Delete, +/-, Esc quit).
 
 use crate::error::{Error, Result};
-use crate::render::view::View;
-use crate::render::{FieldPath, Renderer};
-use crate::session::Session;
+use crate::render::scene::Frame;
+use crate::render::screen::Screen;
+use crate::session::{Action, Modifiers, Outcome, Session};
 use crate::sim::scenario::Scenario;
 use glam::DVec2;
 use std::sync::Arc;
 use winit::application::ApplicationHandler;
-use winit::event::{ElementState, KeyEvent, MouseButton, WindowEvent};
+use winit::event::{ElementState, KeyEvent, MouseButton, MouseScrollDelta, WindowEvent};
 use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
 use winit::keyboard::{Key, NamedKey};
 use winit::window::{Window, WindowId};
@@ -23,15 +25,13 @@ fn wall_ms() -> f64 {
         * 1e3
 }
 
+/// The window with its GPU and screen.
 struct Gpu {
     window: Arc<Window>,
-    surface: wgpu::Surface<'static>,
-    device: wgpu::Device,
-    queue: wgpu::Queue,
-    config: wgpu::SurfaceConfiguration,
-    renderer: Renderer,
-    view: View,
-    force_field: bool,
+    gpu: crate::render::gpu::Gpu,
+    screen: Screen,
+    /// The last refusal, shown in the title until the next edit works.
+    note: Option<String>,
 }
 
 impl Gpu {
@@ -50,112 +50,58 @@ impl Gpu {
         let surface = instance
             .create_surface(window.clone())
             .map_err(|e| Error::Gpu(format!("could not create a surface for the window: {e}")))?;
-        let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
-            power_preference: wgpu::PowerPreference::HighPerformance,
-            compatible_surface: Some(&surface),
-            force_fallback_adapter: false,
-            apply_limit_buckets: false,
-        }))
-        .map_err(|e| Error::Gpu(format!("no GPU adapter can draw to this window ({e})")))?;
-        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
-            label: Some("panelnav view"),
-            required_features: wgpu::Features::empty(),
-            required_limits: wgpu::Limits::downlevel_defaults().using_resolution(adapter.limits()),
-            experimental_features: Default::default(),
-            memory_hints: wgpu::MemoryHints::Performance,
-            trace: Default::default(),
-        }))
-        .map_err(|e| Error::Gpu(format!("could not open the GPU device: {e}")))?;
+        let gpu = pollster::block_on(crate::render::gpu::Gpu::new(&instance, Some(&surface)))?;
         let size = window.inner_size();
-        let mut config = surface
-            .get_default_config(&adapter, size.width.max(1), size.height.max(1))
-            .ok_or_else(|| {
-                Error::Gpu("the window surface is not supported by the adapter".into())
-            })?;
-        let caps = surface.get_capabilities(&adapter);
-        if let Some(f) = caps.formats.iter().copied().find(|f| !f.is_srgb()) {
-            config.format = f;
-        }
-        surface.configure(&device, &config);
-        let path = FieldPath::best_for(adapter.get_downlevel_capabilities().flags);
-        let renderer = Renderer::new(
-            &device,
-            config.format,
-            (config.width, config.height),
-            1,
-            path,
-            crate::render::particle_pass::particles_supported(&adapter, path),
-        );
+        let path = gpu.path;
+        let screen = Screen::new(&gpu, surface, (size.width, size.height), 1, path)?;
         Ok(Gpu {
             window,
-            surface,
-            device,
-            queue,
-            renderer,
-            view: View::fit(DVec2::ZERO, DVec2::ONE, config.width, config.height, 0.02),
-            config,
-            force_field: true,
+            gpu,
+            screen,
+            note: None,
         })
     }
 
     fn resize(&mut self, width: u32, height: u32) {
-        self.config.width = width.max(1);
-        self.config.height = height.max(1);
-        self.surface.configure(&self.device, &self.config);
-        self.renderer
-            .resize(&self.device, (self.config.width, self.config.height));
-        self.force_field = true;
+        self.screen.resize(&self.gpu.device, (width, height));
     }
 
-    fn draw(&mut self, session: &mut Session) -> Result<()> {
-        let flow_changed = session.tick(wall_ms())?;
-        let sc = session.sim.scenario();
-        self.view = View::fit(
-            sc.arena.min.0,
-            sc.arena.max.0,
-            self.config.width,
-            self.config.height,
-            0.02,
-        );
-        let frame = session.frame();
-        let redraw = flow_changed || std::mem::take(&mut self.force_field);
-        self.renderer.update(
-            &self.device,
-            &self.queue,
-            &frame,
-            &self.view,
-            &session.layers,
-            redraw,
-        );
-        let texture = match self.surface.get_current_texture() {
-            wgpu::CurrentSurfaceTexture::Success(t)
-            | wgpu::CurrentSurfaceTexture::Suboptimal(t) => t,
-            _ => {
-                self.surface.configure(&self.device, &self.config);
-                self.force_field = true;
-                return Ok(());
-            }
-        };
-        let target = texture.texture.create_view(&Default::default());
-        let mut encoder = self.device.create_command_encoder(&Default::default());
-        self.renderer.render(&mut encoder, &target);
-        self.queue.submit([encoder.finish()]);
-        self.queue.present(texture);
+    /// Advance and draw one frame. A simulation error pauses the run and shows in the title
+    /// (the window stays open, as on the page).
+    fn draw(&mut self, session: &mut Session) {
+        let flow_changed = session.tick(wall_ms()).unwrap_or_else(|e| {
+            log::warn!("simulation error: {e}");
+            self.note = Some(format!("simulation error: {e}"));
+            session.paused = true;
+            false
+        });
+        let frame = Frame::from_simulation(&session.sim, session.predicted());
+        self.screen
+            .draw(&self.gpu, &frame, &session.layers, flow_changed);
         self.window.set_title(&format!(
-            "panelnav: {} - t = {:.1} s, {} re-plans, {}",
-            sc.name,
+            "panelnav: {} - t = {:.1} s, {} re-plans, {}{}",
+            session.sim.scenario().name,
             session.sim.time_s(),
             session.sim.events.len(),
-            session.status_text()
+            session.status_text(),
+            self.note
+                .as_deref()
+                .map(|n| format!(" - {n}"))
+                .unwrap_or_default()
         ));
-        Ok(())
     }
 }
+
+/// Two presses closer than this in time (ms) and space (px) make a double-click.
+const DOUBLE_CLICK_MS: f64 = 400.0;
+const DOUBLE_CLICK_PX: f64 = 6.0;
 
 struct Viewer {
     session: Session,
     gpu: Option<Gpu>,
     cursor_px: DVec2,
+    modifiers: Modifiers,
+    last_press: Option<(f64, DVec2)>,
     error: Option<Error>,
 }
 
@@ -163,6 +109,43 @@ impl Viewer {
     fn fail(&mut self, event_loop: &ActiveEventLoop, e: Error) {
         self.error = Some(e);
         event_loop.exit();
+    }
+
+    /// Apply `action`; a refusal is reported (log and title) and the window stays open.
+    fn act(&mut self, event_loop: &ActiveEventLoop, action: Action) {
+        match self.session.apply(action) {
+            Ok(Outcome::Quit) => event_loop.exit(),
+            Ok(Outcome::Ignored) => {}
+            Ok(_) => {
+                if let Some(gpu) = &mut self.gpu {
+                    gpu.note = None;
+                }
+            }
+            Err(e) => {
+                log::warn!("refused: {e}");
+                if let Some(gpu) = &mut self.gpu {
+                    gpu.note = Some(format!("refused: {e}"));
+                }
+            }
+        }
+    }
+
+    fn cursor_world(&self) -> Option<DVec2> {
+        self.gpu
+            .as_ref()
+            .map(|g| g.screen.view.world_from_pixel(self.cursor_px))
+    }
+}
+
+/// The web name of a winit key (as [`Action::from_key`] reads it).
+fn key_name(key: &Key) -> Option<&str> {
+    match key {
+        Key::Character(c) => Some(c.as_str()),
+        Key::Named(NamedKey::Space) => Some(" "),
+        Key::Named(NamedKey::Delete) => Some("Delete"),
+        Key::Named(NamedKey::Backspace) => Some("Backspace"),
+        Key::Named(NamedKey::Escape) => Some("Escape"),
+        _ => None,
     }
 }
 
@@ -186,32 +169,64 @@ impl ApplicationHandler for Viewer {
             WindowEvent::CloseRequested => event_loop.exit(),
             WindowEvent::Resized(size) => gpu.resize(size.width, size.height),
             WindowEvent::RedrawRequested => {
-                if let Err(e) = gpu.draw(&mut self.session) {
-                    self.fail(event_loop, e);
-                    return;
-                }
+                gpu.draw(&mut self.session);
                 gpu.window.request_redraw();
+            }
+            WindowEvent::ModifiersChanged(m) => {
+                let s = m.state();
+                self.modifiers = Modifiers {
+                    shift: s.shift_key(),
+                    ctrl: s.control_key(),
+                    alt: s.alt_key(),
+                    meta: s.super_key(),
+                };
             }
             WindowEvent::CursorMoved { position, .. } => {
                 self.cursor_px = DVec2::new(position.x, position.y);
-                if self.session.dragging() {
-                    let p = gpu.view.world_from_pixel(self.cursor_px);
-                    if let Err(e) = self.session.drag_to(p) {
-                        log::info!("edit refused: {e}");
-                    }
+                if let Some(p) = self.cursor_world() {
+                    self.act(event_loop, Action::PointerMove(p));
                 }
             }
-            WindowEvent::MouseInput {
-                state,
-                button: MouseButton::Left,
-                ..
-            } => match state {
-                ElementState::Pressed => {
-                    let p = gpu.view.world_from_pixel(self.cursor_px);
-                    self.session.begin_drag(p);
+            WindowEvent::MouseInput { state, button, .. } => {
+                let Some(p) = self.cursor_world() else { return };
+                match (button, state) {
+                    (MouseButton::Left, ElementState::Pressed) => {
+                        let now = wall_ms();
+                        let double = self.last_press.is_some_and(|(t, at)| {
+                            now - t < DOUBLE_CLICK_MS
+                                && at.distance(self.cursor_px) < DOUBLE_CLICK_PX
+                        });
+                        self.last_press = Some((now, self.cursor_px));
+                        if double && self.session.pick(p).is_none() {
+                            self.last_press = None;
+                            let add = if self.modifiers.shift {
+                                Action::AddCircle(p)
+                            } else {
+                                Action::AddBox(p)
+                            };
+                            self.act(event_loop, add);
+                        } else {
+                            self.act(event_loop, Action::PointerDown(p));
+                        }
+                    }
+                    (MouseButton::Left, ElementState::Released) => {
+                        self.act(event_loop, Action::PointerUp)
+                    }
+                    (MouseButton::Right, ElementState::Pressed) => {
+                        self.act(event_loop, Action::DeleteAt(p))
+                    }
+                    _ => {}
                 }
-                ElementState::Released => self.session.end_drag(),
-            },
+            }
+            WindowEvent::MouseWheel { delta, .. } => {
+                let notches = match delta {
+                    MouseScrollDelta::LineDelta(_, y) => -f64::from(y),
+                    MouseScrollDelta::PixelDelta(d) => -d.y,
+                };
+                if let Some(at) = self.cursor_world() {
+                    self.act(event_loop, Action::RotateAt { at, notches });
+                }
+            }
             WindowEvent::KeyboardInput {
                 event:
                     KeyEvent {
@@ -221,21 +236,10 @@ impl ApplicationHandler for Viewer {
                     },
                 ..
             } => {
-                let result = match logical_key.as_ref() {
-                    Key::Named(NamedKey::Space) => {
-                        self.session.paused = !self.session.paused;
-                        Ok(())
-                    }
-                    Key::Named(NamedKey::Escape) => {
-                        event_loop.exit();
-                        Ok(())
-                    }
-                    Key::Character("r") => self.session.reset(),
-                    Key::Character("s") if self.session.paused => self.session.single_step(),
-                    _ => Ok(()),
-                };
-                if let Err(e) = result {
-                    self.fail(event_loop, e);
+                if let Some(action) =
+                    key_name(&logical_key).and_then(|k| Action::from_key(k, self.modifiers))
+                {
+                    self.act(event_loop, action);
                 }
             }
             _ => {}
@@ -254,6 +258,8 @@ pub fn run(scenario: Scenario) -> Result<()> {
         session,
         gpu: None,
         cursor_px: DVec2::ZERO,
+        modifiers: Modifiers::default(),
+        last_press: None,
         error: None,
     };
     event_loop

@@ -13,6 +13,7 @@ mod edits;
 pub mod followers;
 pub mod goals;
 pub mod metrics;
+pub mod predicted;
 pub mod presets;
 pub mod random;
 pub mod replanner;
