@@ -233,9 +233,14 @@ try {
   check(refusal.includes("panel_length"), `a panel length of 1e-300 is refused with a reason (${refusal})`);
   const simTime = async () => parseFloat(await page.textContent("#simtime"));
   const tRefused = await simTime();
-  await page.waitForTimeout(1000);
-  const tLater = await simTime();
-  check(tLater > tRefused, `the simulation goes on after the refusal (${tRefused} -> ${tLater} s)`);
+  // Going on, not frozen: the run may also finish meanwhile, wait 2.5 s and restart, so the
+  // time is polled for a change for longer than that pause.
+  let tLater = tRefused;
+  for (let i = 0; i < 24 && tLater === tRefused; i++) {
+    await page.waitForTimeout(250);
+    tLater = await simTime();
+  }
+  check(tLater !== tRefused, `the simulation goes on after the refusal (${tRefused} -> ${tLater} s)`);
   const calls = await page.evaluate(() => { window.panelnav.set_paused(false); return JSON.parse(window.panelnav.status()).status; });
   check(calls !== undefined, `later calls answer (status: ${calls})`);
   const value = await page.inputValue(panelLength);
