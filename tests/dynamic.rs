@@ -60,7 +60,10 @@ fn a_bouncing_obstacle_stays_in_the_arena_and_a_still_one_stays_put() {
         sim.step().expect("step");
         let o = &sim.scenario().obstacles[1];
         for p in o.shape().outline(32) {
-            assert!(p.cmpge(lo - 1e-9).all() && p.cmple(hi + 1e-9).all(), "{p} left the arena");
+            assert!(
+                p.cmpge(lo - 1e-9).all() && p.cmple(hi + 1e-9).all(),
+                "{p} left the arena"
+            );
         }
         moved = moved.max(o.centroid().distance(start));
     }
@@ -81,7 +84,10 @@ fn the_flow_meets_the_moving_wall_condition_in_the_simulation() {
     let wall = flow.wall_motions[0];
     // In the flow's units: the true 0.0175 m/s divided by the speed gain.
     let gain = sim.scenario().control.speed_gain;
-    assert!((wall.velocity_mps.length() * gain - 0.0175).abs() < 1e-9, "{wall:?}");
+    assert!(
+        (wall.velocity_mps.length() * gain - 0.0175).abs() < 1e-9,
+        "{wall:?}"
+    );
     let residual = panelnav::panel::solver::relative_residual(sim.scenario().flow.method, flow);
     assert!(residual < 1e-8, "boundary-condition residual {residual:e}");
 }
@@ -102,5 +108,8 @@ fn a_dragged_moving_obstacle_keeps_moving_from_where_it_was_put() {
     }
     let later = sim.scenario().obstacles[0].centroid();
     assert!(later.x > after_drag.x + 0.01, "{after_drag} -> {later}");
-    assert!((later.y - after_drag.y).abs() < 1e-9, "{after_drag} -> {later}");
+    assert!(
+        (later.y - after_drag.y).abs() < 1e-9,
+        "{after_drag} -> {later}"
+    );
 }

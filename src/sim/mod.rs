@@ -14,6 +14,7 @@ pub mod followers;
 pub mod goals;
 pub mod metrics;
 pub mod motion;
+pub mod predicted;
 pub mod presets;
 pub mod random;
 pub mod replanner;

@@ -1,7 +1,8 @@
 // Browser end-to-end test of the demo in headless Chromium.
 // usage: node browser.mjs URL (webgpu|webgl2) CHROMIUM_PATH
 // Checks: backend reported, canvas not blank, picture changes over time, dragging an obstacle
-// re-plans and changes the picture, no console errors. Exits non-zero with a reason on failure.
+// re-plans and changes the picture, bad input (a panel length of 1e-300) is refused and the page
+// keeps running, no console errors. Exits non-zero with a reason on failure.
 import { chromium } from "playwright-core";
 import { inflateSync } from "node:zlib";
 import { mkdirSync, writeFileSync } from "node:fs";
@@ -221,6 +222,29 @@ try {
   check(heap1 < heap0 + 32e6, `JS heap stays bounded (${(heap0 / 1e6).toFixed(1)} -> ${(heap1 / 1e6).toFixed(1)} MB)`);
   const banner2 = await page.$eval("#error", (e) => (e.hidden ? "" : e.textContent));
   check(!banner2, `no error banner after the soak${banner2 ? `: ${banner2}` : ""}`);
+
+  // Bad input never wedges the page: a panel length of 1e-300 typed into its field is refused
+  // (or, should it crash, recovered from), the refusal is shown, and the simulation goes on.
+  const panelLength = '[data-path="flow.panel_length"]';
+  await page.fill(panelLength, "1e-300");
+  await page.dispatchEvent(panelLength, "change");
+  await page.waitForTimeout(300);
+  const refusal = await page.textContent("#dragnote");
+  check(refusal.includes("panel_length"), `a panel length of 1e-300 is refused with a reason (${refusal})`);
+  const simTime = async () => parseFloat(await page.textContent("#simtime"));
+  const tRefused = await simTime();
+  // Going on, not frozen: the run may also finish meanwhile, wait 2.5 s and restart, so the
+  // time is polled for a change for longer than that pause.
+  let tLater = tRefused;
+  for (let i = 0; i < 24 && tLater === tRefused; i++) {
+    await page.waitForTimeout(250);
+    tLater = await simTime();
+  }
+  check(tLater !== tRefused, `the simulation goes on after the refusal (${tRefused} -> ${tLater} s)`);
+  const calls = await page.evaluate(() => { window.panelnav.set_paused(false); return JSON.parse(window.panelnav.status()).status; });
+  check(calls !== undefined, `later calls answer (status: ${calls})`);
+  const value = await page.inputValue(panelLength);
+  check(value !== "1e-300", `the field shows the panel length in use again (${value})`);
 
   // Drag re-plans in dense known-map scenes (measured and reported, not asserted): the
   // "Last solve" read-out after each step of a drag of obstacle 0.

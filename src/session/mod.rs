@@ -2,11 +2,18 @@
 //! the cached predicted path). Shared by the browser demo and the native window, so both behave
 //! the same; it owns no GPU or window state.
 
+pub mod action;
+pub mod guard;
+pub mod layers;
+pub mod readout;
+pub mod slot;
+
 use crate::error::{Error, Result};
-use crate::render::scene::{self, Frame, Layers};
 use crate::sim::scenario::Scenario;
 use crate::sim::{Clock, PlannerKind, Simulation, Status};
+pub use action::{Action, Modifiers, Outcome};
 use glam::DVec2;
+pub use layers::{Layer, Layers};
 
 /// How far outside an obstacle a press still picks it (m).
 pub const PICK_SLACK_M: f64 = 0.03;
@@ -154,7 +161,7 @@ impl Session {
         let changed = solves != self.flow_version;
         if changed {
             self.flow_version = solves;
-            self.predicted = scene::predicted_path(&self.sim);
+            self.predicted = crate::sim::predicted::predicted_path(&self.sim);
         }
         changed
     }
@@ -162,11 +169,6 @@ impl Session {
     /// The leader's predicted path (the streamline from its position) as last traced.
     pub fn predicted(&self) -> &[DVec2] {
         &self.predicted
-    }
-
-    /// The frame to draw now.
-    pub fn frame(&self) -> Frame {
-        Frame::from_simulation(&self.sim, self.predicted.clone())
     }
 
     /// The obstacle under world point `p`, if any (the closest within [`PICK_SLACK_M`]).
@@ -353,20 +355,18 @@ fn json_path_mut<'a>(
 
 /// Trajectories of the run so far as CSV (`time_s, x0, y0, theta0, ...`).
 pub fn trajectories_csv(sim: &Simulation) -> String {
-    use std::fmt::Write as _;
     let mut out = String::from("time_s");
     for i in 0..sim.robots().len() {
-        let _ = write!(out, ",x{i},y{i},theta{i},v{i},w{i}");
+        out.push_str(&format!(",x{i},y{i},theta{i},v{i},w{i}"));
     }
     out.push('\n');
     for rec in &sim.log {
-        let _ = write!(out, "{:.3}", rec.time_s);
+        out.push_str(&format!("{:.3}", rec.time_s));
         for (p, c) in rec.poses.iter().zip(&rec.commands) {
-            let _ = write!(
-                out,
+            out.push_str(&format!(
                 ",{:.6},{:.6},{:.6},{:.6},{:.6}",
                 p[0], p[1], p[2], c[0], c[1]
-            );
+            ));
         }
         out.push('\n');
     }
