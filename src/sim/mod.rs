@@ -277,7 +277,7 @@ impl Simulation {
                 };
                 (desired, ctl.k_follower, ctl.max_speed)
             };
-            let contacts = self.world.contacts(robot.position);
+            let contacts = self.world.contacts_of(i);
             let mut desired = slide(desired, &contacts, GUARD_RANGE_M, GUARD_MIN_CLEARANCE_M);
             if self.world.has_moving_obstacles() {
                 desired += self.world.evasion_velocity(robot.position);

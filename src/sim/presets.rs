@@ -14,6 +14,7 @@ pub const PRESETS: &[(&str, &str)] = &[
     ("narrow-gap", include_str!("presets/narrow-gap.json")),
     ("crossing", include_str!("presets/crossing.json")),
     ("moving-gate", include_str!("presets/moving-gate.json")),
+    ("swarm-7", include_str!("presets/swarm-7.json")),
 ];
 
 /// Names of all presets.

@@ -153,6 +153,32 @@ impl World {
             .fold(f64::INFINITY, f64::min)
     }
 
+    /// What the guard of robot `i` senses: the surfaces of [`World::contacts`] at its position
+    /// and every other robot body within [`GUARD_RANGE_M`] (`(gap, away)`), so robots never
+    /// drive into each other.
+    pub fn contacts_of(&self, i: usize) -> Vec<(f64, DVec2)> {
+        let p = self.robots[i].position;
+        let mut out = self.contacts(p);
+        let two_radii = 2.0 * self.scenario.robot_radius;
+        for (j, other) in self.robots.iter().enumerate() {
+            if j == i {
+                continue;
+            }
+            let d = p.distance(other.position);
+            let gap = d - two_radii;
+            if gap < GUARD_RANGE_M {
+                // Coincident robots push apart along a fixed, index-ordered direction.
+                let away = (p - other.position).try_normalize().unwrap_or(if i < j {
+                    -DVec2::X
+                } else {
+                    DVec2::X
+                });
+                out.push((gap, away));
+            }
+        }
+        out
+    }
+
     /// Surfaces within the guard range of a robot body at `p`: `(clearance, away)` pairs
     /// against the true obstacles and the arena walls (the robots' short-range sensing).
     pub fn contacts(&self, p: DVec2) -> Vec<(f64, DVec2)> {
