@@ -27,9 +27,20 @@ fn quantile(values: &[f64], q: f64) -> f64 {
     v[((q * (v.len() - 1) as f64).round() as usize).min(v.len() - 1)]
 }
 
+/// Which random scenes `bench nav` runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Scenes {
+    /// [`panelnav::sim::random::random_scenario`]: the paper's arena, 2-6 obstacles.
+    Easy,
+    /// [`panelnav::sim::random::random_hard_scenario`]: traps, thin walls, spurs.
+    Hard,
+    /// [`panelnav::sim::random::random_dynamic_scenario`]: moving obstacles, 1-7 robots.
+    Dynamic,
+}
+
 /// `panelnav bench nav`: random solvable scenarios; the flow planner with each follower law
 /// against the APF baseline.
-pub fn run(count: usize, seed: u64, hard: bool) -> Result<()> {
+pub fn run(count: usize, seed: u64, scenes: Scenes) -> Result<()> {
     if count > MAX_COUNT {
         bail!("--count {count}: at most {MAX_COUNT} scenarios");
     }
@@ -39,7 +50,7 @@ pub fn run(count: usize, seed: u64, hard: bool) -> Result<()> {
             u64::MAX
         );
     }
-    use panelnav::sim::random::{random_hard_scenario, random_scenario};
+    use panelnav::sim::random::{random_dynamic_scenario, random_hard_scenario, random_scenario};
     use panelnav::sim::scenario::FollowerLaw;
     use panelnav::sim::shortest::shortest_path_length;
     let t0 = wall_ms();
@@ -51,10 +62,10 @@ pub fn run(count: usize, seed: u64, hard: bool) -> Result<()> {
     let rows: Vec<(Option<f64>, Vec<NavRun>)> = (0..count as u64)
         .into_par_iter()
         .map(|i| -> Result<_> {
-            let sc = if hard {
-                random_hard_scenario(seed + i)
-            } else {
-                random_scenario(seed + i)
+            let sc = match scenes {
+                Scenes::Easy => random_scenario(seed + i),
+                Scenes::Hard => random_hard_scenario(seed + i),
+                Scenes::Dynamic => random_dynamic_scenario(seed + i),
             };
             let inflated: Vec<Vec<DVec2>> =
                 panel::build_bodies(&sc.shapes(), sc.inflation() * 0.999, 0.05)?
@@ -78,21 +89,24 @@ pub fn run(count: usize, seed: u64, hard: bool) -> Result<()> {
             Ok((shortest, runs))
         })
         .collect::<Result<_>>()?;
-    if hard {
-        println!(
+    match scenes {
+        Scenes::Hard => println!(
             "navigation benchmark: {count} hard random scenes from seed {seed} (4 x 5 m; concave traps, thin walls, wall spurs; 3 robots on even seeds, 5 on odd)"
-        );
-    } else {
-        println!(
+        ),
+        Scenes::Easy => println!(
             "navigation benchmark: {count} random scenarios from seed {seed} (3-robot formation, 2-6 obstacles)"
-        );
+        ),
+        Scenes::Dynamic => println!(
+            "navigation benchmark: {count} random dynamic scenes from seed {seed} (2.4 x 4.4 m; 1-7 robots; 2-5 obstacles, at least one moving at up to half the leader's speed cap)"
+        ),
     }
     println!(
-        "{:>10} {:>8} {:>8} {:>10} {:>6} {:>13} {:>19} {:>21} {:>11}",
+        "{:>10} {:>8} {:>8} {:>10} {:>10} {:>6} {:>13} {:>19} {:>21} {:>11}",
         "planner",
         "whole",
         "leader",
         "collisions",
+        "robot coll",
         "stalls",
         "path/shortest",
         "formation rms p50/p90",
@@ -122,10 +136,13 @@ pub fn run(count: usize, seed: u64, hard: bool) -> Result<()> {
             .collect();
         let clearance: Vec<f64> = runs.iter().map(|r| r.0.summary.min_clearance_m).collect();
         println!(
-            "{name:>10} {:>7.1}% {:>7.1}% {:>10} {:>6} {:>13.3} {:>9.1}/{:>6.1} mm {:>11.1}/{:>6.1} mm {:>11.1}",
+            "{name:>10} {:>7.1}% {:>7.1}% {:>10} {:>10} {:>6} {:>13.3} {:>9.1}/{:>6.1} mm {:>11.1}/{:>6.1} mm {:>11.1}",
             share(&|r| r.summary.reached),
             share(&|r| r.summary.leader_reached),
             runs.iter().map(|r| r.0.summary.collisions).sum::<u32>(),
+            runs.iter()
+                .map(|r| r.0.summary.robot_collisions)
+                .sum::<u32>(),
             runs.iter().filter(|r| r.0.summary.stalled).count(),
             mean(&ratios),
             1e3 * quantile(&formation, 0.5),
@@ -142,7 +159,10 @@ pub fn run(count: usize, seed: u64, hard: bool) -> Result<()> {
         "flow: slot-flow followers (default); flow/paper: eq. (20) followers; apf: APF leader, slot-flow followers"
     );
     println!(
-        "path/shortest: leader path over the visibility-graph shortest path around the inflated obstacles (runs the leader finished); total wall {:.1} s on {} threads",
+        "collisions: robot-obstacle contacts (moving obstacles included); robot coll: robot-robot contacts"
+    );
+    println!(
+        "path/shortest: leader path over the visibility-graph shortest path around the inflated obstacles where they start (runs the leader finished); total wall {:.1} s on {} threads",
         (wall_ms() - t0) / 1e3,
         rayon::current_num_threads()
     );

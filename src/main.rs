@@ -100,8 +100,11 @@ enum Cmd {
         #[arg(long, default_value_t = 0)]
         seed: u64,
         /// Hard scenes (nav): concave traps, thin walls, wall spurs; three and five robots.
-        #[arg(long)]
+        #[arg(long, conflicts_with = "dynamic")]
         hard: bool,
+        /// Dynamic scenes (nav): moving obstacles, one to seven robots.
+        #[arg(long)]
+        dynamic: bool,
         /// Frame size WxH (render).
         #[arg(long, default_value = "1280x720")]
         size: String,
@@ -198,11 +201,19 @@ fn main() -> Result<()> {
             count,
             seed,
             hard,
+            dynamic,
             size,
             json,
         } => match what.as_str() {
             "solve" => bench_solve::run(json)?,
-            "nav" => bench_nav::run(count, seed, hard)?,
+            "nav" => {
+                let scenes = match (hard, dynamic) {
+                    (true, _) => bench_nav::Scenes::Hard,
+                    (_, true) => bench_nav::Scenes::Dynamic,
+                    _ => bench_nav::Scenes::Easy,
+                };
+                bench_nav::run(count, seed, scenes)?
+            }
             "render" => {
                 let (w, h) = cli::parse_image_size(&size)?;
                 bench_render::run(w, h)?

@@ -113,3 +113,30 @@ fn a_dragged_moving_obstacle_keeps_moving_from_where_it_was_put() {
         "{after_drag} -> {later}"
     );
 }
+
+/// Random dynamic scenes (1-7 robots, moving obstacles at up to half the leader's speed cap):
+/// a regression bound on what the planner achieves now, below the target (95 % of the
+/// formations home, no contact of either kind); `panelnav bench nav --dynamic` prints the
+/// figures.
+#[test]
+fn random_dynamic_scenes_leaders_arrive_and_robots_never_touch() {
+    use panelnav::sim::random::random_dynamic_scenario;
+    let count = 30;
+    let summaries: Vec<Summary> = (0..count)
+        .map(|seed| run(random_dynamic_scenario(seed)))
+        .collect();
+    let leaders = summaries.iter().filter(|s| s.leader_reached).count();
+    let whole = summaries.iter().filter(|s| s.reached).count();
+    let contacts: u32 = summaries.iter().map(|s| s.collisions).sum();
+    let robot_contacts: u32 = summaries.iter().map(|s| s.robot_collisions).sum();
+    println!(
+        "{count} dynamic scenes: leaders {leaders}, whole {whole}, obstacle contacts {contacts}, robot contacts {robot_contacts}"
+    );
+    assert_eq!(leaders, count as usize);
+    assert!(
+        whole as f64 >= 0.8 * count as f64,
+        "only {whole} of {count} formations home"
+    );
+    assert_eq!(robot_contacts, 0);
+    assert!(contacts <= 4, "{contacts} obstacle contacts");
+}

@@ -83,6 +83,12 @@ impl Perception {
         self
     }
 
+    /// Switch [`Perception::with_forgetting_seen_through`] on or off (an obstacle began or
+    /// stopped moving).
+    pub fn set_forgetting_seen_through(&mut self, on: bool) {
+        self.forget_seen_through = on;
+    }
+
     /// Points currently remembered (m).
     pub fn points(&self) -> &[DVec2] {
         &self.points

@@ -258,6 +258,11 @@ impl Simulation {
         let follower_flow = self
             .replanner
             .delayed_flow(self.time_s, self.world.scenario.sim.follower_delay);
+        let evasions = if self.world.has_moving_obstacles() {
+            self.world.evasion_velocities()
+        } else {
+            Vec::new()
+        };
         let mut commands = Vec::with_capacity(positions.len());
         for (i, robot) in self.world.robots.iter().enumerate() {
             let (desired, gain, max_speed) = if i == 0 {
@@ -279,8 +284,8 @@ impl Simulation {
             };
             let contacts = self.world.contacts_of(i);
             let mut desired = slide(desired, &contacts, GUARD_RANGE_M, GUARD_MIN_CLEARANCE_M);
-            if self.world.has_moving_obstacles() {
-                desired += self.world.evasion_velocity(robot.position);
+            if let Some(evade) = evasions.get(i) {
+                desired += *evade;
             }
             let mut cmd = steer(robot.theta, desired, gain, max_speed, ctl.max_turn_rate);
             cmd.v_mps = safe_speed(
@@ -291,6 +296,22 @@ impl Simulation {
                 GUARD_RANGE_M,
                 GUARD_MIN_CLEARANCE_M,
             );
+            // A surface closing in from behind: back away from it at once rather than turn
+            // round first (the guard still limits the speed toward what is behind).
+            if let Some(evade) = evasions.get(i) {
+                let backward = -evade.dot(robot.heading());
+                if backward > 0.0 && cmd.v_mps < 1e-9 {
+                    let reverse = safe_speed(
+                        backward.min(ctl.max_speed),
+                        -robot.heading(),
+                        &contacts,
+                        ctl.max_speed,
+                        GUARD_RANGE_M,
+                        GUARD_MIN_CLEARANCE_M,
+                    );
+                    cmd.v_mps = -reverse;
+                }
+            }
             commands.push(cmd);
         }
         let before = self.world.robots[0].position;

@@ -115,13 +115,15 @@ fn wedge_base(seed: u64, robots: usize, leader: DVec2, target: DVec2) -> Scenari
         distances.push((i, j, poses[i].position.distance(poses[j].position)));
         gains.push((i, j, gain));
     };
-    edge(0, 1, 4.0);
-    edge(0, 2, 4.0);
-    edge(1, 2, 1.0);
+    // Each robot to the one ahead of it on its side (the leader for the first row), and the
+    // two of a row to each other; five robots also tie the second row across (as before).
+    for k in 1..robots {
+        edge(k.saturating_sub(2), k, 4.0);
+        if k % 2 == 0 {
+            edge(k - 1, k, 1.0);
+        }
+    }
     if robots == 5 {
-        edge(1, 3, 4.0);
-        edge(2, 4, 4.0);
-        edge(3, 4, 1.0);
         edge(2, 3, 1.0);
     }
     sc.formation.distances = distances;
@@ -275,4 +277,94 @@ fn hard_layout(seed: u64, attempt: u64, robots: usize) -> Option<Scenario> {
     }
     sc.obstacles = obstacles;
     sc.validate().ok().map(|()| sc)
+}
+
+/// Fastest obstacle of a random dynamic scene, as a fraction of the leader's speed cap.
+pub const DYNAMIC_SPEED_FRACTION: f64 = 0.5;
+
+/// A random dynamic scene, a pure function of `seed`: a 2.4 x 4.4 m arena, a wedge of 1 to 7
+/// robots at the bottom, the target at the top, and 2-5 obstacles between them of which at
+/// least one moves (a velocity that reflects off the walls, or a waypoint path there and back,
+/// some of them spinning) no faster than [`DYNAMIC_SPEED_FRACTION`] of the leader's speed cap.
+/// Obstacles start apart as in [`random_scenario`], and clear of the robots and the target.
+pub fn random_dynamic_scenario(seed: u64) -> Scenario {
+    let mut rng = Rng::new(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ 0x5A5A);
+    let robots = 1 + (rng.uniform() * 7.0) as usize;
+    let leader = DVec2::new(rng.range(0.9, 1.5), 1.15);
+    let target = DVec2::new(rng.range(0.4, 2.0), 4.05);
+    let mut sc = wedge_base(seed, robots.min(7), leader, target);
+    sc.name = format!("dynamic-{seed}");
+    sc.obstacles.clear();
+    sc.sim.max_time = 600.0;
+    sc.arena = super::scenario::Arena {
+        min: P2(DVec2::ZERO),
+        max: P2(DVec2::new(2.4, 4.4)),
+    };
+    sc.sensor.cone_deg = 120.0;
+    let cap = sc.control.max_speed * sc.control.leader_speed_fraction.min(1.0);
+    let top_speed = DYNAMIC_SPEED_FRACTION * cap;
+    let clearance = 2.0 * sc.inflation() + 2.0 * sc.robot_radius + 0.05;
+    let count = 2 + (rng.uniform() * 4.0) as usize;
+    let mut placed: Vec<(DVec2, f64)> = Vec::new();
+    let mut tries = 0;
+    while placed.len() < count && tries < 2000 {
+        tries += 1;
+        let r = rng.range(0.08, 0.22);
+        let c = DVec2::new(rng.range(0.25 + r, 2.15 - r), rng.range(1.9 + r, 3.6 - r));
+        let wall_gap = (c.x - r).min(2.4 - c.x - r);
+        if wall_gap < 0.2
+            || placed
+                .iter()
+                .any(|(d, s)| d.distance(c) < r + s + clearance)
+        {
+            continue;
+        }
+        let moving = placed.is_empty() || rng.uniform() < 0.5;
+        placed.push((c, r));
+        let mut obstacle = if rng.uniform() < 0.5 {
+            ObstacleSpec::from_circle(CircleSpec {
+                center: P2(c),
+                radius: r,
+            })
+        } else {
+            let n = 3 + (rng.uniform() * 4.0) as usize;
+            let phase = rng.range(0.0, std::f64::consts::TAU);
+            ObstacleSpec::from_polygon(
+                (0..n)
+                    .map(|k| {
+                        let a = phase + std::f64::consts::TAU * k as f64 / n as f64;
+                        P2(c + r * rng.range(0.7, 1.0) * DVec2::new(a.cos(), a.sin()))
+                    })
+                    .collect(),
+            )
+        };
+        if moving {
+            let speed = rng.range(0.3, 1.0) * top_speed;
+            let heading = rng.range(0.0, std::f64::consts::TAU);
+            let spin = if rng.uniform() < 0.3 {
+                rng.range(-0.2, 0.2)
+            } else {
+                0.0
+            };
+            obstacle.motion = Some(if rng.uniform() < 0.5 {
+                super::motion::MotionSpec {
+                    velocity: Some(P2(DVec2::from_angle(heading) * speed)),
+                    angular_velocity: spin,
+                    ..Default::default()
+                }
+            } else {
+                // There and back along a random chord of the obstacles' band.
+                let end = DVec2::new(rng.range(0.3, 2.1), c.y + rng.range(-0.3, 0.3));
+                super::motion::MotionSpec {
+                    waypoints: Some(vec![P2(end)]),
+                    speed: Some(speed),
+                    mode: Some(super::motion::PathMode::Bounce),
+                    angular_velocity: spin,
+                    ..Default::default()
+                }
+            });
+        }
+        sc.obstacles.push(obstacle);
+    }
+    sc
 }

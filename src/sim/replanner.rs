@@ -30,7 +30,7 @@ pub struct Replanner {
     tracker: ContourTracker,
     /// Latest velocity estimate of each sensed contour, in perception's order (m/s).
     sensed_velocities: Vec<DVec2>,
-    /// Some obstacle of the scenario moves: solve with moving walls.
+    /// Some obstacle moves: solve with moving walls, track the sensed contours.
     moving_world: bool,
     /// The laser's noise stream.
     rng: Rng,
@@ -101,6 +101,14 @@ impl Replanner {
             return Ok(None);
         }
         let world_changed = std::mem::take(&mut self.world_changed);
+        // An obstacle may be set moving (or stopped) mid-run: sense and solve accordingly.
+        let moving = world.has_moving_obstacles();
+        if moving != self.moving_world {
+            self.moving_world = moving;
+            self.perception.set_forgetting_seen_through(moving);
+            self.tracker.clear();
+            self.sensed_velocities.clear();
+        }
         let shapes = if sc.sensor.known_map {
             sc.shapes()
         } else {

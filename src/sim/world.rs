@@ -221,8 +221,8 @@ impl World {
     /// The velocity (m/s) with which a robot body at `p` must move to keep clear of the
     /// moving obstacles that it senses approaching: for each surface within
     /// [`EVASION_RANGE_M`] that moves toward the robot, that approach speed along the surface's
-    /// outward normal, in full inside [`GUARD_RANGE_M`] and fading to none at the evasion
-    /// range (zero in a still world).
+    /// outward normal, from none at the evasion range through the full speed at
+    /// [`GUARD_RANGE_M`] to twice it at contact (zero in a still world).
     pub fn evasion_velocity(&self, p: DVec2) -> DVec2 {
         let r = self.scenario.robot_radius;
         let mut out = DVec2::ZERO;
@@ -251,9 +251,44 @@ impl World {
                 .wall_velocity(closest)
                 .dot(away);
             if approach > 0.0 {
+                // Up to the approach speed at the guard's range, twice it at contact: the gap
+                // opens again instead of holding.
                 let weight = ((EVASION_RANGE_M - clearance) / (EVASION_RANGE_M - GUARD_RANGE_M))
-                    .clamp(0.0, 1.0);
+                    .clamp(0.0, EVASION_RANGE_M / (EVASION_RANGE_M - GUARD_RANGE_M));
                 out += away * approach * weight;
+            }
+        }
+        out
+    }
+
+    /// Every robot's evasive velocity (m/s): its own ([`World::evasion_velocity`]), passed on
+    /// to the robots in its way: a robot within [`GUARD_RANGE_M`] of one that evades toward it
+    /// evades as well, so a moving obstacle pushes a group aside instead of pinning one robot
+    /// against the next. Zero in a still world.
+    pub fn evasion_velocities(&self) -> Vec<DVec2> {
+        let mut out: Vec<DVec2> = self
+            .robots
+            .iter()
+            .map(|r| self.evasion_velocity(r.position))
+            .collect();
+        let two_radii = 2.0 * self.scenario.robot_radius;
+        // A push crosses at most a few robots of a formation.
+        for _ in 0..3 {
+            let before = out.clone();
+            for (i, ri) in self.robots.iter().enumerate() {
+                for (j, rj) in self.robots.iter().enumerate() {
+                    if i == j || ri.position.distance(rj.position) - two_radii >= GUARD_RANGE_M {
+                        continue;
+                    }
+                    let Some(toward_i) = (ri.position - rj.position).try_normalize() else {
+                        continue;
+                    };
+                    let push = before[j].dot(toward_i);
+                    let own = out[i].dot(toward_i);
+                    if push > own {
+                        out[i] += toward_i * (push - own);
+                    }
+                }
             }
         }
         out
