@@ -21,6 +21,7 @@ pub mod replanner;
 pub mod scenario;
 pub mod shortest;
 pub mod stall;
+pub mod wedge;
 pub mod window;
 pub mod world;
 
