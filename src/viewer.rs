@@ -1,6 +1,8 @@
 //! The native window (`panelnav view`): the same session, actions, keys and renderer as the
 //! browser demo, in a winit window. Mouse: drag an obstacle, the target or (paused) a robot;
-//! wheel rotates, double-click adds a box (shift: a circle), right-click deletes. Keys: see
+//! drag an obstacle with Shift held and let go to fling it (it keeps moving; a slow fling
+//! stops it); wheel rotates, double-click adds a box (shift: a circle), right-click deletes.
+//! Keys: see
 //! [`Action::from_key`] (space pause, s step, r reset, q/e rotate, Delete, +/-, Esc quit).
 
 use crate::error::{Error, Result};
@@ -184,7 +186,8 @@ impl ApplicationHandler for Viewer {
             WindowEvent::CursorMoved { position, .. } => {
                 self.cursor_px = DVec2::new(position.x, position.y);
                 if let Some(p) = self.cursor_world() {
-                    self.act(event_loop, Action::PointerMove(p));
+                    let t_ms = wall_ms();
+                    self.act(event_loop, Action::PointerMoveAt { at: p, t_ms });
                 }
             }
             WindowEvent::MouseInput { state, button, .. } => {
@@ -205,12 +208,14 @@ impl ApplicationHandler for Viewer {
                                 Action::AddBox(p)
                             };
                             self.act(event_loop, add);
+                        } else if self.modifiers.shift {
+                            self.act(event_loop, Action::FlingDown { at: p, t_ms: now });
                         } else {
                             self.act(event_loop, Action::PointerDown(p));
                         }
                     }
                     (MouseButton::Left, ElementState::Released) => {
-                        self.act(event_loop, Action::PointerUp)
+                        self.act(event_loop, Action::PointerUpAt { t_ms: wall_ms() })
                     }
                     (MouseButton::Right, ElementState::Pressed) => {
                         self.act(event_loop, Action::DeleteAt(p))

@@ -76,6 +76,38 @@ pub enum Action {
     PointerMove(DVec2),
     /// Release: ends the drag.
     PointerUp,
+    /// Press with Shift at `at` at wall time `t_ms`: drags what is there; an obstacle let go
+    /// while moving keeps moving (see [`super::motion`]).
+    FlingDown {
+        /// Where the press was.
+        at: DVec2,
+        /// Wall time (ms).
+        t_ms: f64,
+    },
+    /// The pointer moved to `at` at wall time `t_ms`: drags what was picked (a fling measures
+    /// the pointer's speed from these).
+    PointerMoveAt {
+        /// Where the pointer is.
+        at: DVec2,
+        /// Wall time (ms).
+        t_ms: f64,
+    },
+    /// Release at wall time `t_ms`: ends the drag; a fling sets its obstacle's motion.
+    PointerUpAt {
+        /// Wall time (ms).
+        t_ms: f64,
+    },
+    /// Move the selected obstacle at constant velocity, spinning; both zero stops it.
+    SetSelectedMotion {
+        /// Velocity (m/s).
+        velocity: DVec2,
+        /// Spin (rad/s, counter-clockwise positive).
+        angular_velocity: f64,
+    },
+    /// Stop the selected obstacle (remove its motion).
+    StopSelected,
+    /// Rebuild the robots as a wedge of this many (see [`Session::set_formation_size`]).
+    SetFormationSize(usize),
     /// Close the viewer (the page ignores it).
     Quit,
 }
@@ -239,6 +271,50 @@ impl Session {
                 let was = self.dragging();
                 self.end_drag();
                 if was { Done } else { Ignored }
+            }
+            Action::FlingDown { at, t_ms } => {
+                if self.begin_fling(at, t_ms) {
+                    Done
+                } else {
+                    Ignored
+                }
+            }
+            Action::PointerMoveAt { at, t_ms } => {
+                if self.dragging() {
+                    self.drag_to_at(at, t_ms)?;
+                    Edited
+                } else {
+                    Ignored
+                }
+            }
+            Action::PointerUpAt { t_ms } => {
+                let was = self.dragging();
+                match self.end_drag_at(t_ms)? {
+                    true => Edited,
+                    false if was => Done,
+                    false => Ignored,
+                }
+            }
+            Action::SetSelectedMotion {
+                velocity,
+                angular_velocity,
+            } => match self.selected {
+                Some(k) => {
+                    self.set_velocity(k, velocity, angular_velocity)?;
+                    Edited
+                }
+                None => Ignored,
+            },
+            Action::StopSelected => match self.selected {
+                Some(k) => {
+                    self.set_motion(k, None)?;
+                    Edited
+                }
+                None => Ignored,
+            },
+            Action::SetFormationSize(n) => {
+                self.set_formation_size(n)?;
+                Edited
             }
             Action::Quit => Outcome::Quit,
         })

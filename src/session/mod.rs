@@ -5,6 +5,7 @@
 pub mod action;
 pub mod guard;
 pub mod layers;
+pub mod motion;
 pub mod readout;
 pub mod slot;
 
@@ -34,6 +35,8 @@ pub enum DragTarget {
 struct Drag {
     what: DragTarget,
     last_world: DVec2,
+    /// A fling's recent pointer samples (wall ms, world point); `None` for a plain drag.
+    samples: Option<Vec<(f64, DVec2)>>,
 }
 
 /// Size of the box a double-click adds (m).
@@ -211,6 +214,7 @@ impl Session {
         self.drag = what.map(|what| Drag {
             what,
             last_world: p,
+            samples: None,
         });
         self.drag.is_some()
     }

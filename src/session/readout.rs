@@ -26,6 +26,10 @@ pub struct Readout {
     pub mean_solve_ms: f64,
     /// Simulation steps per displayed frame.
     pub steps_per_frame: u32,
+    /// Robots in the run.
+    pub robots: usize,
+    /// The obstacle last picked, if any.
+    pub selected: Option<usize>,
 }
 
 impl Readout {
@@ -41,6 +45,8 @@ impl Readout {
             last_solve_ms: sim.events.last().map_or(0.0, |e| e.solve_ms),
             mean_solve_ms: sim.timing(0.0).mean_replan_ms,
             steps_per_frame: session.steps_per_frame,
+            robots: sim.robots().len(),
+            selected: session.selected,
         }
     }
 
@@ -147,6 +153,8 @@ mod tests {
         let v: serde_json::Value = serde_json::from_str(&to_json(&r).unwrap()).unwrap();
         assert_eq!(v["status"], "running");
         assert_eq!(v["steps_per_frame"], 2);
+        assert_eq!(v["robots"], 3);
+        assert!(v["selected"].is_null());
 
         let p = PlotData::of(&s.sim);
         let v: serde_json::Value = serde_json::from_str(&to_json(&p).unwrap()).unwrap();
