@@ -9,7 +9,8 @@ const METHODS = [
   "load_preset", "load_scenario_json", "scenario_json", "set_param", "set_paused", "is_paused",
   "step_once", "reset", "set_steps_per_frame", "legend", "set_layer", "toggle_layer",
   "trajectories_csv", "plot_data", "field_at", "gpu_bytes", "predicted_path",
-  "obstacle_screen_position", "status", "recover",
+  "obstacle_screen_position", "status", "recover", "set_obstacle_motion", "stop_obstacle",
+  "select_obstacle", "set_formation_size",
 ];
 const pn = {};
 
@@ -57,6 +58,19 @@ function refreshInputs() {
     if (el.type === "checkbox") el.checked = !!v; else el.value = typeof v === "object" ? JSON.stringify(v) : v;
   }
   $("preset").value = [...$("preset").options].some((o) => o.value === sc.name) ? sc.name : "";
+  $("formation-size").value = String(sc.robots.length);
+  refreshMotion(sc);
+}
+
+// --- motion of the selected obstacle -------------------------------------------------------
+let shownSelection = null;
+function refreshMotion(sc, selected = shownSelection) {
+  shownSelection = selected;
+  const o = selected == null ? undefined : sc.obstacles[selected];
+  $("motion-selected").textContent = o ? `obstacle ${selected}${o.motion ? "" : " (still)"}` : "none (click an obstacle)";
+  const v = o?.motion?.velocity ?? [0, 0];
+  $("motion-vx").value = String(v[0]); $("motion-vy").value = String(v[1]);
+  $("motion-spin").value = String(o?.motion?.angular_velocity ?? 0);
 }
 for (const el of paramInputs) {
   el.addEventListener("change", () => {
@@ -157,6 +171,10 @@ async function main() {
   });
   const canvas = $("view");
   for (const ev of ["pointerup", "wheel", "dblclick", "contextmenu"]) canvas.addEventListener(ev, saveToUrl);
+  // A fling changes the picked obstacle's motion: show it.
+  canvas.addEventListener("pointerup", () => {
+    try { refreshMotion(JSON.parse(pn.scenario_json(false)), JSON.parse(pn.status()).selected); } catch (err) { note(String(err?.message ?? err)); }
+  });
   window.addEventListener("keydown", (e) => { if (["Delete", "Backspace", "q", "e"].includes(e.key)) saveToUrl(); });
   canvas.addEventListener("pointermove", (e) => {
     const f = pn.field_at(e.offsetX, e.offsetY);
@@ -166,12 +184,26 @@ async function main() {
     const collapsed = $("side").classList.toggle("collapsed");
     e.target.setAttribute("aria-expanded", String(!collapsed));
   });
+  $("motion-set").addEventListener("click", () => {
+    const num = (id) => Number($(id).value);
+    if (call(pn.set_obstacle_motion, num("motion-vx"), num("motion-vy"), num("motion-spin"))) saveToUrl();
+    refreshMotion(JSON.parse(pn.scenario_json(false)));
+  });
+  $("motion-stop").addEventListener("click", () => {
+    if (call(pn.stop_obstacle)) saveToUrl();
+    refreshMotion(JSON.parse(pn.scenario_json(false)));
+  });
+  $("formation-size").addEventListener("change", (e) => {
+    if (call(pn.set_formation_size, Number(e.target.value))) saveToUrl();
+    refreshInputs();
+  });
   $("legend-toggle").addEventListener("change", (e) => { $("legend").hidden = !e.target.checked; });
   setInterval(() => {
     try {
       const st = JSON.parse(pn.status());
       $("play").textContent = st.paused ? "Play" : "Pause";
       if ([...$("speed").options].some((o) => Number(o.value) === st.steps_per_frame)) $("speed").value = String(st.steps_per_frame);
+      if (st.selected !== shownSelection) refreshMotion(JSON.parse(pn.scenario_json(false)), st.selected);
       drawPlot(); drawLegend();
     } catch (err) { note(app?.recover() ?? String(err?.message ?? err)); }
   }, 400);

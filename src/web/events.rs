@@ -60,7 +60,17 @@ pub fn install(shared: &Rc<Shared>) -> Result<(), JsValue> {
         "pointerdown",
         shared,
         |s, e: web_sys::PointerEvent| {
-            if act_at(s, "pointerdown", &e, Action::PointerDown) {
+            // With Shift the drag is a fling: let go while moving and the obstacle keeps moving.
+            let fling = e.shift_key();
+            let t_ms = now_ms();
+            let down = |at| {
+                if fling {
+                    Action::FlingDown { at, t_ms }
+                } else {
+                    Action::PointerDown(at)
+                }
+            };
+            if act_at(s, "pointerdown", &e, down) {
                 if let Err(err) = s.canvas.set_pointer_capture(e.pointer_id()) {
                     log::warn!("pointer capture: {err:?}");
                 }
@@ -73,12 +83,19 @@ pub fn install(shared: &Rc<Shared>) -> Result<(), JsValue> {
         "pointermove",
         shared,
         |s, e: web_sys::PointerEvent| {
-            act_at(s, "pointermove", &e, Action::PointerMove);
+            let t_ms = now_ms();
+            act_at(s, "pointermove", &e, |at| Action::PointerMoveAt {
+                at,
+                t_ms,
+            });
         },
     )?;
     for name in ["pointerup", "pointercancel"] {
         listen(target, name, shared, |s, _e: web_sys::PointerEvent| {
-            if let Err(e) = s.with_session("pointerup", |s| s.apply(Action::PointerUp)) {
+            let t_ms = now_ms();
+            if let Err(e) = s.with_session("pointerup", |s| {
+                report(&s.apply(Action::PointerUpAt { t_ms }))
+            }) {
                 log::warn!("pointer up: {e:?}");
             }
         })?;

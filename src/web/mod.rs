@@ -273,6 +273,53 @@ impl App {
         })
     }
 
+    /// Move the selected obstacle at velocity `(vx, vy)` (m/s) spinning at `spin` (rad/s); all
+    /// zero stops it. Refused (nothing selected, too fast, not a number) with a message.
+    pub fn set_obstacle_motion(&self, vx: f64, vy: f64, spin: f64) -> Result<(), JsValue> {
+        let action = Action::SetSelectedMotion {
+            velocity: DVec2::new(vx, vy),
+            angular_velocity: spin,
+        };
+        self.act_on_selected("set_obstacle_motion", action)
+    }
+
+    /// Apply an action on the selected obstacle; with none selected, say so.
+    fn act_on_selected(&self, what: &'static str, action: Action) -> Result<(), JsValue> {
+        let outcome = self
+            .shared
+            .with_session(what, |s| s.apply(action))?
+            .map_err(js_err)?;
+        if outcome == crate::session::Outcome::Ignored {
+            return Err(JsValue::from_str("pick an obstacle first (click it)"));
+        }
+        Ok(())
+    }
+
+    /// Stop the selected obstacle (remove its motion).
+    pub fn stop_obstacle(&self) -> Result<(), JsValue> {
+        self.act_on_selected("stop_obstacle", Action::StopSelected)
+    }
+
+    /// Select obstacle `k` (for the motion controls, keyboard rotation and delete).
+    pub fn select_obstacle(&self, k: usize) -> Result<(), JsValue> {
+        self.shared.with_session("select_obstacle", |s| {
+            if k < s.sim.scenario().obstacles.len() {
+                s.selected = Some(k);
+                Ok(())
+            } else {
+                Err(JsValue::from_str(&format!("no obstacle {k}")))
+            }
+        })?
+    }
+
+    /// Rebuild the robots as a wedge formation of `n` (1 to 9) behind the leader and restart;
+    /// a wedge that does not fit is refused with a message and the scene kept.
+    pub fn set_formation_size(&self, n: usize) -> Result<(), JsValue> {
+        self.act("set_formation_size", Action::SetFormationSize(n))?;
+        self.shared.redraw(true);
+        Ok(())
+    }
+
     /// Switch a layer by its [`Layer`] name, flipping it (for keyboard tours).
     pub fn toggle_layer(&self, name: &str) -> Result<(), JsValue> {
         let layer = Layer::from_name(name)
