@@ -2,8 +2,8 @@
 //! browser demo, in a winit window. Mouse: drag an obstacle, the target or (paused) a robot;
 //! drag an obstacle with Shift held and let go to fling it (it keeps moving; a slow fling
 //! stops it); wheel rotates, double-click adds a box (shift: a circle), right-click deletes.
-//! Keys: see
-//! [`Action::from_key`] (space pause, s step, r reset, q/e rotate, Delete, +/-, Esc quit).
+//! Keys: see [`Action::from_key`] (space pause, s step, r reset, q/e rotate, Delete, +/-, Esc
+//! quit).
 
 use crate::error::{Error, Result};
 use crate::render::scene::Frame;

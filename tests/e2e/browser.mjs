@@ -1,8 +1,10 @@
 // Browser end-to-end test of the demo in headless Chromium.
 // usage: node browser.mjs URL (webgpu|webgl2) CHROMIUM_PATH
 // Checks: backend reported, canvas not blank, picture changes over time, dragging an obstacle
-// re-plans and changes the picture, bad input (a panel length of 1e-300) is refused and the page
-// keeps running, no console errors. Exits non-zero with a reason on failure.
+// re-plans and changes the picture, moving obstacles move and keep their motion in the JSON and
+// the address, a Shift-fling and the motion controls give an obstacle a motion, the formation-size
+// control rebuilds the robots, bad input (a panel length of 1e-300) is refused and the page keeps
+// running, no console errors. Exits non-zero with a reason on failure.
 import { chromium } from "playwright-core";
 import { inflateSync } from "node:zlib";
 import { mkdirSync, writeFileSync } from "node:fs";
@@ -194,6 +196,64 @@ try {
   const afterImport = await page.evaluate(() => window.panelnav.scenario_json(false));
   check(importNote.includes("obstacles[0].polygon[1]"), `a malformed import names the bad value (${importNote})`);
   check(afterImport === beforeImport, "a malformed import keeps the current scene");
+
+  // The dynamic world: a moving obstacle moves on screen and its motion is saved; a Shift-fling
+  // gives a still obstacle a motion; the motion controls set one; the formation-size control
+  // rebuilds the robots.
+  await page.selectOption("#preset", "crossing");
+  await page.evaluate(() => window.panelnav.set_steps_per_frame(10));
+  await page.waitForTimeout(300);
+  const crossing = await page.evaluate(() => window.panelnav.scenario_json(false));
+  check(crossing.includes('"motion"'), "the crossing scene's JSON keeps its obstacle's motion");
+  const m0 = Array.from(await page.evaluate(() => window.panelnav.obstacleScreenPosition(0)));
+  await page.waitForTimeout(1000);
+  const m1 = Array.from(await page.evaluate(() => window.panelnav.obstacleScreenPosition(0)));
+  const shift = Math.hypot(m1[0] - m0[0], m1[1] - m0[1]);
+  check(shift > 0.5, `the moving obstacle moves on screen (${shift.toFixed(1)} px in 1 s)`);
+  await page.waitForTimeout(400);
+  const hashed = await page.evaluate(() => decodeURIComponent(location.hash));
+  check(hashed.includes('"motion"'), "the address keeps the motion");
+
+  await page.selectOption("#preset", "paper-fig4");
+  await page.evaluate(() => window.panelnav.set_steps_per_frame(2));
+  await page.waitForTimeout(300);
+  const f = Array.from(await page.evaluate(() => window.panelnav.obstacleScreenPosition(1)));
+  const fx = box.x + f[0], fy = box.y + f[1];
+  await page.keyboard.down("Shift");
+  await page.mouse.move(fx, fy);
+  await page.mouse.down();
+  for (let k = 1; k <= 4; k++) { await page.mouse.move(fx - 10 * k, fy); await page.waitForTimeout(20); }
+  await page.mouse.up();
+  await page.keyboard.up("Shift");
+  await page.waitForTimeout(400);
+  const flung = await page.evaluate(() => JSON.parse(window.panelnav.scenario_json(false)).obstacles[1].motion ?? null);
+  check(flung?.velocity?.[0] < 0, `a Shift-fling to the left gives obstacle 1 a velocity (${JSON.stringify(flung)})`);
+  const flungHash = await page.evaluate(() => decodeURIComponent(location.hash));
+  check(flungHash.includes('"velocity"'), "the address keeps the flung motion");
+
+  await page.evaluate(() => window.panelnav.select_obstacle(0));
+  await page.waitForTimeout(500);
+  await page.fill("#motion-vx", "0.01");
+  await page.fill("#motion-vy", "0");
+  await page.fill("#motion-spin", "0.1");
+  await page.click("#motion-set");
+  const set = await page.evaluate(() => JSON.parse(window.panelnav.scenario_json(false)).obstacles[0].motion ?? null);
+  check(set?.velocity?.[0] === 0.01 && set?.angular_velocity === 0.1, `the motion controls set obstacle 0's motion (${JSON.stringify(set)})`);
+  await page.fill("#motion-vx", "5");
+  await page.click("#motion-set");
+  const tooFast = await page.textContent("#dragnote");
+  check(tooFast.includes("velocity"), `a motion too fast is refused with a reason (${tooFast})`);
+  await page.click("#motion-stop");
+  const stopped = await page.evaluate(() => JSON.parse(window.panelnav.scenario_json(false)).obstacles[0].motion ?? null);
+  check(stopped === null, `Stop removes obstacle 0's motion (${JSON.stringify(stopped)})`);
+
+  await page.fill("#formation-size", "5");
+  await page.dispatchEvent("#formation-size", "change");
+  await page.waitForTimeout(300);
+  const five = await page.evaluate(() => [JSON.parse(window.panelnav.status()).robots, JSON.parse(window.panelnav.scenario_json(false)).robots.length]);
+  check(five[0] === 5 && five[1] === 5, `the formation-size control gives 5 robots (${five})`);
+  await page.evaluate(() => window.panelnav.load_preset("paper-fig4"));
+  await page.waitForTimeout(300);
 
   // Soak: repeated random drags; GPU buffers and the JS heap stay bounded.
   const soakMs = Number(process.env.PANELNAV_SOAK_MS ?? 60000);
