@@ -56,16 +56,30 @@ fn fit_forward(points: &[DVec2], ahead: DVec2, lo: DVec2, hi: DVec2) -> Option<f
 }
 
 /// The velocity (m/s, before the gain) of a pointer released at `t_up_ms` that passed through
-/// `samples` (`(wall ms, point)`, oldest first): from the oldest to the newest sample of the
-/// last [`FLING_WINDOW_MS`]; zero with fewer than two samples there (the pointer rested).
+/// `samples` (`(wall ms, point)`, oldest first): from the oldest sample of the last
+/// [`FLING_WINDOW_MS`] (or, when the pointer reported only once in that time, the sample
+/// before) to the newest. Zero when the pointer rested longer than that before the release.
 pub fn pointer_velocity(samples: &[(f64, DVec2)], t_up_ms: f64) -> DVec2 {
-    let recent: Vec<&(f64, DVec2)> = samples
+    let Some(&(t_last, p_last)) = samples.last() else {
+        return DVec2::ZERO;
+    };
+    if t_up_ms - t_last > FLING_WINDOW_MS {
+        return DVec2::ZERO;
+    }
+    let first = samples
         .iter()
-        .filter(|(t, _)| t_up_ms - t <= FLING_WINDOW_MS)
-        .collect();
-    match (recent.first(), recent.last()) {
-        (Some(a), Some(b)) if b.0 - a.0 > 1.0 => (b.1 - a.1) / ((b.0 - a.0) / 1e3),
-        _ => DVec2::ZERO,
+        .position(|(t, _)| t_up_ms - t <= FLING_WINDOW_MS)
+        .unwrap_or(samples.len() - 1);
+    let first = if first + 1 == samples.len() {
+        first.saturating_sub(1)
+    } else {
+        first
+    };
+    let (t0, p0) = samples[first];
+    if t_last - t0 > 1.0 {
+        (p_last - p0) / ((t_last - t0) / 1e3)
+    } else {
+        DVec2::ZERO
     }
 }
 
@@ -96,7 +110,12 @@ impl Session {
     pub fn drag_to_at(&mut self, p: DVec2, t_ms: f64) -> Result<()> {
         if let Some(samples) = self.drag.as_mut().and_then(|d| d.samples.as_mut()) {
             samples.push((t_ms, p));
-            samples.retain(|(t, _)| t_ms - t <= 2.0 * FLING_WINDOW_MS);
+            let stale = samples
+                .iter()
+                .filter(|(t, _)| t_ms - t > FLING_WINDOW_MS)
+                .count();
+            // Keep one sample from before the window: the start of a slow page's last interval.
+            samples.drain(..stale.saturating_sub(1));
         }
         self.drag_to(p)
     }
@@ -243,6 +262,11 @@ mod tests {
         // A pointer that rested before the release has no velocity.
         assert_eq!(pointer_velocity(&samples, 900.0), DVec2::ZERO);
         assert_eq!(pointer_velocity(&[], 0.0), DVec2::ZERO);
+        // A pointer that reports seldom (a slow page): the last interval counts.
+        let sparse = [(0.0, p(0.0)), (300.0, p(0.3))];
+        let v = pointer_velocity(&sparse, 310.0);
+        assert!((v - DVec2::new(1.0, 0.0)).length() < 1e-9, "{v}");
+        assert_eq!(pointer_velocity(&sparse[1..], 310.0), DVec2::ZERO);
         // Gain, clamp and stop threshold.
         let slow = fling_velocity(DVec2::new(0.2, 0.0)).expect("moves");
         assert!((slow - DVec2::new(0.02, 0.0)).length() < 1e-12);

@@ -62,7 +62,8 @@ pub fn install(shared: &Rc<Shared>) -> Result<(), JsValue> {
         |s, e: web_sys::PointerEvent| {
             // With Shift the drag is a fling: let go while moving and the obstacle keeps moving.
             let fling = e.shift_key();
-            let t_ms = now_ms();
+            // The event's own time: a slow frame delays the handling, not the measurement.
+            let t_ms = e.time_stamp();
             let down = |at| {
                 if fling {
                     Action::FlingDown { at, t_ms }
@@ -83,7 +84,7 @@ pub fn install(shared: &Rc<Shared>) -> Result<(), JsValue> {
         "pointermove",
         shared,
         |s, e: web_sys::PointerEvent| {
-            let t_ms = now_ms();
+            let t_ms = e.time_stamp();
             act_at(s, "pointermove", &e, |at| Action::PointerMoveAt {
                 at,
                 t_ms,
@@ -91,8 +92,8 @@ pub fn install(shared: &Rc<Shared>) -> Result<(), JsValue> {
         },
     )?;
     for name in ["pointerup", "pointercancel"] {
-        listen(target, name, shared, |s, _e: web_sys::PointerEvent| {
-            let t_ms = now_ms();
+        listen(target, name, shared, |s, e: web_sys::PointerEvent| {
+            let t_ms = e.time_stamp();
             if let Err(e) = s.with_session("pointerup", |s| {
                 report(&s.apply(Action::PointerUpAt { t_ms }))
             }) {

@@ -217,14 +217,21 @@ try {
   await page.selectOption("#preset", "paper-fig4");
   await page.evaluate(() => window.panelnav.set_steps_per_frame(2));
   await page.waitForTimeout(300);
-  const f = Array.from(await page.evaluate(() => window.panelnav.obstacleScreenPosition(1)));
-  const fx = box.x + f[0], fy = box.y + f[1];
-  await page.keyboard.down("Shift");
-  await page.mouse.move(fx, fy);
-  await page.mouse.down();
-  for (let k = 1; k <= 4; k++) { await page.mouse.move(fx - 10 * k, fy); await page.waitForTimeout(20); }
-  await page.mouse.up();
-  await page.keyboard.up("Shift");
+  // The fling is dispatched in the page, the last move and the release in one task: on a slow
+  // software renderer a round trip per mouse event would make every fling look like a rest.
+  await page.evaluate(async () => {
+    const cv = document.getElementById("view"), r = cv.getBoundingClientRect();
+    const [x, y] = Array.from(window.panelnav.obstacleScreenPosition(1));
+    const fire = (type, dx) => cv.dispatchEvent(new PointerEvent(type, {
+      bubbles: true, cancelable: true, pointerId: 1, isPrimary: true, shiftKey: true, buttons: type === "pointerup" ? 0 : 1,
+      clientX: r.left + x - dx, clientY: r.top + y,
+    }));
+    fire("pointerdown", 0);
+    for (let k = 1; k <= 3; k++) { await new Promise((ok) => setTimeout(ok, 25)); fire("pointermove", 10 * k); }
+    await new Promise((ok) => setTimeout(ok, 25));
+    fire("pointermove", 40);
+    fire("pointerup", 40);
+  });
   await page.waitForTimeout(400);
   const flung = await page.evaluate(() => JSON.parse(window.panelnav.scenario_json(false)).obstacles[1].motion ?? null);
   check(flung?.velocity?.[0] < 0, `a Shift-fling to the left gives obstacle 1 a velocity (${JSON.stringify(flung)})`);
