@@ -142,11 +142,17 @@ impl Session {
     /// Give obstacle `k` `motion` (`None`: it stands still). The scenario rules check it; a
     /// refused motion leaves the world as it was.
     ///
-    /// A world that started still plans its flows with still walls until the next reset.
+    /// The first motion in a run that started with every obstacle still restarts the run (as
+    /// [`Session::reset`], keeping the obstacles): the planner of a still world remembers every
+    /// laser hit and takes walls as still, and would steer round where a moving obstacle was.
     pub fn set_motion(&mut self, k: usize, motion: Option<MotionSpec>) -> Result<()> {
         let mut o = self.obstacle(k)?;
+        let restart = motion.is_some() && !self.built_moving;
         o.motion = motion;
         self.sim.set_obstacle(k, o)?;
+        if restart {
+            self.reset()?;
+        }
         self.selected = Some(k);
         self.refresh();
         Ok(())
@@ -280,6 +286,9 @@ mod tests {
     #[test]
     fn a_fling_sets_the_motion_and_a_slow_one_stops_it() {
         let mut s = session("paper-fig4");
+        for _ in 0..5 {
+            s.sim.step().expect("step");
+        }
         let c = s.obstacle_center(1).expect("obstacle 1");
         let fling = |s: &mut Session, to: DVec2, dt_ms: f64| {
             assert_eq!(
@@ -309,6 +318,9 @@ mod tests {
             "{v}"
         );
         assert_eq!(s.selected, Some(1));
+        // The first motion in a still run restarts it in moving-world mode.
+        assert_eq!(s.sim.time_s(), 0.0);
+        assert!(s.built_moving);
         // The obstacle moves as the run goes on.
         let before = s.obstacle_center(1).expect("obstacle 1");
         for _ in 0..10 {
@@ -326,9 +338,11 @@ mod tests {
         .expect("move");
         s.apply(Action::PointerUpAt { t_ms: 110.0 }).expect("up");
         assert_eq!(s.sim.scenario().obstacles[1].motion, None);
-        // A plain drag leaves the motion alone.
+        // A plain drag leaves the motion alone; a later motion does not restart the run.
+        let t = s.sim.time_s();
         s.set_velocity(1, DVec2::new(0.0, 0.01), 0.0)
             .expect("valid");
+        assert!(t > 0.0 && s.sim.time_s() == t);
         let c3 = s.obstacle_center(1).expect("obstacle 1");
         s.apply(Action::PointerDown(c3)).expect("down");
         s.apply(Action::PointerMoveAt {
