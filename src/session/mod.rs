@@ -62,21 +62,12 @@ pub struct Session {
     flow_version: usize,
     predicted: Vec<DVec2>,
     finished_at: Option<f64>,
-    /// The simulation was built with a moving obstacle (its planner runs in moving-world
-    /// mode: moving walls, forgetting what a ray sees through).
-    built_moving: bool,
-}
-
-/// Whether some obstacle of `scenario` moves.
-fn moves(scenario: &Scenario) -> bool {
-    scenario.obstacles.iter().any(|o| o.motion.is_some())
 }
 
 impl Session {
     /// A session on `scenario`; `clock` (ms) times re-plans.
     pub fn new(scenario: Scenario, clock: Option<Clock>) -> Result<Self> {
         let sim = Self::simulation(scenario.clone(), clock)?;
-        let built_moving = moves(&scenario);
         Ok(Session {
             sim,
             initial: scenario,
@@ -89,7 +80,6 @@ impl Session {
             flow_version: usize::MAX,
             predicted: Vec::new(),
             finished_at: None,
-            built_moving,
         })
     }
 
@@ -106,7 +96,6 @@ impl Session {
     /// current session is kept unchanged.
     pub fn load(&mut self, scenario: Scenario) -> Result<()> {
         let sim = Self::simulation(scenario.clone(), self.clock)?;
-        self.built_moving = moves(&scenario);
         self.sim = sim;
         self.sim.record = true;
         self.initial = scenario;
@@ -143,7 +132,6 @@ impl Session {
     /// Restart from the initial poses, keeping the current obstacles and target.
     pub fn reset(&mut self) -> Result<()> {
         let scenario = self.current_scenario();
-        self.built_moving = moves(&scenario);
         self.sim = Self::simulation(scenario, self.clock)?;
         self.flow_version = usize::MAX;
         self.finished_at = None;

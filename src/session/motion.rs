@@ -139,20 +139,13 @@ impl Session {
         Ok(true)
     }
 
-    /// Give obstacle `k` `motion` (`None`: it stands still). The scenario rules check it; a
-    /// refused motion leaves the world as it was.
-    ///
-    /// The first motion in a run that started with every obstacle still restarts the run (as
-    /// [`Session::reset`], keeping the obstacles): the planner of a still world remembers every
-    /// laser hit and takes walls as still, and would steer round where a moving obstacle was.
+    /// Give obstacle `k` `motion` (`None`: it stands still) as the run goes on (the planner
+    /// switches to moving walls and tracking when the first obstacle moves). The scenario rules
+    /// check it; a refused motion leaves the world as it was.
     pub fn set_motion(&mut self, k: usize, motion: Option<MotionSpec>) -> Result<()> {
         let mut o = self.obstacle(k)?;
-        let restart = motion.is_some() && !self.built_moving;
         o.motion = motion;
         self.sim.set_obstacle(k, o)?;
-        if restart {
-            self.reset()?;
-        }
         self.selected = Some(k);
         self.refresh();
         Ok(())
@@ -318,9 +311,6 @@ mod tests {
             "{v}"
         );
         assert_eq!(s.selected, Some(1));
-        // The first motion in a still run restarts it in moving-world mode.
-        assert_eq!(s.sim.time_s(), 0.0);
-        assert!(s.built_moving);
         // The obstacle moves as the run goes on.
         let before = s.obstacle_center(1).expect("obstacle 1");
         for _ in 0..10 {
@@ -338,7 +328,7 @@ mod tests {
         .expect("move");
         s.apply(Action::PointerUpAt { t_ms: 110.0 }).expect("up");
         assert_eq!(s.sim.scenario().obstacles[1].motion, None);
-        // A plain drag leaves the motion alone; a later motion does not restart the run.
+        // A plain drag leaves the motion alone; a motion never restarts the run.
         let t = s.sim.time_s();
         s.set_velocity(1, DVec2::new(0.0, 0.01), 0.0)
             .expect("valid");
