@@ -33,6 +33,21 @@ impl Shape {
         }
     }
 
+    /// The nearest point of the outline to `p` and the signed distance to it (negative
+    /// inside).
+    pub fn nearest_surface(&self, p: DVec2) -> (DVec2, f64) {
+        match self {
+            Shape::Circle { center, radius } => (
+                *center + (p - *center).normalize_or_zero() * *radius,
+                p.distance(*center) - radius,
+            ),
+            Shape::Polygon(v) => {
+                let (q, d) = super::closest_on_boundary(v, p);
+                (q, if super::contains(v, p) { -d } else { d })
+            }
+        }
+    }
+
     /// Outline as a polygon (circles with `segments` vertices).
     pub fn outline(&self, segments: usize) -> Vec<DVec2> {
         match self {

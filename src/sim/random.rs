@@ -32,40 +32,8 @@ pub fn random_scenario(seed: u64) -> Scenario {
     sc.target = P2(DVec2::new(rng.range(0.4, 2.0), 3.05));
     let clearance = 2.0 * sc.inflation() + 2.0 * sc.robot_radius + 0.05;
     let count = 2 + (rng.uniform() * 5.0) as usize;
-    let mut placed: Vec<(DVec2, f64)> = Vec::new();
-    let mut obstacles = Vec::new();
-    let mut tries = 0;
-    while placed.len() < count && tries < 2000 {
-        tries += 1;
-        let r = rng.range(0.08, 0.25);
-        let c = DVec2::new(rng.range(0.25 + r, 2.15 - r), rng.range(0.95 + r, 2.6 - r));
-        let wall_gap = (c.x - r).min(2.4 - c.x - r);
-        if wall_gap < 0.2
-            || placed
-                .iter()
-                .any(|(d, s)| d.distance(c) < r + s + clearance)
-        {
-            continue;
-        }
-        placed.push((c, r));
-        if rng.uniform() < 0.5 {
-            obstacles.push(ObstacleSpec::from_circle(CircleSpec {
-                center: P2(c),
-                radius: r,
-            }));
-        } else {
-            let n = 3 + (rng.uniform() * 4.0) as usize;
-            let phase = rng.range(0.0, std::f64::consts::TAU);
-            let poly = (0..n)
-                .map(|k| {
-                    let a = phase + std::f64::consts::TAU * k as f64 / n as f64;
-                    P2(c + r * rng.range(0.7, 1.0) * DVec2::new(a.cos(), a.sin()))
-                })
-                .collect();
-            obstacles.push(ObstacleSpec::from_polygon(poly));
-        }
-    }
-    sc.obstacles = obstacles;
+    let obstacles = scatter(&mut rng, count, (0.08, 0.25), (0.95, 2.6), clearance);
+    sc.obstacles = obstacles.into_iter().map(|o| o.2).collect();
     sc
 }
 
@@ -305,39 +273,9 @@ pub fn random_dynamic_scenario(seed: u64) -> Scenario {
     let top_speed = DYNAMIC_SPEED_FRACTION * cap;
     let clearance = 2.0 * sc.inflation() + 2.0 * sc.robot_radius + 0.05;
     let count = 2 + (rng.uniform() * 4.0) as usize;
-    let mut placed: Vec<(DVec2, f64)> = Vec::new();
-    let mut tries = 0;
-    while placed.len() < count && tries < 2000 {
-        tries += 1;
-        let r = rng.range(0.08, 0.22);
-        let c = DVec2::new(rng.range(0.25 + r, 2.15 - r), rng.range(1.9 + r, 3.6 - r));
-        let wall_gap = (c.x - r).min(2.4 - c.x - r);
-        if wall_gap < 0.2
-            || placed
-                .iter()
-                .any(|(d, s)| d.distance(c) < r + s + clearance)
-        {
-            continue;
-        }
-        let moving = placed.is_empty() || rng.uniform() < 0.5;
-        placed.push((c, r));
-        let mut obstacle = if rng.uniform() < 0.5 {
-            ObstacleSpec::from_circle(CircleSpec {
-                center: P2(c),
-                radius: r,
-            })
-        } else {
-            let n = 3 + (rng.uniform() * 4.0) as usize;
-            let phase = rng.range(0.0, std::f64::consts::TAU);
-            ObstacleSpec::from_polygon(
-                (0..n)
-                    .map(|k| {
-                        let a = phase + std::f64::consts::TAU * k as f64 / n as f64;
-                        P2(c + r * rng.range(0.7, 1.0) * DVec2::new(a.cos(), a.sin()))
-                    })
-                    .collect(),
-            )
-        };
+    let scattered = scatter(&mut rng, count, (0.08, 0.22), (1.9, 3.6), clearance);
+    for (k, (c, _, mut obstacle)) in scattered.into_iter().enumerate() {
+        let moving = k == 0 || rng.uniform() < 0.5;
         if moving {
             let speed = rng.range(0.3, 1.0) * top_speed;
             let heading = rng.range(0.0, std::f64::consts::TAU);
@@ -367,4 +305,53 @@ pub fn random_dynamic_scenario(seed: u64) -> Scenario {
         sc.obstacles.push(obstacle);
     }
     sc
+}
+
+/// Up to `count` obstacles of radius in `radius_m` with centres in the band `y_m` of the
+/// 2.4 m wide arena, each a disc or a random convex-ish polygon, kept `clearance_m` apart
+/// (beyond their radii) and 0.2 m off the side walls: `(centre, radius, obstacle)`.
+fn scatter(
+    rng: &mut Rng,
+    count: usize,
+    radius_m: (f64, f64),
+    y_m: (f64, f64),
+    clearance_m: f64,
+) -> Vec<(DVec2, f64, ObstacleSpec)> {
+    let mut out: Vec<(DVec2, f64, ObstacleSpec)> = Vec::new();
+    let mut tries = 0;
+    while out.len() < count && tries < 2000 {
+        tries += 1;
+        let r = rng.range(radius_m.0, radius_m.1);
+        let c = DVec2::new(
+            rng.range(0.25 + r, 2.15 - r),
+            rng.range(y_m.0 + r, y_m.1 - r),
+        );
+        let wall_gap = (c.x - r).min(2.4 - c.x - r);
+        if wall_gap < 0.2
+            || out
+                .iter()
+                .any(|(d, s, _)| d.distance(c) < r + s + clearance_m)
+        {
+            continue;
+        }
+        let obstacle = if rng.uniform() < 0.5 {
+            ObstacleSpec::from_circle(CircleSpec {
+                center: P2(c),
+                radius: r,
+            })
+        } else {
+            let n = 3 + (rng.uniform() * 4.0) as usize;
+            let phase = rng.range(0.0, std::f64::consts::TAU);
+            ObstacleSpec::from_polygon(
+                (0..n)
+                    .map(|k| {
+                        let a = phase + std::f64::consts::TAU * k as f64 / n as f64;
+                        P2(c + r * rng.range(0.7, 1.0) * DVec2::new(a.cos(), a.sin()))
+                    })
+                    .collect(),
+            )
+        };
+        out.push((c, r, obstacle));
+    }
+    out
 }

@@ -5,7 +5,7 @@
 //! map) and the proximity points.
 
 use crate::error::{Error, Result};
-use crate::geometry::{self, Shape};
+use crate::geometry::Shape;
 use crate::panel::RigidMotion;
 use crate::robot::Unicycle;
 use glam::DVec2;
@@ -185,19 +185,7 @@ impl World {
         let r = self.scenario.robot_radius;
         let mut out = Vec::new();
         for o in &self.scenario.obstacles {
-            let (closest, dist) = match o.shape() {
-                Shape::Circle { center, radius } => {
-                    let d = p.distance(center);
-                    (
-                        center + (p - center).normalize_or_zero() * radius,
-                        d - radius,
-                    )
-                }
-                Shape::Polygon(v) => {
-                    let (q, d) = geometry::closest_on_boundary(&v, p);
-                    (q, if geometry::contains(&v, p) { -d } else { d })
-                }
-            };
+            let (closest, dist) = o.shape().nearest_surface(p);
             let clearance = dist - r;
             if clearance < GUARD_RANGE_M {
                 let away = (p - closest).normalize_or_zero() * dist.signum();
@@ -230,17 +218,7 @@ impl World {
             let Some((_, state)) = motion else {
                 continue;
             };
-            let shape = o.shape();
-            let (closest, dist) = match &shape {
-                Shape::Circle { center, radius } => (
-                    *center + (p - *center).normalize_or_zero() * *radius,
-                    p.distance(*center) - radius,
-                ),
-                Shape::Polygon(v) => {
-                    let (q, d) = geometry::closest_on_boundary(v, p);
-                    (q, if geometry::contains(v, p) { -d } else { d })
-                }
-            };
+            let (closest, dist) = o.shape().nearest_surface(p);
             let clearance = dist - r;
             if clearance >= EVASION_RANGE_M {
                 continue;
