@@ -82,7 +82,8 @@ enum Cmd {
         #[arg(long)]
         path: Option<String>,
     },
-    /// Open the scenario in a window (drag obstacles; space pause, s step, r reset, Esc quit).
+    /// Open the scenario in a window (drag obstacles; `--help` lists the keys).
+    #[command(long_about = panelnav::session::Action::keys_help())]
     View {
         /// Scenario file or preset name.
         scenario: String,

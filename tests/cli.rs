@@ -187,3 +187,15 @@ fn a_vanishing_panel_length_is_refused_quickly_in_little_memory() {
         assert!(mib < 100.0, "peak memory {mib:.0} MiB");
     }
 }
+
+#[test]
+fn the_window_help_lists_every_key_of_the_one_key_map() {
+    let (ok, out, err) = panelnav(&["view", "--help"]);
+    assert!(ok, "{err}");
+    for (key, what) in panelnav::session::Action::KEYS {
+        assert!(
+            out.contains(key) && out.contains(what),
+            "{key} ({what}) missing:\n{out}"
+        );
+    }
+}

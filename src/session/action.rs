@@ -164,6 +164,19 @@ impl Action {
         ("+ / -", "time scale"),
         ("Esc", "close the window"),
     ];
+
+    /// The keys and the pointer, one per line, for the window's help text.
+    pub fn keys_help() -> String {
+        let mut out = String::from(
+            "Open the scenario in a window.\n\nPointer: drag an obstacle, the target or \
+             (paused) a robot; Shift-drag and let go flings an obstacle; the wheel turns one; \
+             double-click adds a box (Shift: a circle); right-click deletes.\n\nKeys:",
+        );
+        for (key, what) in Self::KEYS {
+            out += &format!("\n  {key:<8} {what}");
+        }
+        out
+    }
 }
 
 impl Session {

@@ -407,6 +407,20 @@ mod tests {
     }
 
     #[test]
+    fn a_refused_value_leaves_the_run_going() {
+        let mut s = Session::new(presets::preset("paper-fig4").unwrap(), None).unwrap();
+        for _ in 0..40 {
+            s.sim.step().unwrap();
+        }
+        let (t, leader) = (s.sim.time_s(), s.sim.robots()[0].position);
+        let e = s.set_param("flow.panel_length", "1e-300").unwrap_err();
+        assert!(e.to_string().contains("flow.panel_length"), "{e}");
+        assert_eq!(s.sim.time_s(), t);
+        assert_eq!(s.sim.robots()[0].position, leader);
+        assert_eq!(s.sim.scenario().flow.panel_length, 0.04);
+    }
+
+    #[test]
     fn add_rotate_delete_and_drag_target_and_robot() {
         let mut s = Session::new(presets::preset("paper-fig4").unwrap(), None).unwrap();
         s.add_obstacle_at(DVec2::new(0.4, 2.8), false).unwrap();
