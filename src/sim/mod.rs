@@ -288,31 +288,21 @@ impl Simulation {
             if let Some(evade) = evasions.get(i) {
                 desired += *evade;
             }
-            let mut cmd = steer(robot.theta, desired, gain, max_speed, ctl.max_turn_rate);
-            cmd.v_mps = safe_speed(
-                cmd.v_mps,
-                robot.heading(),
-                &contacts,
-                ctl.max_speed,
-                GUARD_RANGE_M,
-                GUARD_MIN_CLEARANCE_M,
-            );
-            // A surface closing in from behind: back away from it at once rather than turn
-            // round first (the guard still limits the speed toward what is behind).
-            if let Some(evade) = evasions.get(i) {
-                let backward = -evade.dot(robot.heading());
-                if backward > 0.0 && cmd.v_mps < 1e-9 {
-                    let reverse = safe_speed(
-                        backward.min(ctl.max_speed),
-                        -robot.heading(),
-                        &contacts,
-                        ctl.max_speed,
-                        GUARD_RANGE_M,
-                        GUARD_MIN_CLEARANCE_M,
-                    );
-                    cmd.v_mps = -reverse;
-                }
-            }
+            let evading = evasions.get(i).is_some_and(|v| *v != DVec2::ZERO);
+            let cmd = if evading {
+                evade_steer(robot, desired, max_speed, ctl.max_turn_rate, &contacts)
+            } else {
+                let mut cmd = steer(robot.theta, desired, gain, max_speed, ctl.max_turn_rate);
+                cmd.v_mps = safe_speed(
+                    cmd.v_mps,
+                    robot.heading(),
+                    &contacts,
+                    ctl.max_speed,
+                    GUARD_RANGE_M,
+                    GUARD_MIN_CLEARANCE_M,
+                );
+                cmd
+            };
             commands.push(cmd);
         }
         let before = self.world.robots[0].position;
@@ -418,7 +408,10 @@ impl Simulation {
             self.status = Status::Timeout;
             return;
         }
-        if self.stall.observe(self.step_index, self.time_s, leader) {
+        // Waiting for a moving obstacle to clear the target is not a stall.
+        if self.world.has_moving_obstacles() && self.world.target_covered_by_moving_obstacle() {
+            self.stall.restart();
+        } else if self.stall.observe(self.step_index, self.time_s, leader) {
             self.status = Status::Stalled;
         }
     }
@@ -480,6 +473,42 @@ impl Simulation {
             max_replan_ms: self.events.iter().map(|e| e.solve_ms).fold(0.0, f64::max),
             wall_ms,
         }
+    }
+}
+
+/// Steering while a moving surface closes in: drive forward or backward, whichever faces the
+/// desired velocity, turning at the full rate, so a robot need not turn round before it gets
+/// out of the way; the guard limits the speed toward everything else.
+fn evade_steer(
+    robot: &Unicycle,
+    desired: DVec2,
+    max_speed_mps: f64,
+    max_turn_radps: f64,
+    contacts: &[(f64, DVec2)],
+) -> Command {
+    let speed = desired.length();
+    if !(speed.is_finite() && speed > 1e-12) {
+        return Command::default();
+    }
+    let err = geometry::wrap_angle(robot.theta - desired.y.atan2(desired.x));
+    let (direction, err) = if err.abs() > std::f64::consts::FRAC_PI_2 {
+        (-1.0, geometry::wrap_angle(err - std::f64::consts::PI))
+    } else {
+        (1.0, err)
+    };
+    let v = speed.min(max_speed_mps) * err.cos().max(0.0);
+    let v = safe_speed(
+        v,
+        robot.heading() * direction,
+        contacts,
+        max_speed_mps,
+        GUARD_RANGE_M,
+        GUARD_MIN_CLEARANCE_M,
+    );
+    Command {
+        v_mps: direction * v,
+        w_radps: (-err / std::f64::consts::FRAC_PI_4 * max_turn_radps)
+            .clamp(-max_turn_radps, max_turn_radps),
     }
 }
 

@@ -25,6 +25,11 @@ impl StallDetector {
         }
     }
 
+    /// Start the window afresh (the leader is waiting for a reason, not stuck).
+    pub fn restart(&mut self) {
+        self.history = TimeWindow::new(STALL_WINDOW_S);
+    }
+
     /// Observe the leader at `leader` after step `step_index` (time `time_s`); true when it has
     /// stalled: a full window has been sampled and the leader moved less than
     /// [`STALL_DISTANCE_M`] across it.

@@ -272,6 +272,18 @@ impl World {
         out
     }
 
+    /// True when a moving obstacle covers the target or lies within the inflation of it: the
+    /// robots wait for it to pass.
+    pub fn target_covered_by_moving_obstacle(&self) -> bool {
+        let target = self.scenario.target.0;
+        let reach = self.scenario.inflation() + self.scenario.robot_radius;
+        self.scenario
+            .obstacles
+            .iter()
+            .zip(&self.motions)
+            .any(|(o, m)| m.is_some() && o.shape().signed_distance(target) < reach)
+    }
+
     /// Surface points of the true obstacles within the guard's reach of any robot, every
     /// [`PROXIMITY_STEP_M`]: what the robots' short-range (infrared) ring senses.
     pub fn proximity_points(&self) -> Vec<DVec2> {
