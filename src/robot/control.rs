@@ -39,6 +39,45 @@ pub fn steer(
     }
 }
 
+/// Steering while a moving surface closes in: drive forward or backward, whichever faces the
+/// desired velocity, turning at the full rate, so a robot need not turn round before it gets
+/// out of the way. The speed toward the `contacts` is limited as by [`safe_speed`] with
+/// `guard = (range_m, min_clearance_m)`.
+pub fn steer_either_way(
+    theta: f64,
+    desired: DVec2,
+    max_speed_mps: f64,
+    max_turn_radps: f64,
+    contacts: &[(f64, DVec2)],
+    guard: (f64, f64),
+) -> Command {
+    let speed = desired.length();
+    if !(speed.is_finite() && speed > 1e-12) {
+        return Command::default();
+    }
+    let err = wrap_angle(theta - desired.y.atan2(desired.x));
+    let (direction, err) = if err.abs() > std::f64::consts::FRAC_PI_2 {
+        (-1.0, wrap_angle(err - std::f64::consts::PI))
+    } else {
+        (1.0, err)
+    };
+    let v = speed.min(max_speed_mps) * err.cos().max(0.0);
+    let heading = DVec2::from_angle(theta);
+    let v = safe_speed(
+        v,
+        heading * direction,
+        contacts,
+        max_speed_mps,
+        guard.0,
+        guard.1,
+    );
+    Command {
+        v_mps: direction * v,
+        w_radps: (-err / std::f64::consts::FRAC_PI_4 * max_turn_radps)
+            .clamp(-max_turn_radps, max_turn_radps),
+    }
+}
+
 /// Remove the part of a desired velocity that points into nearby surfaces, progressively from
 /// `range_m` (none removed) to `min_clearance_m` (all removed), so a robot pushed toward an
 /// obstacle (a follower pulled by the formation, say) slides along it instead of stopping.
@@ -101,6 +140,23 @@ mod tests {
         assert!(c.v_mps.abs() < 1e-12);
         let c = steer(0.0, DVec2::new(1.0, 0.0), 1.0, 0.05, 2.0);
         assert!((c.v_mps - 0.05).abs() < 1e-12 && c.w_radps.abs() < 1e-12);
+    }
+
+    #[test]
+    fn steering_either_way_backs_off_from_behind_and_drives_ahead_in_front() {
+        // Desired velocity straight behind: reverse without turning.
+        let c = steer_either_way(0.0, DVec2::new(-0.02, 0.0), 0.05, 2.0, &[], (0.1, 0.005));
+        assert!(
+            (c.v_mps + 0.02).abs() < 1e-12 && c.w_radps.abs() < 1e-12,
+            "{c:?}"
+        );
+        // Ahead and a little left: forward, turning left.
+        let c = steer_either_way(0.0, DVec2::new(0.02, 0.005), 0.05, 2.0, &[], (0.1, 0.005));
+        assert!(c.v_mps > 0.0 && c.w_radps > 0.0, "{c:?}");
+        // A wall right behind stops the reverse.
+        let wall = [(0.005, DVec2::X)];
+        let c = steer_either_way(0.0, DVec2::new(-0.02, 0.0), 0.05, 2.0, &wall, (0.1, 0.005));
+        assert_eq!(c.v_mps, 0.0);
     }
 
     #[test]

@@ -5,6 +5,6 @@ pub mod control;
 pub mod formation;
 pub mod unicycle;
 
-pub use control::{Command, safe_speed, slide, steer};
+pub use control::{Command, safe_speed, slide, steer, steer_either_way};
 pub use formation::FormationPotential;
 pub use unicycle::Unicycle;

@@ -35,7 +35,9 @@ pub use world::{GUARD_RANGE_M, World};
 use crate::error::Result;
 use crate::geometry;
 use crate::panel::{self, Body, Flow};
-use crate::robot::{Command, FormationPotential, Unicycle, safe_speed, slide, steer};
+use crate::robot::{
+    Command, FormationPotential, Unicycle, safe_speed, slide, steer, steer_either_way,
+};
 use crate::sensor::laser::Scan;
 use accumulator::StepSample;
 use followers::Goal;
@@ -290,7 +292,14 @@ impl Simulation {
             }
             let evading = evasions.get(i).is_some_and(|v| *v != DVec2::ZERO);
             let cmd = if evading {
-                evade_steer(robot, desired, max_speed, ctl.max_turn_rate, &contacts)
+                steer_either_way(
+                    robot.theta,
+                    desired,
+                    max_speed,
+                    ctl.max_turn_rate,
+                    &contacts,
+                    (GUARD_RANGE_M, GUARD_MIN_CLEARANCE_M),
+                )
             } else {
                 let mut cmd = steer(robot.theta, desired, gain, max_speed, ctl.max_turn_rate);
                 cmd.v_mps = safe_speed(
@@ -473,42 +482,6 @@ impl Simulation {
             max_replan_ms: self.events.iter().map(|e| e.solve_ms).fold(0.0, f64::max),
             wall_ms,
         }
-    }
-}
-
-/// Steering while a moving surface closes in: drive forward or backward, whichever faces the
-/// desired velocity, turning at the full rate, so a robot need not turn round before it gets
-/// out of the way; the guard limits the speed toward everything else.
-fn evade_steer(
-    robot: &Unicycle,
-    desired: DVec2,
-    max_speed_mps: f64,
-    max_turn_radps: f64,
-    contacts: &[(f64, DVec2)],
-) -> Command {
-    let speed = desired.length();
-    if !(speed.is_finite() && speed > 1e-12) {
-        return Command::default();
-    }
-    let err = geometry::wrap_angle(robot.theta - desired.y.atan2(desired.x));
-    let (direction, err) = if err.abs() > std::f64::consts::FRAC_PI_2 {
-        (-1.0, geometry::wrap_angle(err - std::f64::consts::PI))
-    } else {
-        (1.0, err)
-    };
-    let v = speed.min(max_speed_mps) * err.cos().max(0.0);
-    let v = safe_speed(
-        v,
-        robot.heading() * direction,
-        contacts,
-        max_speed_mps,
-        GUARD_RANGE_M,
-        GUARD_MIN_CLEARANCE_M,
-    );
-    Command {
-        v_mps: direction * v,
-        w_radps: (-err / std::f64::consts::FRAC_PI_4 * max_turn_radps)
-            .clamp(-max_turn_radps, max_turn_radps),
     }
 }
 
