@@ -39,11 +39,6 @@ impl RigidMotion {
     pub fn wall_velocity(&self, p: DVec2) -> DVec2 {
         self.velocity_mps + self.angular_velocity_radps * perp(p - self.center)
     }
-
-    /// True when the body does not move.
-    pub fn is_still(&self) -> bool {
-        self.velocity_mps == DVec2::ZERO && self.angular_velocity_radps == 0.0
-    }
 }
 
 /// The motion of body `b` in `motions` (an empty list, or a body past its end, is at rest).
@@ -66,7 +61,6 @@ mod tests {
         // A point 0.5 m right of the centre moves up at omega r on top of the translation.
         let v = m.wall_velocity(DVec2::new(1.5, 1.0));
         assert!((v - DVec2::new(0.1, 1.0)).length() < 1e-15);
-        assert!(RigidMotion::STILL.is_still() && !m.is_still());
         assert_eq!(motion_of(&[], 3), RigidMotion::STILL);
         assert_eq!(motion_of(&[m], 0), m);
     }

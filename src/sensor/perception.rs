@@ -75,16 +75,9 @@ impl Perception {
         }
     }
 
-    /// Also forget remembered points that a newer ray passes clear through: where an obstacle
-    /// has moved on, its old points would otherwise stay as a ghost. Off for still worlds,
-    /// where every remembered point is still on a surface.
-    pub fn with_forgetting_seen_through(mut self, on: bool) -> Self {
-        self.forget_seen_through = on;
-        self
-    }
-
-    /// Switch [`Perception::with_forgetting_seen_through`] on or off (an obstacle began or
-    /// stopped moving).
+    /// Also forget (with `on`) remembered points that a newer ray passes clear through: where
+    /// an obstacle has moved on, its old points would otherwise stay as a ghost. Off for still
+    /// worlds, where every remembered point is still on a surface.
     pub fn set_forgetting_seen_through(&mut self, on: bool) {
         self.forget_seen_through = on;
     }

@@ -53,18 +53,17 @@ pub struct Replanner {
 impl Replanner {
     /// A re-planner for `scenario` (nothing planned yet); `clock` (ms) times re-plans.
     pub fn new(scenario: &Scenario, clock: Option<Clock>) -> Self {
-        let moving_world = scenario.obstacles.iter().any(|o| o.motion.is_some());
         Replanner {
             laser: LaserSpec::from(&scenario.sensor),
             perception: Perception::new(
                 scenario.sensor.memory,
                 scenario.inflation(),
                 scenario.flow.panel_length,
-            )
-            .with_forgetting_seen_through(moving_world),
+            ),
             tracker: ContourTracker::new(),
             sensed_velocities: Vec::new(),
-            moving_world,
+            // Switched on by the first update in a world where something moves.
+            moving_world: false,
             rng: Rng::new(scenario.sim.seed),
             planner: Planner::new(),
             sensed: Vec::new(),

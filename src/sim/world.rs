@@ -5,7 +5,7 @@
 //! map) and the proximity points.
 
 use crate::error::{Error, Result};
-use crate::geometry::Shape;
+use crate::geometry::{self, Shape};
 use crate::panel::RigidMotion;
 use crate::robot::Unicycle;
 use glam::DVec2;
@@ -85,12 +85,7 @@ impl World {
             let Some((_, state)) = motion else {
                 continue;
             };
-            let outline = o.shape().outline(32);
-            let bounds = outline
-                .iter()
-                .fold((DVec2::INFINITY, DVec2::NEG_INFINITY), |(lo, hi), p| {
-                    (lo.min(*p), hi.max(*p))
-                });
+            let bounds = geometry::bounds(&o.shape().outline(32));
             let (delta, turn) = state.advance(dt_s, bounds, &arena);
             o.translate(delta);
             if turn != 0.0 {
