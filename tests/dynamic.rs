@@ -115,10 +115,9 @@ fn a_dragged_moving_obstacle_keeps_moving_from_where_it_was_put() {
 }
 
 /// Random dynamic scenes (1-7 robots, moving obstacles at up to half the leader's speed cap):
-/// a regression bound on what the planner achieves now (every leader home, 22 of 30
-/// formations, one obstacle contact of 4 mm, no robot contact), below the target (95 %
-/// of the formations home, no contact of either kind); `panelnav bench nav --dynamic` prints
-/// the figures.
+/// a regression bound on what the planner achieves now (every leader home, 27 of 30
+/// formations, no contact of either kind), below the target (95 % of the formations
+/// home); `panelnav bench nav --dynamic` prints the figures.
 #[test]
 fn random_dynamic_scenes_leaders_arrive_and_robots_never_touch() {
     use panelnav::sim::random::random_dynamic_scenario;
@@ -135,9 +134,9 @@ fn random_dynamic_scenes_leaders_arrive_and_robots_never_touch() {
     );
     assert_eq!(leaders, count as usize);
     assert!(
-        whole as f64 >= 0.7 * count as f64,
+        whole as f64 >= 0.9 * count as f64,
         "only {whole} of {count} formations home"
     );
     assert_eq!(robot_contacts, 0);
-    assert!(contacts <= 2, "{contacts} obstacle contacts");
+    assert_eq!(contacts, 0, "{contacts} obstacle contacts");
 }

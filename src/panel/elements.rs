@@ -45,6 +45,23 @@ pub fn point_vortex(p: DVec2, c: DVec2, gamma: f64) -> (DVec2, f64) {
     )
 }
 
+/// Velocity of the doublet that makes a circle of `radius` about `c` a streamline of a
+/// uniform `onset` flow (the circle theorem: `F = conj(V) z + V R^2 / z`); it decays as
+/// `R^2 / r^2`. Zero inside the core and at the centre.
+#[inline]
+pub fn cylinder_doublet(p: DVec2, c: DVec2, radius: f64, onset: DVec2) -> DVec2 {
+    let d = p - c;
+    let r2 = d.length_squared();
+    if r2 < CORE_RADIUS2 {
+        return DVec2::ZERO;
+    }
+    // -conj(V) R^2 / conj(d)^2, written out in real parts.
+    let (dx, dy) = (d.x, d.y);
+    let re = onset.x * (dx * dx - dy * dy) + onset.y * 2.0 * dx * dy;
+    let im = onset.x * 2.0 * dx * dy - onset.y * (dx * dx - dy * dy);
+    -DVec2::new(re, im) * (radius * radius / (r2 * r2))
+}
+
 /// A straight panel from `a` to `b` seen from a field point, in the panel's own frame.
 #[derive(Clone, Copy, Debug)]
 pub struct PanelFrame {
@@ -327,6 +344,29 @@ mod tests {
                 DVec2::new(1.2, 0.1),
             ],
         );
+    }
+
+    #[test]
+    fn a_cylinder_doublet_makes_its_circle_a_streamline_with_the_exact_surface_speed() {
+        let c = DVec2::new(0.4, -0.3);
+        let radius = 0.15;
+        let onset = DVec2::new(0.7, -0.4);
+        for k in 0..36 {
+            let t = k as f64 * TAU / 36.0;
+            let n = DVec2::new(t.cos(), t.sin());
+            let v = onset + cylinder_doublet(c + n * radius, c, radius, onset);
+            // No flow through the circle; the surface speed is 2 |V| sin(angle from V).
+            assert!(v.dot(n).abs() < 1e-12, "{k}: {v}");
+            let exact = 2.0 * onset.length() * onset.normalize().perp_dot(n).abs();
+            assert!(
+                (v.length() - exact).abs() < 1e-12,
+                "{k}: {} vs {exact}",
+                v.length()
+            );
+        }
+        // Far away the doublet fades as R^2 / r^2.
+        let far = cylinder_doublet(c + DVec2::new(30.0, 0.0), c, radius, onset);
+        assert!(far.length() <= onset.length() * (radius / 30.0).powi(2) * (1.0 + 1e-12));
     }
 
     /// Midpoint-rule integral of point vortices along a linearly varying sheet.

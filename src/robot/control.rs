@@ -96,9 +96,18 @@ pub fn slide(
         }
         let w = 1.0 - ((clearance - min_clearance_m) / (range_m - min_clearance_m)).clamp(0.0, 1.0);
         v += away * (inward * w);
+        if clearance <= min_clearance_m {
+            // Exactly tangent at the least clearance, a heading a hair off the tangent would
+            // count as approaching and [`safe_speed`] would stop the robot for good: lean out.
+            v += away * (SLIDE_LEAN_OUT * v.length());
+        }
     }
     v
 }
+
+/// At the least clearance [`slide`] turns the desired velocity this far outward (the tangent
+/// of the lean angle, about 6 degrees).
+pub const SLIDE_LEAN_OUT: f64 = 0.1;
 
 /// Largest safe forward speed given nearby surfaces.
 ///
@@ -165,5 +174,25 @@ mod tests {
         assert_eq!(v, 0.0);
         let v = safe_speed(0.05, -DVec2::X, &[(0.01, -DVec2::X)], 0.05, 0.1, 0.01);
         assert_eq!(v, 0.05);
+    }
+    #[test]
+    fn slide_keeps_the_tangent_and_leans_out_at_the_least_clearance() {
+        let away = DVec2::new(0.0, 1.0);
+        let desired = DVec2::new(0.1, -0.05);
+        // Far from the surface nothing changes.
+        assert_eq!(slide(desired, &[(0.2, away)], 0.1, 0.005), desired);
+        // Half-way in, part of the inward component is gone.
+        let mid = slide(desired, &[(0.0525, away)], 0.1, 0.005);
+        assert!(
+            (mid.x - 0.1).abs() < 1e-12 && (mid.y + 0.025).abs() < 1e-12,
+            "{mid}"
+        );
+        // At the least clearance the robot slides along, leaning out, and a robot heading
+        // that way may drive on (it would be stopped for good exactly on the tangent).
+        let v = slide(desired, &[(0.005, away)], 0.1, 0.005);
+        assert!((v.x - 0.1).abs() < 1e-12 && v.y > 0.0, "{v}");
+        assert!((v.y - SLIDE_LEAN_OUT * 0.1).abs() < 1e-12, "{v}");
+        let speed = safe_speed(0.1, v.normalize(), &[(0.005, away)], 0.1, 0.1, 0.005);
+        assert!((speed - 0.1).abs() < 1e-12);
     }
 }

@@ -45,6 +45,9 @@ fn seen_through(scan: &Scan, p: DVec2) -> bool {
     r < reach - SEEN_THROUGH_MARGIN_M
 }
 
+/// A remembered point within a proximity ring's reach stays only with a ring hit this close (m).
+pub const TOUCH_CONFIRM_M: f64 = 0.02;
+
 /// Obstacle perception with optional memory.
 #[derive(Clone, Debug)]
 pub struct Perception {
@@ -130,6 +133,26 @@ impl Perception {
     fn forget_points_seen_through(&mut self, scan: &Scan) {
         let before = self.points.len();
         self.points.retain(|&p| !seen_through(scan, p));
+        if self.points.len() != before {
+            self.cells = self.points.iter().map(|&p| memory_cell(p)).collect();
+        }
+    }
+
+    /// Forget remembered points that the robots' proximity rings now find free: points
+    /// within `reach_m` of a robot centre in `robots` with no surface point of this scan's
+    /// `touch` (the rings' hits) within [`TOUCH_CONFIRM_M`]. Where an obstacle has moved on
+    /// past a follower, out of the leader's sight, its old points would otherwise stay as a
+    /// ghost around the follower. Only while forgetting is on (see
+    /// [`Perception::set_forgetting_seen_through`]).
+    pub fn forget_free_near(&mut self, robots: &[DVec2], reach_m: f64, touch: &[DVec2]) {
+        if !self.forget_seen_through || self.points.is_empty() {
+            return;
+        }
+        let before = self.points.len();
+        self.points.retain(|&p| {
+            let in_reach = robots.iter().any(|r| r.distance(p) <= reach_m);
+            !in_reach || touch.iter().any(|t| t.distance(p) <= TOUCH_CONFIRM_M)
+        });
         if self.points.len() != before {
             self.cells = self.points.iter().map(|&p| memory_cell(p)).collect();
         }

@@ -80,13 +80,27 @@ impl Simulation {
         if w <= 0.0 {
             return near;
         }
+        let others: Vec<DVec2> = positions
+            .iter()
+            .enumerate()
+            .filter(|&(j, _)| j != i)
+            .map(|(_, &q)| q)
+            .collect();
         match self.replanner.own_flow_velocity(
             &self.world,
             p,
             goal.point(),
             self.world.robots[0].heading(),
+            &others,
         ) {
-            Ok(q) => ctl.speed_gain * q * w + near * (1.0 - w),
+            // Away from its goal a follower rides its streamline at full speed: where the
+            // flow slows (beside a body, behind the formation) the speed would otherwise
+            // follow it down and a late follower would crawl.
+            Ok(q) => {
+                let own = ctl.speed_gain * q;
+                let own = own.normalize_or_zero() * own.length().max(ctl.max_speed);
+                own * w + near * (1.0 - w)
+            }
             Err(e) => {
                 log::warn!("follower {i}: own flow unavailable ({e}); tracking its goal");
                 near

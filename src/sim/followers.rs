@@ -164,6 +164,15 @@ impl Slots {
         leader.position + DVec2::from_angle(self.frame_theta).rotate(self.offsets[i])
     }
 
+    /// Give follower `i` follower `j`'s slot and `j` follower `i`'s (places in line too).
+    pub fn swap(&mut self, i: usize, j: usize) {
+        if i == 0 || j == 0 || i >= self.offsets.len() || j >= self.offsets.len() {
+            return;
+        }
+        self.offsets.swap(i, j);
+        self.rank.swap(i, j);
+    }
+
     /// Update and return the goal of follower `i`: its slot when the slot is free (outside
     /// every body and in sight of the leader across no body) and has been for
     /// [`REFORM_DELAY_S`], else its place in line on the leader's `trail`.

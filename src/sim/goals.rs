@@ -14,7 +14,14 @@ pub struct FollowerGoals {
     goals: Vec<Option<Goal>>,
     /// Each goal point's velocity over the last step (m/s).
     velocities_mps: Vec<DVec2>,
+    /// When slots were last traded (s).
+    last_trade_s: Option<f64>,
 }
+
+/// Followers trade slots only when that shortens their summed way by this much (m).
+pub const TRADE_GAIN_M: f64 = 0.05;
+/// Followers consider trading slots at most this often (s).
+pub const TRADE_EVERY_S: f64 = 1.0;
 
 impl FollowerGoals {
     /// Goals for the world's robots and formation (none are set before the first update).
@@ -24,6 +31,7 @@ impl FollowerGoals {
             slots: Slots::new(&world.robots, &world.scenario.formation.distances),
             goals: vec![None; n],
             velocities_mps: vec![DVec2::ZERO; n],
+            last_trade_s: None,
         }
     }
 
@@ -60,6 +68,48 @@ impl FollowerGoals {
             };
             self.goals[i] = Some(goal);
         }
+    }
+
+    /// Once the leader waits at the target, let followers trade slots where that shortens
+    /// their way: every pair whose straight-line distances to the swapped slots sum to at
+    /// least [`TRADE_GAIN_M`] less is swapped, until no pair gains (at most once per
+    /// [`TRADE_EVERY_S`]). The robots are alike, so the formation's shape is unchanged;
+    /// without this two followers that arrive on each other's side block each other.
+    /// Returns whether any slot changed hands.
+    pub fn trade_slots(&mut self, world: &World, time_s: f64) -> bool {
+        if self
+            .last_trade_s
+            .is_some_and(|t| time_s - t < TRADE_EVERY_S - 1e-9)
+        {
+            return false;
+        }
+        self.last_trade_s = Some(time_s);
+        let leader = world.robots[0];
+        let positions = world.positions();
+        let n = positions.len();
+        let mut traded = false;
+        // Each swap lowers the total distance by at least TRADE_GAIN_M, so this ends.
+        for _ in 0..n * n {
+            let mut best: Option<(f64, usize, usize)> = None;
+            for i in 1..n {
+                for j in i + 1..n {
+                    let (si, sj) = (self.slots.slot(&leader, i), self.slots.slot(&leader, j));
+                    let now = positions[i].distance(si) + positions[j].distance(sj);
+                    let swapped = positions[i].distance(sj) + positions[j].distance(si);
+                    let gain = now - swapped;
+                    if gain >= TRADE_GAIN_M && best.is_none_or(|b| gain > b.0) {
+                        best = Some((gain, i, j));
+                    }
+                }
+            }
+            let Some((_, i, j)) = best else { break };
+            self.slots.swap(i, j);
+            // A traded goal jumps: it has no velocity this step.
+            self.goals[i] = None;
+            self.goals[j] = None;
+            traded = true;
+        }
+        traded
     }
 
     /// Each robot's goal (`None` for the leader and before the first update).

@@ -8,6 +8,7 @@
 
 pub mod accumulator;
 pub mod apf;
+pub mod crowd;
 mod desired;
 mod edits;
 pub mod followers;
@@ -330,6 +331,9 @@ impl Simulation {
         if let Err(e) = self.replan() {
             // Keep flying on the last good flow; the error is reported through `last_error`.
             log::warn!("re-plan failed at t={:.2}s: {e}", self.time_s);
+        }
+        if self.leader_arrived_s.is_some() {
+            self.goals.trade_slots(&self.world, self.time_s);
         }
         self.goals.update(
             &self.world,

@@ -2,9 +2,10 @@
 //! the planning contours changed, and keeps the flow solved for them through the incremental
 //! [`Planner`](crate::panel::Planner), with the delayed copies the followers act on.
 
+use super::crowd::{crowd_radius_m, crowd_velocity};
 use super::metrics::{ReplanEvent, ReplanReason};
 use super::scenario::Scenario;
-use super::world::World;
+use super::world::{GUARD_RANGE_M, World};
 use super::{Clock, flow_or_escape};
 use crate::error::{Error, Result};
 use crate::geometry::{self, Shape};
@@ -126,6 +127,11 @@ impl Replanner {
                 self.tracker.clear();
             }
             let touch = world.proximity_points();
+            self.perception.forget_free_near(
+                &world.positions(),
+                sc.robot_radius + GUARD_RANGE_M,
+                &touch,
+            );
             let shapes = self.perception.update_with_touch(&scan, &touch);
             if self.moving_world {
                 // What the robots sense now: the laser's hits and the proximity ring's points.
@@ -306,14 +312,16 @@ impl Replanner {
 
     /// Velocity at `p` of a follower's own flow: the current bodies with the sink at `goal`
     /// and the freestream pointing there (`fallback_dir` when `p` is at the goal), the
-    /// circulation chosen by the scenario's policy for a robot at `p`. One right-hand-side
-    /// solve on the current factorisation.
+    /// circulation chosen by the scenario's policy for a robot at `p`, and the other robots
+    /// at `others` as cylinders (see [`crowd_velocity`]). One right-hand-side solve on the
+    /// current factorisation.
     pub fn own_flow_velocity(
         &self,
         world: &World,
         p: DVec2,
         goal: DVec2,
         fallback_dir: DVec2,
+        others: &[DVec2],
     ) -> Result<DVec2> {
         let dir = (goal - p).try_normalize().unwrap_or(fallback_dir);
         let conditions = self.conditions_at(world, p, goal, dir);
@@ -328,7 +336,8 @@ impl Replanner {
                 ));
             }
         };
-        Ok(flow_or_escape(&flow, p))
+        let radius_m = crowd_radius_m(world.scenario.robot_radius);
+        Ok(flow_or_escape(&flow, p) + crowd_velocity(&flow, p, goal, others, radius_m))
     }
 
     /// The flow the leader follows.
