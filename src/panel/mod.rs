@@ -16,9 +16,12 @@ pub mod fastmath;
 pub mod flow;
 pub mod gmres;
 pub mod motion;
+pub mod parts;
 pub mod planner;
 pub mod solver;
+pub mod stagnation;
 pub mod streamline;
+pub mod topology;
 
 pub use body::{Body, build_bodies};
 pub use circulation::{CirculationName, CirculationPolicy};
