@@ -11,7 +11,8 @@ struct FieldUniforms {
     freestream: vec4<f32>,
     // (x, y, strength absorbed, 1 if present)
     sink: vec4<f32>,
-    // (element texture width in texels, field width, field height, unused)
+    // (element texture width in texels, field width, field height, parts hidden: bit 1
+    // freestream, 2 sink, 4 panels; 0 draws the sum)
     params: vec4<f32>,
 };
 
@@ -28,11 +29,16 @@ fn cancel_cut(p: vec2<f32>, c: vec2<f32>, q: f32) -> f32 {
 }
 
 fn eval_flow(p: vec2<f32>) -> vec3<f32> {
-    var acc = vec3<f32>(u.freestream.xy, u.freestream.x * p.y - u.freestream.y * p.x);
-    if (u.sink.w > 0.5) {
+    // The superposition view leaves parts out (eqs. 4-8 one at a time); the sum hides none.
+    let hidden = u32(u.params.w);
+    var acc = vec3<f32>(0.0, 0.0, 0.0);
+    if ((hidden & 1u) == 0u) {
+        acc = vec3<f32>(u.freestream.xy, u.freestream.x * p.y - u.freestream.y * p.x);
+    }
+    if (u.sink.w > 0.5 && (hidden & 2u) == 0u) {
         acc += point_source(p, u.sink.xy, -u.sink.z);
     }
-    let count = i32(u.freestream.w);
+    let count = select(i32(u.freestream.w), 0, (hidden & 4u) != 0u);
     let width = i32(u.params.x);
     // Panels of one body are stored in order; one that starts where the last ended continues
     // the angle branch of its stream function (see flow.wgsl).

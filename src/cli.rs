@@ -191,10 +191,11 @@ pub fn field(
     Ok(())
 }
 
-/// Parse `--layers` (comma-separated names; all layers when absent).
+/// Parse `--layers` (comma-separated names; when absent every layer but `stagnation`, which
+/// costs streamline traces and came later: the default picture stays what it was).
 fn parse_layers(spec: Option<&str>) -> Result<Layers> {
     let Some(spec) = spec else {
-        return Ok(Layers::default());
+        return Ok(Layers::default().without(panelnav::session::Layer::Stagnation));
     };
     let mut layers = Layers::none();
     for name in spec.split(',').map(str::trim).filter(|s| !s.is_empty()) {
@@ -211,8 +212,15 @@ pub fn render(
     time_s: f64,
     layers: Option<&str>,
     path: Option<&str>,
+    parts: Option<&str>,
 ) -> Result<()> {
     let layers = parse_layers(layers)?;
+    let parts = match parts {
+        None => panelnav::session::superposition::FieldParts::SUM,
+        Some(spec) => {
+            panelnav::session::superposition::FieldParts::parse(spec).context("--parts")?
+        }
+    };
     let path = match path {
         None => None,
         Some("compute") => Some(FieldPath::Compute),
@@ -231,8 +239,8 @@ pub fn render(
     for _ in 0..steps {
         sim.step()?;
     }
-    let image = pollster::block_on(panelnav::render::headless::render_simulation(
-        &sim, w, h, &layers, path,
+    let image = pollster::block_on(panelnav::render::headless::render_simulation_parts(
+        &sim, w, h, &layers, path, parts,
     ))
     .context("rendering on the GPU")?;
     image

@@ -81,6 +81,10 @@ enum Cmd {
         /// How the field is evaluated: compute or fragment (default: compute where available).
         #[arg(long)]
         path: Option<String>,
+        /// Which parts of the flow the field picture sums: sum (default), or freestream, sink,
+        /// panels, alone or joined by `+`; coloured and isolined on the sum's scale.
+        #[arg(long)]
+        parts: Option<String>,
     },
     /// Open the scenario in a window (drag obstacles; `--help` lists the keys).
     #[command(long_about = panelnav::session::Action::keys_help())]
@@ -188,9 +192,18 @@ fn main() -> Result<()> {
             time,
             layers,
             path,
+            parts,
         } => {
             let sc = load_scenario(&scenario)?;
-            cli::render(sc, &out, &size, time, layers.as_deref(), path.as_deref())?;
+            cli::render(
+                sc,
+                &out,
+                &size,
+                time,
+                layers.as_deref(),
+                path.as_deref(),
+                parts.as_deref(),
+            )?;
         }
         Cmd::View { scenario } => panelnav::viewer::run(load_scenario(&scenario)?)?,
         Cmd::Adapter => {

@@ -294,10 +294,14 @@ fn documented_defaults_are_what_a_minimal_scenario_gets() {
                     Scenario::from_json(&v.to_string()).expect("parses without the field"),
                 )
                 .expect("json");
-                let (got, _) = locate(&mut parsed, &segs, String::new())
-                    .unwrap_or_else(|| panic!("{} has a default but no value", f.path));
+                // A `null` default may be left out of the serialized obstacle.
+                let got = match locate(&mut parsed, &segs, String::new()) {
+                    Some((got, _)) => got.clone(),
+                    None if want.is_null() => Value::Null,
+                    None => panic!("{} has a default but no value", f.path),
+                };
                 assert!(
-                    same(got, &want),
+                    same(&got, &want),
                     "{}: parsed {got}, documented {want}",
                     f.path
                 );

@@ -333,7 +333,7 @@ impl FieldPass {
                 ELEMENT_TEXTURE_WIDTH as f32,
                 self.size.0 as f32,
                 self.size.1 as f32,
-                0.0,
+                frame.parts.hidden_bits() as f32,
             ],
         };
         queue.write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&u));

@@ -1,8 +1,10 @@
 //! What one frame shows, in world coordinates: borrowed from the simulation, read by the passes.
 
 use crate::geometry::Shape;
+use crate::panel::topology::Topology;
 use crate::panel::{Body, Flow};
 use crate::sensor::Scan;
+use crate::session::superposition::FieldParts;
 use crate::sim::Simulation;
 use glam::DVec2;
 
@@ -35,6 +37,10 @@ pub struct Frame<'a> {
     pub target: DVec2,
     /// Predicted leader path (a streamline from the leader).
     pub predicted: &'a [DVec2],
+    /// The parts of the flow the field picture sums (the sum unless a viewer picks parts).
+    pub parts: FieldParts,
+    /// Stagnation points and dividing streamlines, where a viewer computed them.
+    pub topology: Option<&'a Topology>,
 }
 
 impl<'a> Frame<'a> {
@@ -61,6 +67,8 @@ impl<'a> Frame<'a> {
             trails: &sim.trails,
             target: sc.target.0,
             predicted,
+            parts: FieldParts::SUM,
+            topology: None,
         }
     }
 
@@ -80,6 +88,8 @@ impl<'a> Frame<'a> {
             trails: &[],
             target: DVec2::ZERO,
             predicted: &[],
+            parts: FieldParts::SUM,
+            topology: None,
         }
     }
 }

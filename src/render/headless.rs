@@ -368,3 +368,25 @@ pub async fn render_simulation(
     let frame = Frame::from_simulation(sim, &predicted);
     gpu.render(&frame, width, height, layers, path.unwrap_or(gpu.best_path))
 }
+
+/// [`render_simulation`] showing only the flow's `parts` in the field picture, with the
+/// stagnation points and dividing streamlines computed when `layers` has that layer.
+pub async fn render_simulation_parts(
+    sim: &Simulation,
+    width: u32,
+    height: u32,
+    layers: &Layers,
+    path: Option<FieldPath>,
+    parts: crate::session::superposition::FieldParts,
+) -> Result<Image> {
+    let gpu = HeadlessGpu::new().await?;
+    let predicted = crate::sim::predicted::predicted_path(sim);
+    let arena = &sim.scenario().arena;
+    let topology = layers
+        .contains(Layer::Stagnation)
+        .then(|| crate::panel::topology::topology(sim.flow(), (arena.min.0, arena.max.0)));
+    let mut frame = Frame::from_simulation(sim, &predicted);
+    frame.parts = parts;
+    frame.topology = topology.as_ref();
+    gpu.render(&frame, width, height, layers, path.unwrap_or(gpu.best_path))
+}

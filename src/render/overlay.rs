@@ -177,7 +177,37 @@ pub fn overlay(frame: &Frame, view: &View, layers: &Layers) -> Vec<OverlayVertex
             );
         }
     }
+    if layers.contains(Layer::Stagnation)
+        && let Some(t) = frame.topology
+    {
+        stagnation(&mut p, t);
+    }
     p.verts
+}
+
+/// Colours of the topology layer: dividing streamlines, then the points by kind.
+const DIVIDING: [f32; 4] = [1.0, 0.45, 0.85, 0.95];
+const ATTACHMENT: [f32; 4] = [1.0, 0.85, 0.2, 1.0];
+const SEPARATION: [f32; 4] = [0.35, 0.9, 1.0, 1.0];
+const FREE_POINT: [f32; 4] = [1.0, 0.45, 0.85, 1.0];
+
+/// Dividing streamlines as thin lines and stagnation points as dark-rimmed discs: yellow where
+/// the flow attaches to a body, cyan where it leaves, pink in the free field.
+fn stagnation(p: &mut Painter, t: &crate::panel::topology::Topology) {
+    use crate::panel::stagnation::StagnationKind;
+    for line in &t.dividing {
+        p.polyline(line, false, 1.5, DIVIDING);
+    }
+    let r = 5.0 * p.m_per_px;
+    for s in &t.points {
+        let c = match s.kind {
+            StagnationKind::Attachment => ATTACHMENT,
+            StagnationKind::Separation => SEPARATION,
+            StagnationKind::Free => FREE_POINT,
+        };
+        p.disc(s.position, r, [0.05, 0.05, 0.07, 1.0]);
+        p.disc(s.position, r - 1.5 * p.m_per_px, c);
+    }
 }
 
 #[cfg(test)]

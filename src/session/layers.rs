@@ -30,11 +30,13 @@ pub enum Layer {
     Target,
     /// Leader's predicted path.
     Path,
+    /// Stagnation points and the dividing streamlines through them.
+    Stagnation,
 }
 
 impl Layer {
     /// Every layer, in drawing order.
-    pub const ALL: [Layer; 12] = [
+    pub const ALL: [Layer; 13] = [
         Layer::Speed,
         Layer::Streamlines,
         Layer::Particles,
@@ -47,6 +49,7 @@ impl Layer {
         Layer::Trails,
         Layer::Target,
         Layer::Path,
+        Layer::Stagnation,
     ];
 
     /// The name used by `--layers`, the page's check boxes and `set_layer`.
@@ -64,6 +67,7 @@ impl Layer {
             Layer::Trails => "trails",
             Layer::Target => "target",
             Layer::Path => "path",
+            Layer::Stagnation => "stagnation",
         }
     }
 
@@ -90,10 +94,10 @@ impl Default for Layers {
 
 impl Layers {
     /// Names accepted by [`Layers::set`], in drawing order.
-    pub const NAMES: [&'static str; 12] = {
-        let mut names = [""; 12];
+    pub const NAMES: [&'static str; 13] = {
+        let mut names = [""; 13];
         let mut k = 0;
-        while k < 12 {
+        while k < 13 {
             names[k] = Layer::ALL[k].name();
             k += 1;
         }
@@ -195,7 +199,7 @@ mod tests {
         let err = l.set("nope", true).unwrap_err().to_string();
         assert!(err.contains("path") && err.contains("sensed"), "{err}");
         assert_eq!(Layers::default(), Layers::all());
-        assert_eq!(Layers::all().iter().count(), 12);
-        assert_eq!(Layers::all().without(Layer::Path).iter().count(), 11);
+        assert_eq!(Layers::all().iter().count(), 13);
+        assert_eq!(Layers::all().without(Layer::Path).iter().count(), 12);
     }
 }

@@ -8,6 +8,8 @@ pub mod layers;
 pub mod motion;
 pub mod readout;
 pub mod slot;
+pub mod superposition;
+pub mod topology;
 
 use crate::error::{Error, Result};
 use crate::sim::scenario::Scenario;
@@ -62,6 +64,10 @@ pub struct Session {
     flow_version: usize,
     predicted: Vec<DVec2>,
     finished_at: Option<f64>,
+    /// The parts of the flow the field picture shows.
+    pub field_parts: superposition::FieldParts,
+    /// The flow's topology as last computed for the stagnation layer.
+    topology: topology::TopologyCache,
 }
 
 impl Session {
@@ -72,7 +78,8 @@ impl Session {
             sim,
             initial: scenario,
             clock,
-            layers: Layers::default(),
+            // The stagnation layer costs streamline traces at every re-plan: switched on by hand.
+            layers: Layers::default().without(Layer::Stagnation),
             paused: false,
             steps_per_frame: 2,
             drag: None,
@@ -80,6 +87,8 @@ impl Session {
             flow_version: usize::MAX,
             predicted: Vec::new(),
             finished_at: None,
+            field_parts: superposition::FieldParts::SUM,
+            topology: topology::TopologyCache::default(),
         })
     }
 
@@ -103,6 +112,7 @@ impl Session {
         self.finished_at = None;
         self.drag = None;
         self.selected = None;
+        self.topology = topology::TopologyCache::default();
         Ok(())
     }
 
@@ -135,6 +145,7 @@ impl Session {
         self.sim = Self::simulation(scenario, self.clock)?;
         self.flow_version = usize::MAX;
         self.finished_at = None;
+        self.topology = topology::TopologyCache::default();
         Ok(())
     }
 

@@ -8,6 +8,7 @@
 
 pub mod accumulator;
 pub mod apf;
+pub mod circulation_override;
 mod desired;
 mod edits;
 pub mod followers;

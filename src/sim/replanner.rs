@@ -235,19 +235,49 @@ impl Replanner {
             position: goal,
             strength: spec.sink_strength,
         });
+        let mut circulations = panel::circulation::circulations(
+            spec.circulation,
+            &self.bodies,
+            p,
+            freestream,
+            sink,
+            Some(world.scenario.arena.corners()),
+        );
+        super::circulation_override::apply(
+            &mut circulations,
+            &self.bodies,
+            &world.scenario.obstacles,
+        );
         FlowConditions {
-            circulations: panel::circulation::circulations(
-                spec.circulation,
-                &self.bodies,
-                p,
-                freestream,
-                sink,
-                Some(world.scenario.arena.corners()),
-            ),
+            circulations,
             freestream,
             sink,
             wall_motions: self.wall_motions(world),
         }
+    }
+
+    /// The circulation of each current body under `policy` for the leader's position, without
+    /// the obstacles' own values (the `auto` read-out).
+    pub fn leader_circulations(
+        &self,
+        world: &World,
+        policy: panel::CirculationPolicy,
+    ) -> Vec<f64> {
+        let c = self.conditions(world);
+        panel::circulation::circulations(
+            policy,
+            &self.bodies,
+            world.robots[0].position,
+            c.freestream,
+            c.sink,
+            Some(world.scenario.arena.corners()),
+        )
+    }
+
+    /// Solve again for the current bodies and conditions (an obstacle's circulation was set):
+    /// no sensing, the perception is kept.
+    pub fn resolve(&mut self, world: &World, time_s: f64) -> Result<()> {
+        self.solve(world, None, time_s).map(|_| ())
     }
 
     fn solve(

@@ -178,7 +178,10 @@ fn frame(shared: &Shared) {
                 false
             }
         };
-        let frame = Frame::from_simulation(&p.session.sim, p.session.predicted());
+        p.session.refresh_topology(t);
+        let mut frame = Frame::from_simulation(&p.session.sim, p.session.predicted());
+        frame.parts = p.session.field_parts;
+        frame.topology = p.session.topology();
         p.screen
             .draw(&p.shared.gpu, &frame, &p.session.layers, flow_changed);
         p.shared.set_view(p.screen.view);

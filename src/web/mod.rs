@@ -8,6 +8,7 @@
 mod dom;
 mod events;
 mod shared;
+mod topology;
 
 use crate::render::particle_pass::PARTICLE_COUNT;
 use crate::render::scene::Legend;

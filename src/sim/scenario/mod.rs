@@ -49,6 +49,9 @@ pub struct ObstacleSpec {
     pub outline: ShapeSpec,
     /// How it moves; `None`: it stands still.
     pub motion: Option<MotionSpec>,
+    /// Net circulation of the body the planner makes of it (m^2/s, counter-clockwise
+    /// positive), overriding `flow.circulation` for it; `None`: the policy's value.
+    pub circulation: Option<f64>,
 }
 
 /// The obstacle object as JSON has it: exactly one of `polygon` and `circle`, and `motion`.
@@ -61,6 +64,8 @@ struct RawObstacle {
     circle: Option<CircleSpec>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     motion: Option<MotionSpec>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    circulation: Option<f64>,
 }
 
 impl TryFrom<RawObstacle> for ObstacleSpec {
@@ -74,6 +79,7 @@ impl TryFrom<RawObstacle> for ObstacleSpec {
         Ok(ObstacleSpec {
             outline,
             motion: raw.motion.map(MotionSpec::normalized),
+            circulation: raw.circulation,
         })
     }
 }
@@ -88,6 +94,7 @@ impl From<ObstacleSpec> for RawObstacle {
             polygon,
             circle,
             motion: o.motion,
+            circulation: o.circulation,
         }
     }
 }
@@ -97,6 +104,7 @@ impl From<ShapeSpec> for ObstacleSpec {
         ObstacleSpec {
             outline,
             motion: None,
+            circulation: None,
         }
     }
 }

@@ -263,6 +263,9 @@ impl Scenario {
             if let Some(motion) = &self.obstacles[k].motion {
                 motion.validate(&format!("obstacles[{k}]"), &self.arena)?;
             }
+            if let Some(g) = self.obstacles[k].circulation {
+                crate::sim::circulation_override::validate(k, g)?;
+            }
         }
         let inflation = self.inflation();
         let panels = estimated_panels(&shapes, inflation, self.flow.panel_length);
