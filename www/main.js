@@ -2,6 +2,7 @@
 // keep the scene in the URL, and turn any failure into a visible message. Simulation and
 // rendering live in Rust.
 import init, { App } from "./pkg/panelnav.js";
+import { refreshCirculation, wireTopology } from "./topology.js";
 
 // The running app; `pn` holds its methods under the names `window.panelnav` offers.
 let app = null;
@@ -11,6 +12,8 @@ const METHODS = [
   "trajectories_csv", "plot_data", "field_at", "gpu_bytes", "predicted_path",
   "obstacle_screen_position", "status", "recover", "set_obstacle_motion", "stop_obstacle",
   "select_obstacle", "set_formation_size",
+  "set_field_parts", "field_parts", "stagnation_points", "topology_drawn", "set_obstacle_circulation",
+  "circulation_readout",
 ];
 const pn = {};
 
@@ -204,9 +207,11 @@ async function main() {
       $("play").textContent = st.paused ? "Play" : "Pause";
       if ([...$("speed").options].some((o) => Number(o.value) === st.steps_per_frame)) $("speed").value = String(st.steps_per_frame);
       if (st.selected !== shownSelection) refreshMotion(JSON.parse(pn.scenario_json(false)), st.selected);
+      refreshCirculation(pn, st.selected ?? null);
       drawPlot(); drawLegend();
     } catch (err) { note(app?.recover() ?? String(err?.message ?? err)); }
   }, 400);
+  wireTopology(pn, call, saveToUrl, () => JSON.parse(pn.status()).selected ?? null);
   drawLegend();
   refreshInputs();
   saveToUrl();
