@@ -92,8 +92,7 @@ pub fn surface_stagnation_points(flow: &Flow) -> Vec<StagnationPoint> {
             })
             .collect();
         first_panel += n;
-        for k in 0..n {
-            let (t0, h0, m0, u0) = panels[k];
+        for (k, &(t0, h0, m0, u0)) in panels.iter().enumerate() {
             let (t1, h1, _, u1) = panels[(k + 1) % n];
             if (u0 > 0.0) == (u1 > 0.0) || u0 == u1 {
                 continue;
@@ -308,6 +307,11 @@ mod tests {
                     StagnationKind::Attachment => PI - theta,
                     StagnationKind::Free => panic!("a free point on the surface"),
                 };
+                println!(
+                    "G = {g}: {:?} at {angle:.6} rad, exact {want:.6}, error {:.2e} rad",
+                    p.kind,
+                    gap(angle, want)
+                );
                 assert!(
                     gap(angle, want) < ANGLE_TOL_RAD,
                     "G = {g}, {:?}: {angle} vs {want}",
@@ -339,6 +343,10 @@ mod tests {
         let k = g / TAU;
         let r = 0.5 * (k + (k * k - 4.0).sqrt());
         let p = free[0].position;
+        println!(
+            "G = {g}: free point at {p}, exact (0, {r:.6}), error {:.2e} m",
+            p.distance(DVec2::new(0.0, r))
+        );
         assert!(p.distance(DVec2::new(0.0, r)) < 1e-3, "{p} vs r = {r}");
         assert!(flow.velocity(p).length() < 1e-6);
         assert_eq!(free[0].kind, StagnationKind::Free);

@@ -56,8 +56,8 @@ pub fn topology(flow: &Flow, bounds: (DVec2, DVec2)) -> Topology {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::panel::{FlowConditions, Method, PanelSystem, build_bodies};
     use crate::geometry::Shape;
+    use crate::panel::{FlowConditions, Method, PanelSystem, build_bodies};
 
     #[test]
     fn the_front_dividing_streamline_comes_from_upstream_on_the_stagnation_streamline() {

@@ -95,7 +95,7 @@ impl FieldParts {
     /// The bits of the parts left out, as the field shader reads them (1 freestream, 2 sink,
     /// 4 panels; 0 for the sum).
     pub fn hidden_bits(self) -> u32 {
-        u32::from(!self.freestream) | u32::from(!self.sink) << 1 | u32::from(!self.panels) << 2
+        u32::from(!self.freestream) | (u32::from(!self.sink) << 1) | (u32::from(!self.panels) << 2)
     }
 }
 

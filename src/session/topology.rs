@@ -72,12 +72,12 @@ impl Session {
     }
 
     /// Give obstacle `k` its own circulation (m^2/s; `None`: the policy's) and re-solve at
-    /// once; it becomes the selected obstacle. A refused value changes nothing.
+    /// once; it becomes the selected obstacle. A refused value changes nothing. The next
+    /// [`Session::tick`] reports the new flow (so a paused viewer redraws the field too).
     pub fn set_obstacle_circulation(&mut self, k: usize, g: Option<f64>) -> Result<()> {
         self.sim.set_obstacle_circulation(k, g)?;
         self.selected = Some(k);
         self.topology.stale = true;
-        self.refresh();
         Ok(())
     }
 
@@ -122,7 +122,10 @@ mod tests {
             before[0].distance(after[0]) > 0.05,
             "{before:?} -> {after:?}"
         );
-        // The drawn copy follows at the next refresh, whatever the time.
+        // A paused viewer still learns that the flow changed, and the drawn copy follows at
+        // the next refresh, whatever the time.
+        s.paused = true;
+        assert!(s.tick(1.0).expect("tick"), "the new flow is reported");
         assert!(s.refresh_topology(1.0));
         assert_ne!(s.topology().expect("computed").points, drawn.points);
         assert_eq!(s.selected, Some(0));

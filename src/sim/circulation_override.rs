@@ -26,7 +26,9 @@ pub fn validate(k: usize, g: f64) -> Result<()> {
     if !g.is_finite() || g.abs() > MAX_OBSTACLE_CIRCULATION {
         return Err(Error::scenario(
             format!("obstacles[{k}].circulation"),
-            format!("must be a number from -{MAX_OBSTACLE_CIRCULATION} to {MAX_OBSTACLE_CIRCULATION} m^2/s (got {g:?})"),
+            format!(
+                "must be a number from -{MAX_OBSTACLE_CIRCULATION} to {MAX_OBSTACLE_CIRCULATION} m^2/s (got {g:?})"
+            ),
         ));
     }
     Ok(())
@@ -173,7 +175,10 @@ mod tests {
         let auto = before.auto.expect("seen");
         // The flow was solved where the leader was at the last scan: auto moves a little since.
         let near = |a: Option<f64>, b: f64| a.is_some_and(|a| (a - b).abs() < 1e-3 * b.abs());
-        assert!(near(before.used, auto), "flow.circulation is auto: {before:?}");
+        assert!(
+            near(before.used, auto),
+            "flow.circulation is auto: {before:?}"
+        );
         // The opposite of the auto value: the flow goes round the other side.
         let g = -auto.signum() * 0.5;
         let p = DVec2::new(1.15, 1.0);
@@ -182,7 +187,11 @@ mod tests {
         let after = sim.circulation_readout(0).expect("obstacle 0");
         assert_eq!(after.own, Some(g));
         assert_eq!(after.used, Some(g));
-        assert_eq!(after.auto, Some(auto), "auto does not depend on the override");
+        assert_eq!(
+            after.auto,
+            Some(auto),
+            "auto does not depend on the override"
+        );
         assert_ne!(after.used_side, before.used_side);
         assert!((sim.flow().velocity(p) - v_before).length() > 1e-3);
         // It is part of the scenario: JSON keeps it.
@@ -217,7 +226,10 @@ mod tests {
         let mut sim = Simulation::new(sc, PlannerKind::Flow).expect("sim");
         for _ in 0..400 {
             sim.step().expect("step");
-            if sim.circulation_readout(1).is_some_and(|r| !r.bodies.is_empty()) {
+            if sim
+                .circulation_readout(1)
+                .is_some_and(|r| !r.bodies.is_empty())
+            {
                 break;
             }
         }

@@ -258,11 +258,7 @@ impl Replanner {
 
     /// The circulation of each current body under `policy` for the leader's position, without
     /// the obstacles' own values (the `auto` read-out).
-    pub fn leader_circulations(
-        &self,
-        world: &World,
-        policy: panel::CirculationPolicy,
-    ) -> Vec<f64> {
+    pub fn leader_circulations(&self, world: &World, policy: panel::CirculationPolicy) -> Vec<f64> {
         let c = self.conditions(world);
         panel::circulation::circulations(
             policy,
