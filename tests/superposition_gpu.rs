@@ -23,6 +23,9 @@ fn gpu() -> Option<HeadlessGpu> {
     }
 }
 
+/// One part of the flow's velocity, picked from the three.
+type PartOf = fn(&VelocityParts) -> DVec2;
+
 #[test]
 fn each_part_alone_on_the_gpu_is_that_part_of_the_cpu_flow() {
     let Some(gpu) = gpu() else { return };
@@ -37,7 +40,7 @@ fn each_part_alone_on_the_gpu_is_that_part_of_the_cpu_flow() {
     } else {
         vec![FieldPath::Fragment]
     };
-    let pick: [(&str, fn(&VelocityParts) -> DVec2); 4] = [
+    let pick: [(&str, PartOf); 4] = [
         ("sum", |v| v.total()),
         ("freestream", |v| v.freestream),
         ("sink", |v| v.sink),
