@@ -8,6 +8,7 @@
 
 pub mod accumulator;
 pub mod apf;
+pub mod circulation_override;
 pub mod crowd;
 mod desired;
 mod edits;
