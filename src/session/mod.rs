@@ -3,6 +3,7 @@
 //! the same; it owns no GPU or window state.
 
 pub mod action;
+pub mod ghost;
 pub mod guard;
 pub mod layers;
 pub mod motion;
@@ -62,6 +63,8 @@ pub struct Session {
     flow_version: usize,
     predicted: Vec<DVec2>,
     finished_at: Option<f64>,
+    /// The APF ghost leader, when the planner comparison is on.
+    ghost: Option<ghost::Ghost>,
 }
 
 impl Session {
@@ -80,6 +83,7 @@ impl Session {
             flow_version: usize::MAX,
             predicted: Vec::new(),
             finished_at: None,
+            ghost: None,
         })
     }
 
@@ -103,7 +107,7 @@ impl Session {
         self.finished_at = None;
         self.drag = None;
         self.selected = None;
-        Ok(())
+        self.restart_ghost()
     }
 
     /// The scenario as it is now: the initial poses with the obstacles and target as edited.
@@ -135,17 +139,22 @@ impl Session {
         self.sim = Self::simulation(scenario, self.clock)?;
         self.flow_version = usize::MAX;
         self.finished_at = None;
-        Ok(())
+        self.restart_ghost()
     }
 
     /// Advance by one displayed frame at wall time `now_ms` (restarts a finished run after a
     /// pause). Returns whether the flow changed since the last call (the field must be redrawn).
     pub fn tick(&mut self, now_ms: f64) -> Result<bool> {
+        self.ghost_follow();
         if !self.paused {
+            // A finished run waits for the ghost to finish before it restarts.
+            let ghost_running = self.ghost_steps(self.steps_per_frame)?;
             if self.sim.status() == Status::Running {
                 for _ in 0..self.steps_per_frame {
                     self.sim.step()?;
                 }
+            } else if ghost_running {
+                self.finished_at = None;
             } else if now_ms - *self.finished_at.get_or_insert(now_ms) > RESTART_AFTER_MS {
                 self.reset()?;
             }
@@ -155,6 +164,8 @@ impl Session {
 
     /// One step while paused.
     pub fn single_step(&mut self) -> Result<()> {
+        self.ghost_follow();
+        self.ghost_steps(1)?;
         self.sim.step()?;
         self.refresh();
         Ok(())
