@@ -7,6 +7,7 @@
 //! a changing geometry, re-using the blocks of the bodies that did not change
 //! ([`planner`]: matrix rows refilled by [`assembly`], GMRES in [`gmres`], LU in [`dense`]).
 
+pub mod accuracy;
 pub mod assembly;
 pub mod body;
 pub mod circulation;

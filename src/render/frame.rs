@@ -3,6 +3,7 @@
 use crate::geometry::Shape;
 use crate::panel::{Body, Flow};
 use crate::sensor::Scan;
+use crate::session::ghost::Ghost;
 use crate::sim::Simulation;
 use glam::DVec2;
 
@@ -35,6 +36,8 @@ pub struct Frame<'a> {
     pub target: DVec2,
     /// Predicted leader path (a streamline from the leader).
     pub predicted: &'a [DVec2],
+    /// The APF ghost leader of the planner comparison, when it is on.
+    pub ghost: Option<&'a Ghost>,
 }
 
 impl<'a> Frame<'a> {
@@ -61,6 +64,7 @@ impl<'a> Frame<'a> {
             trails: &sim.trails,
             target: sc.target.0,
             predicted,
+            ghost: None,
         }
     }
 
@@ -80,6 +84,7 @@ impl<'a> Frame<'a> {
             trails: &[],
             target: DVec2::ZERO,
             predicted: &[],
+            ghost: None,
         }
     }
 }

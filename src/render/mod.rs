@@ -9,6 +9,7 @@
 
 pub mod field_pass;
 pub mod frame;
+pub mod ghost;
 pub mod gpu;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod headless;

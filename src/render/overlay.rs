@@ -22,9 +22,9 @@ pub struct OverlayVertex {
 }
 
 /// Overlay triangles builder with line widths in pixels.
-struct Painter {
-    verts: Vec<OverlayVertex>,
-    m_per_px: f64,
+pub(super) struct Painter {
+    pub(super) verts: Vec<OverlayVertex>,
+    pub(super) m_per_px: f64,
 }
 
 impl Painter {
@@ -37,7 +37,7 @@ impl Painter {
         }
     }
 
-    fn segment(&mut self, a: DVec2, b: DVec2, width_px: f64, color: [f32; 4]) {
+    pub(super) fn segment(&mut self, a: DVec2, b: DVec2, width_px: f64, color: [f32; 4]) {
         let d = b - a;
         let len = d.length();
         if len < 1e-12 {
@@ -48,7 +48,7 @@ impl Painter {
         self.tri(a - n, b + n, a + n, color);
     }
 
-    fn polyline(&mut self, pts: &[DVec2], closed: bool, width_px: f64, color: [f32; 4]) {
+    pub(super) fn polyline(&mut self, pts: &[DVec2], closed: bool, width_px: f64, color: [f32; 4]) {
         if pts.len() < 2 {
             return;
         }
@@ -60,7 +60,7 @@ impl Painter {
         }
     }
 
-    fn disc(&mut self, c: DVec2, r: f64, color: [f32; 4]) {
+    pub(super) fn disc(&mut self, c: DVec2, r: f64, color: [f32; 4]) {
         let n = 32;
         for k in 0..n {
             let a0 = std::f64::consts::TAU * k as f64 / n as f64;
@@ -152,6 +152,7 @@ pub fn overlay(frame: &Frame, view: &View, layers: &Layers) -> Vec<OverlayVertex
     if layers.contains(Layer::Path) {
         p.polyline(frame.predicted, false, 2.5, [1.0, 1.0, 1.0, 0.9]);
     }
+    super::ghost::draw(&mut p, frame);
     if layers.contains(Layer::Target) {
         let r = frame.robot_radius.max(0.02);
         p.disc(frame.target, 0.6 * r, [0.3, 1.0, 0.5, 1.0]);

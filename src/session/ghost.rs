@@ -23,6 +23,15 @@ pub struct Ghost {
     detached: Option<String>,
 }
 
+impl std::fmt::Debug for Ghost {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        // The simulation is large and has no Debug: its read-out says what matters.
+        f.debug_struct("Ghost")
+            .field("readout", &self.readout())
+            .finish()
+    }
+}
+
 /// The ghost's state, as the page reads it.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct GhostReadout {

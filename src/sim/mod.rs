@@ -7,6 +7,7 @@
 //! ([`accumulator`]) and the [`StallDetector`] ([`stall`]). One step reads them in that order.
 
 pub mod accumulator;
+pub mod accuracy;
 pub mod apf;
 mod desired;
 mod edits;

@@ -15,6 +15,7 @@ pub const PRESETS: &[(&str, &str)] = &[
     ("crossing", include_str!("presets/crossing.json")),
     ("moving-gate", include_str!("presets/moving-gate.json")),
     ("swarm-7", include_str!("presets/swarm-7.json")),
+    ("cylinder", include_str!("presets/cylinder.json")),
 ];
 
 /// Names of all presets.

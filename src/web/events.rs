@@ -178,11 +178,13 @@ fn frame(shared: &Shared) {
                 false
             }
         };
-        let frame = Frame::from_simulation(&p.session.sim, p.session.predicted());
+        let mut frame = Frame::from_simulation(&p.session.sim, p.session.predicted());
+        frame.ghost = p.session.ghost();
         p.screen
             .draw(&p.shared.gpu, &frame, &p.session.layers, flow_changed);
         p.shared.set_view(p.screen.view);
         update_dom(p.shared, &Readout::of(p.session), t - last);
+        set_text("ghost-status", &p.session.ghost_text());
     });
     if let Err(e) = result {
         log::debug!("frame skipped: {e:?}");
