@@ -6,6 +6,8 @@ use glam::DVec2;
 use panelnav::sim::{PlannerKind, presets, scenario::Scenario};
 use std::path::PathBuf;
 
+mod bench_accuracy;
+mod bench_ghost;
 mod bench_nav;
 mod bench_render;
 mod bench_solve;
@@ -87,12 +89,17 @@ enum Cmd {
     View {
         /// Scenario file or preset name.
         scenario: String,
+        /// Run the APF ghost leader beside the flow leader (the planner comparison).
+        #[arg(long)]
+        ghost: bool,
     },
     /// Print the GPU adapter headless rendering would use (fails when there is none).
     Adapter,
-    /// Benchmarks: `solve` (panel solver), `nav` (flow planner against the APF baseline).
+    /// Benchmarks: `solve` (panel solver), `nav` (flow planner against the APF baseline),
+    /// `render`, `accuracy` (panel methods against the exact cylinder flow), `ghost` (the APF
+    /// ghost's cost per step).
     Bench {
-        /// What to benchmark: solve or nav.
+        /// What to benchmark: solve, nav, render, accuracy or ghost.
         what: String,
         /// Number of random scenarios (nav).
         #[arg(long, default_value_t = 100)]
@@ -192,7 +199,9 @@ fn main() -> Result<()> {
             let sc = load_scenario(&scenario)?;
             cli::render(sc, &out, &size, time, layers.as_deref(), path.as_deref())?;
         }
-        Cmd::View { scenario } => panelnav::viewer::run(load_scenario(&scenario)?)?,
+        Cmd::View { scenario, ghost } => {
+            panelnav::viewer::run_with(load_scenario(&scenario)?, ghost)?
+        }
         Cmd::Adapter => {
             let gpu = pollster::block_on(panelnav::render::headless::HeadlessGpu::new())?;
             println!("{}", gpu.adapter);
@@ -219,7 +228,9 @@ fn main() -> Result<()> {
                 let (w, h) = cli::parse_image_size(&size)?;
                 bench_render::run(w, h)?
             }
-            other => bail!("unknown benchmark '{other}' (solve, nav or render)"),
+            "accuracy" => bench_accuracy::run(json)?,
+            "ghost" => bench_ghost::run()?,
+            other => bail!("unknown benchmark '{other}' (solve, nav, render, accuracy or ghost)"),
         },
     }
     Ok(())

@@ -77,15 +77,20 @@ impl Gpu {
             session.paused = true;
             false
         });
-        let frame = Frame::from_simulation(&session.sim, session.predicted());
+        let mut frame = Frame::from_simulation(&session.sim, session.predicted());
+        frame.ghost = session.ghost();
         self.screen
             .draw(&self.gpu, &frame, &session.layers, flow_changed);
         self.window.set_title(&format!(
-            "panelnav: {} - t = {:.1} s, {} re-plans, {}{}",
+            "panelnav: {} - t = {:.1} s, {} re-plans, {}{}{}",
             session.sim.scenario().name,
             session.sim.time_s(),
             session.sim.events.len(),
             session.status_text(),
+            session
+                .ghost()
+                .map(|_| format!(" - {}", session.ghost_text()))
+                .unwrap_or_default(),
             self.note
                 .as_deref()
                 .map(|n| format!(" - {n}"))
@@ -254,7 +259,13 @@ impl ApplicationHandler for Viewer {
 
 /// Open a window on `scenario` and run until it is closed.
 pub fn run(scenario: Scenario) -> Result<()> {
-    let session = Session::new(scenario, Some(wall_ms))?;
+    run_with(scenario, false)
+}
+
+/// As [`run`], with the planner comparison's APF ghost leader on when `ghost` is set.
+pub fn run_with(scenario: Scenario, ghost: bool) -> Result<()> {
+    let mut session = Session::new(scenario, Some(wall_ms))?;
+    session.set_ghost(ghost)?;
     let event_loop = EventLoop::new().map_err(|e| {
         Error::Gpu(format!("no window system available ({e}); set DISPLAY or WAYLAND_DISPLAY, or use `panelnav render`"))
     })?;

@@ -199,3 +199,38 @@ fn the_window_help_lists_every_key_of_the_one_key_map() {
         );
     }
 }
+
+#[test]
+fn bench_accuracy_prints_a_table_and_json_of_three_falling_curves() {
+    let (ok, table, err) = panelnav(&["bench", "accuracy"]);
+    assert!(ok, "{err}");
+    assert!(
+        table.contains("linear-vortex") && table.lines().any(|l| l.trim_start().starts_with("256")),
+        "{table}"
+    );
+    let (ok, json, err) = panelnav(&["bench", "accuracy", "--json"]);
+    assert!(ok, "{err}");
+    let v: serde_json::Value = serde_json::from_str(json.trim()).expect("one JSON object");
+    let methods = v["methods"].as_array().expect("methods");
+    assert_eq!(methods.len(), 3);
+    for m in methods {
+        let e: Vec<f64> = m["max_error"]
+            .as_array()
+            .expect("errors")
+            .iter()
+            .filter_map(|x| x.as_f64())
+            .collect();
+        assert_eq!(e.len(), 6, "{m}");
+        assert!(e.windows(2).all(|w| w[1] < w[0]), "{m}");
+    }
+}
+
+#[test]
+fn bench_ghost_times_the_flow_and_the_ghost_step() {
+    let (ok, out, err) = panelnav(&["bench", "ghost"]);
+    assert!(ok, "{err}");
+    assert!(
+        out.contains("ghost ms/step") && out.contains("u-trap"),
+        "{out}"
+    );
+}

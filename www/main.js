@@ -2,6 +2,7 @@
 // keep the scene in the URL, and turn any failure into a visible message. Simulation and
 // rendering live in Rust.
 import init, { App } from "./pkg/panelnav.js";
+import { installLessons } from "./lessons.js";
 
 // The running app; `pn` holds its methods under the names `window.panelnav` offers.
 let app = null;
@@ -11,6 +12,7 @@ const METHODS = [
   "trajectories_csv", "plot_data", "field_at", "gpu_bytes", "predicted_path",
   "obstacle_screen_position", "status", "recover", "set_obstacle_motion", "stop_obstacle",
   "select_obstacle", "set_formation_size",
+  "set_ghost", "ghost_status", "ghost_path", "accuracy_error", "accuracy_curve", "accuracy_scene_panels",
 ];
 const pn = {};
 
@@ -210,8 +212,9 @@ async function main() {
   drawLegend();
   refreshInputs();
   saveToUrl();
+  const lessons = installLessons(pn, $, call, note);
   // A small handle for tests and guided tours.
-  window.panelnav = { ...pn, obstacleScreenPosition: (k) => pn.obstacle_screen_position(k) };
+  window.panelnav = { ...pn, obstacleScreenPosition: (k) => pn.obstacle_screen_position(k), ...lessons };
 }
 
 main().catch((err) => {

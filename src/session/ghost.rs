@@ -213,6 +213,13 @@ impl Session {
         Ok(g.running())
     }
 
+    /// Copy the scene's edits into the ghost and advance it one step, without stepping the
+    /// flow run (for timing the ghost alone); returns whether it is still running.
+    pub fn step_ghost(&mut self) -> Result<bool> {
+        self.ghost_follow();
+        self.ghost_steps(1)
+    }
+
     /// The ghost's read-out line ([`GHOST_OFF_TEXT`] while it is off).
     pub fn ghost_text(&self) -> String {
         self.ghost
@@ -245,7 +252,8 @@ mod tests {
         let g = s.ghost().expect("on").readout();
         assert_eq!(g.state, "stalled", "{g:?}");
         assert!(g.text.starts_with("APF: stalled at ("), "{}", g.text);
-        // It stalls inside the trap: between the arms, below the cross-bar at y = 1.9.
+        // It stalls in the trap's mouth: between the arms, below the cross-bar at y = 1.9 (in
+        // front of the convex contour the laser made of the U).
         let [x, y] = g.stalled_at.expect("a stall point");
         assert!((0.8..1.6).contains(&x) && y < 1.9, "stalled at ({x}, {y})");
         // Lockstep: the flow run has advanced as far, and has not stalled.

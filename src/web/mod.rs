@@ -5,6 +5,7 @@
 //! goes through [`shared::Shared::with`], which survives a panic. This is glue: app logic stays
 //! in the library.
 
+mod accuracy;
 mod dom;
 mod events;
 mod ghost;

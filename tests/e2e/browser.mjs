@@ -8,6 +8,7 @@
 import { chromium } from "playwright-core";
 import { inflateSync } from "node:zlib";
 import { mkdirSync, writeFileSync } from "node:fs";
+import { checkLessons } from "./lessons.mjs";
 
 const [url, mode, executablePath] = process.argv.slice(2);
 if (!url || !["webgpu", "webgl2"].includes(mode) || !executablePath) {
@@ -342,6 +343,7 @@ try {
   const frame = await page.textContent("#framems");
   const panels = await page.textContent("#panels");
   console.log(`info [${mode}] panels ${panels}, last re-plan ${solve}, frame ${frame}`);
+  await checkLessons(page, { check, mode, outDir });
 } finally {
   await browser.close();
 }
