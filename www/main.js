@@ -3,6 +3,7 @@
 // rendering live in Rust.
 import init, { App } from "./pkg/panelnav.js";
 import { refreshCirculation, wireTopology } from "./topology.js";
+import { installLessons } from "./lessons.js";
 
 // The running app; `pn` holds its methods under the names `window.panelnav` offers.
 let app = null;
@@ -14,6 +15,7 @@ const METHODS = [
   "select_obstacle", "set_formation_size",
   "set_field_parts", "field_parts", "stagnation_points", "topology_drawn", "set_obstacle_circulation",
   "circulation_readout",
+  "set_ghost", "ghost_status", "ghost_path", "accuracy_error", "accuracy_curve", "accuracy_scene_panels",
 ];
 const pn = {};
 
@@ -215,8 +217,9 @@ async function main() {
   drawLegend();
   refreshInputs();
   saveToUrl();
+  const lessons = installLessons(pn, $, call, note);
   // A small handle for tests and guided tours.
-  window.panelnav = { ...pn, obstacleScreenPosition: (k) => pn.obstacle_screen_position(k) };
+  window.panelnav = { ...pn, obstacleScreenPosition: (k) => pn.obstacle_screen_position(k), ...lessons };
 }
 
 main().catch((err) => {

@@ -5,6 +5,7 @@ use crate::panel::topology::Topology;
 use crate::panel::{Body, Flow};
 use crate::sensor::Scan;
 use crate::session::superposition::FieldParts;
+use crate::session::ghost::Ghost;
 use crate::sim::Simulation;
 use glam::DVec2;
 
@@ -41,6 +42,8 @@ pub struct Frame<'a> {
     pub parts: FieldParts,
     /// Stagnation points and dividing streamlines, where a viewer computed them.
     pub topology: Option<&'a Topology>,
+    /// The APF ghost leader of the planner comparison, when it is on.
+    pub ghost: Option<&'a Ghost>,
 }
 
 impl<'a> Frame<'a> {
@@ -69,6 +72,7 @@ impl<'a> Frame<'a> {
             predicted,
             parts: FieldParts::SUM,
             topology: None,
+            ghost: None,
         }
     }
 
@@ -90,6 +94,7 @@ impl<'a> Frame<'a> {
             predicted: &[],
             parts: FieldParts::SUM,
             topology: None,
+            ghost: None,
         }
     }
 }

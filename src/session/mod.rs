@@ -3,6 +3,7 @@
 //! the same; it owns no GPU or window state.
 
 pub mod action;
+pub mod ghost;
 pub mod guard;
 pub mod layers;
 pub mod motion;
@@ -68,6 +69,8 @@ pub struct Session {
     pub field_parts: superposition::FieldParts,
     /// The flow's topology as last computed for the stagnation layer.
     topology: topology::TopologyCache,
+    /// The APF ghost leader, when the planner comparison is on.
+    ghost: Option<ghost::Ghost>,
 }
 
 impl Session {
@@ -89,6 +92,7 @@ impl Session {
             finished_at: None,
             field_parts: superposition::FieldParts::SUM,
             topology: topology::TopologyCache::default(),
+            ghost: None,
         })
     }
 
@@ -113,7 +117,7 @@ impl Session {
         self.drag = None;
         self.selected = None;
         self.topology = topology::TopologyCache::default();
-        Ok(())
+        self.restart_ghost()
     }
 
     /// The scenario as it is now: the initial poses with the obstacles and target as edited.
@@ -146,17 +150,22 @@ impl Session {
         self.flow_version = usize::MAX;
         self.finished_at = None;
         self.topology = topology::TopologyCache::default();
-        Ok(())
+        self.restart_ghost()
     }
 
     /// Advance by one displayed frame at wall time `now_ms` (restarts a finished run after a
     /// pause). Returns whether the flow changed since the last call (the field must be redrawn).
     pub fn tick(&mut self, now_ms: f64) -> Result<bool> {
+        self.ghost_follow();
         if !self.paused {
+            // A finished run waits for the ghost to finish before it restarts.
+            let ghost_running = self.ghost_steps(self.steps_per_frame)?;
             if self.sim.status() == Status::Running {
                 for _ in 0..self.steps_per_frame {
                     self.sim.step()?;
                 }
+            } else if ghost_running {
+                self.finished_at = None;
             } else if now_ms - *self.finished_at.get_or_insert(now_ms) > RESTART_AFTER_MS {
                 self.reset()?;
             }
@@ -166,6 +175,8 @@ impl Session {
 
     /// One step while paused.
     pub fn single_step(&mut self) -> Result<()> {
+        self.ghost_follow();
+        self.ghost_steps(1)?;
         self.sim.step()?;
         self.refresh();
         Ok(())

@@ -182,10 +182,12 @@ fn frame(shared: &Shared) {
         let mut frame = Frame::from_simulation(&p.session.sim, p.session.predicted());
         frame.parts = p.session.field_parts;
         frame.topology = p.session.topology();
+        frame.ghost = p.session.ghost();
         p.screen
             .draw(&p.shared.gpu, &frame, &p.session.layers, flow_changed);
         p.shared.set_view(p.screen.view);
         update_dom(p.shared, &Readout::of(p.session), t - last);
+        set_text("ghost-status", &p.session.ghost_text());
     });
     if let Err(e) = result {
         log::debug!("frame skipped: {e:?}");

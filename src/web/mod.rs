@@ -5,8 +5,10 @@
 //! goes through [`shared::Shared::with`], which survives a panic. This is glue: app logic stays
 //! in the library.
 
+mod accuracy;
 mod dom;
 mod events;
+mod ghost;
 mod shared;
 mod topology;
 

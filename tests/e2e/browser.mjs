@@ -9,6 +9,7 @@ import { chromium } from "playwright-core";
 import { inflateSync } from "node:zlib";
 import { mkdirSync, writeFileSync } from "node:fs";
 import { checkTopology } from "./topology.mjs";
+import { checkLessons } from "./lessons.mjs";
 
 const [url, mode, executablePath] = process.argv.slice(2);
 if (!url || !["webgpu", "webgl2"].includes(mode) || !executablePath) {
@@ -344,6 +345,7 @@ try {
   const frame = await page.textContent("#framems");
   const panels = await page.textContent("#panels");
   console.log(`info [${mode}] panels ${panels}, last re-plan ${solve}, frame ${frame}`);
+  await checkLessons(page, { check, mode, outDir });
 } finally {
   await browser.close();
 }
