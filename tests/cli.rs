@@ -234,3 +234,7 @@ fn bench_ghost_times_the_flow_and_the_ghost_step() {
         "{out}"
     );
 }
+
+/// `render --parts` and the `stagnation` layer.
+#[path = "cli/parts.rs"]
+mod parts;

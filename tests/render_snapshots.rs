@@ -359,3 +359,7 @@ fn rendered_frame_is_not_blank_and_shows_the_obstacle() {
         &img.rgba[i..i + 4]
     );
 }
+
+/// The superposition view on the GPU against the CPU flow, part by part.
+#[path = "gpu/superposition.rs"]
+mod superposition;

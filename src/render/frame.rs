@@ -4,8 +4,8 @@ use crate::geometry::Shape;
 use crate::panel::topology::Topology;
 use crate::panel::{Body, Flow};
 use crate::sensor::Scan;
-use crate::session::superposition::FieldParts;
 use crate::session::ghost::Ghost;
+use crate::session::superposition::FieldParts;
 use crate::sim::Simulation;
 use glam::DVec2;
 
