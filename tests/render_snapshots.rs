@@ -15,6 +15,17 @@ use panelnav::sim::{PlannerKind, Simulation, presets};
 use std::path::PathBuf;
 
 const CHANNEL_TOLERANCE: u8 = 16;
+
+/// Whether `p` is clear of the bodies (8 cm) and the sink (25 cm), where f32 on the GPU and
+/// f64 on the CPU may part by more than the field tolerance.
+fn away_from_singularities(flow: &panelnav::panel::Flow, p: DVec2) -> bool {
+    let near_body = flow
+        .bodies
+        .iter()
+        .any(|b| panelnav::geometry::signed_distance(&b.contour, p) < 0.08);
+    let near_sink = flow.sink.is_some_and(|s| s.position.distance(p) < 0.25);
+    !near_body && !near_sink
+}
 const MAX_DIFFERING_FRACTION: f64 = 0.01;
 
 fn gpu() -> Option<HeadlessGpu> {
@@ -179,12 +190,7 @@ fn field_matches_cpu(gpu: &HeadlessGpu, sc: panelnav::sim::scenario::Scenario) {
         for y in 0..h {
             for x in 0..w {
                 let p = view.world_from_pixel(DVec2::new(x as f64 + 0.5, y as f64 + 0.5));
-                let near_body = flow
-                    .bodies
-                    .iter()
-                    .any(|b| panelnav::geometry::signed_distance(&b.contour, p) < 0.08);
-                let near_sink = flow.sink.is_some_and(|s| s.position.distance(p) < 0.25);
-                if near_body || near_sink {
+                if !away_from_singularities(flow, p) {
                     continue;
                 }
                 let (v, psi) = flow.eval(p);

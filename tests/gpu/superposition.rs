@@ -2,26 +2,14 @@
 //! `Flow::velocity_parts` of that part, on both field paths, and the sum is the full field.
 //! Without a GPU adapter the test fails when `CI=true` and skips (loudly) otherwise.
 
+use super::{away_from_singularities, gpu};
 use glam::DVec2;
 use panelnav::panel::parts::VelocityParts;
 use panelnav::render::FieldPath;
-use panelnav::render::headless::{HeadlessGpu, frame_view};
+use panelnav::render::headless::frame_view;
 use panelnav::render::scene::Frame;
 use panelnav::session::superposition::FieldParts;
 use panelnav::sim::{PlannerKind, Simulation, presets};
-
-fn gpu() -> Option<HeadlessGpu> {
-    match pollster::block_on(HeadlessGpu::new()) {
-        Ok(g) => Some(g),
-        Err(e) if std::env::var("CI").is_ok_and(|v| v == "true") => {
-            panic!("CI=true and no GPU adapter: {e}")
-        }
-        Err(e) => {
-            eprintln!("SKIPPED: no GPU adapter ({e})");
-            None
-        }
-    }
-}
 
 /// One part of the flow's velocity, picked from the three.
 type PartOf = fn(&VelocityParts) -> DVec2;
@@ -56,12 +44,7 @@ fn each_part_alone_on_the_gpu_is_that_part_of_the_cpu_flow() {
             for y in 0..h {
                 for x in 0..w {
                     let p = view.world_from_pixel(DVec2::new(x as f64 + 0.5, y as f64 + 0.5));
-                    let near_body = flow
-                        .bodies
-                        .iter()
-                        .any(|b| panelnav::geometry::signed_distance(&b.contour, p) < 0.08);
-                    let near_sink = flow.sink.is_some_and(|s| s.position.distance(p) < 0.25);
-                    if near_body || near_sink {
+                    if !away_from_singularities(flow, p) {
                         continue;
                     }
                     let want = part(&flow.velocity_parts(p));
