@@ -52,12 +52,34 @@ pub fn circulations(
     sink: Option<Sink>,
     arena: Option<(DVec2, DVec2)>,
 ) -> Vec<f64> {
+    circulations_keeping(policy, bodies, robot, freestream, sink, arena, &[])
+}
+
+/// [`circulations`] for a robot that last used `previous` on the same bodies (ignored unless
+/// it has one value per body): `auto` keeps its sides (see [`auto_circulation_keeping`]).
+pub fn circulations_keeping(
+    policy: CirculationPolicy,
+    bodies: &[Body],
+    robot: DVec2,
+    freestream: DVec2,
+    sink: Option<Sink>,
+    arena: Option<(DVec2, DVec2)>,
+    previous: &[f64],
+) -> Vec<f64> {
+    let previous = |k: usize| {
+        if previous.len() == bodies.len() {
+            previous[k]
+        } else {
+            0.0
+        }
+    };
     match policy {
         CirculationPolicy::Named(CirculationName::None) => vec![0.0; bodies.len()],
         CirculationPolicy::Fixed(g) => vec![g; bodies.len()],
         CirculationPolicy::Named(CirculationName::Auto) => bodies
             .iter()
-            .map(|b| auto_circulation_in(b, robot, freestream, sink, arena))
+            .enumerate()
+            .map(|(k, b)| auto_circulation_keeping(b, robot, freestream, sink, arena, previous(k)))
             .collect(),
     }
 }
@@ -83,6 +105,26 @@ pub fn auto_circulation_in(
     freestream: DVec2,
     sink: Option<Sink>,
     arena: Option<(DVec2, DVec2)>,
+) -> f64 {
+    auto_circulation_keeping(body, robot, freestream, sink, arena, 0.0)
+}
+
+/// A side of a body is kept while the other detour is shorter by less than this fraction of
+/// the body's width (see [`auto_circulation_keeping`]).
+pub const AUTO_SIDE_HYSTERESIS: f64 = 0.25;
+
+/// [`auto_circulation_in`] for a robot that last used circulation `previous` on this body
+/// (0: none yet): while the two detours differ by less than [`AUTO_SIDE_HYSTERESIS`] of the
+/// body's width it keeps the side `previous` picked. A robot pressed against a body's front,
+/// on the line where the shorter side changes, would otherwise flip sides at every step and
+/// go nowhere.
+pub fn auto_circulation_keeping(
+    body: &Body,
+    robot: DVec2,
+    freestream: DVec2,
+    sink: Option<Sink>,
+    arena: Option<(DVec2, DVec2)>,
+    previous: f64,
 ) -> f64 {
     let local = Flow::free(freestream, sink).external(body.interior).0;
     let speed = local.length();
@@ -132,10 +174,60 @@ pub fn auto_circulation_in(
     let go_right = match (left_open, right_open) {
         (true, false) => false,
         (false, true) => true,
+        _ if previous != 0.0 && (right - left).abs() < AUTO_SIDE_HYSTERESIS * width => {
+            previous > 0.0
+        }
         _ => right <= left,
     };
     let sign = if go_right { 1.0 } else { -1.0 };
     // A closed side needs the full shift even when the approach line misses the body.
     let weight = if left_open != right_open { 1.0 } else { weight };
     sign * magnitude * weight
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn square() -> Body {
+        Body {
+            name: "square".into(),
+            contour: vec![
+                DVec2::new(-0.2, 1.0),
+                DVec2::new(0.2, 1.0),
+                DVec2::new(0.2, 1.4),
+                DVec2::new(-0.2, 1.4),
+            ],
+            interior: DVec2::new(0.0, 1.2),
+        }
+    }
+
+    #[test]
+    fn a_robot_near_the_dividing_line_keeps_its_side_until_the_other_is_clearly_shorter() {
+        let body = square();
+        let stream = DVec2::new(0.0, 1.0);
+        // A hair right of the body's middle: the right detour is shorter (positive circulation).
+        let right_of_middle = DVec2::new(0.01, 0.0);
+        let fresh = auto_circulation_in(&body, right_of_middle, stream, None, None);
+        assert!(fresh > 0.0, "{fresh}");
+        // Having gone left before, it stays left there ...
+        let kept = auto_circulation_keeping(&body, right_of_middle, stream, None, None, -fresh);
+        assert!((kept + fresh).abs() < 1e-12, "{kept} vs {fresh}");
+        // ... but not where the right side is shorter by more than the hysteresis (the two
+        // detours differ by twice the offset: 0.12 m of a 0.4 m width is over a quarter).
+        let well_right = DVec2::new(0.06, 0.0);
+        let switched = auto_circulation_keeping(&body, well_right, stream, None, None, -fresh);
+        assert!(switched > 0.0, "{switched}");
+        // A wrong-length memory is ignored.
+        let all = circulations_keeping(
+            CirculationPolicy::default(),
+            &[body],
+            right_of_middle,
+            stream,
+            None,
+            None,
+            &[-1.0, -1.0],
+        );
+        assert!((all[0] - fresh).abs() < 1e-12);
+    }
 }

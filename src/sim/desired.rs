@@ -2,6 +2,7 @@
 //! planner velocity and the followers' slot-flow law (eq. (20) blended with their own flows).
 
 use super::followers::{self, Goal};
+use super::replanner::OwnFlowQuery;
 use super::{PlannerKind, Simulation, apf, flow_or_escape};
 use crate::geometry;
 use crate::panel::{Body, Flow};
@@ -9,7 +10,8 @@ use crate::robot::slide;
 use glam::DVec2;
 
 impl Simulation {
-    /// Desired planar velocity of follower `i` under the slot-flow law (m/s).
+    /// Desired planar velocity of follower `i` under the slot-flow law (m/s), and the
+    /// circulations of its own flow where it rode one (kept for its next step).
     ///
     /// In formation and in sight of the leader it is eq. (20) on the leader's flow; a follower
     /// far from its slot, or with a body between it and the leader, rides its own flow to its
@@ -20,10 +22,10 @@ impl Simulation {
         i: usize,
         positions: &[DVec2],
         follower_flow: &Flow,
-    ) -> DVec2 {
+    ) -> (DVec2, Option<Vec<f64>>) {
         let p = positions[i];
         let Some(goal) = self.goals.goals()[i] else {
-            return DVec2::ZERO;
+            return (DVec2::ZERO, None);
         };
         let ctl = &self.world.scenario.control;
         let (near, w) = match goal {
@@ -78,7 +80,7 @@ impl Simulation {
             0.0,
         );
         if w <= 0.0 {
-            return near;
+            return (near, None);
         }
         let others: Vec<DVec2> = positions
             .iter()
@@ -86,24 +88,25 @@ impl Simulation {
             .filter(|&(j, _)| j != i)
             .map(|(_, &q)| q)
             .collect();
-        match self.replanner.own_flow_velocity(
-            &self.world,
-            p,
-            goal.point(),
-            self.world.robots[0].heading(),
-            &others,
-        ) {
+        let query = OwnFlowQuery {
+            position: p,
+            goal: goal.point(),
+            fallback_dir: self.world.robots[0].heading(),
+            others: &others,
+            previous: self.own_circulations.get(i).map_or(&[], Vec::as_slice),
+        };
+        match self.replanner.own_flow(&self.world, &query) {
             // Away from its goal a follower rides its streamline at full speed: where the
             // flow slows (beside a body, behind the formation) the speed would otherwise
             // follow it down and a late follower would crawl.
-            Ok(q) => {
-                let own = ctl.speed_gain * q;
-                let own = own.normalize_or_zero() * own.length().max(ctl.max_speed);
-                own * w + near * (1.0 - w)
+            Ok(own) => {
+                let v = ctl.speed_gain * own.velocity;
+                let v = v.normalize_or_zero() * v.length().max(ctl.max_speed);
+                (v * w + near * (1.0 - w), Some(own.circulations))
             }
             Err(e) => {
                 log::warn!("follower {i}: own flow unavailable ({e}); tracking its goal");
-                near
+                (near, None)
             }
         }
     }

@@ -116,6 +116,8 @@ pub struct Simulation {
     pub record: bool,
     /// Each robot's trail, one point per step.
     pub trails: Vec<Vec<DVec2>>,
+    /// Per follower: the circulations its own flow used last (it keeps their sides).
+    own_circulations: Vec<Vec<f64>>,
 }
 
 impl Simulation {
@@ -150,6 +152,7 @@ impl Simulation {
             log: Vec::new(),
             record: false,
             trails: world.robots.iter().map(|r| vec![r.position]).collect(),
+            own_circulations: vec![Vec::new(); n],
             world,
         };
         sim.goals.update(
@@ -270,6 +273,7 @@ impl Simulation {
             Vec::new()
         };
         let mut commands = Vec::with_capacity(positions.len());
+        let mut own_circulations = Vec::new();
         for (i, robot) in self.world.robots.iter().enumerate() {
             let (desired, gain, max_speed) = if i == 0 {
                 (
@@ -284,7 +288,13 @@ impl Simulation {
                         let q = flow_or_escape(&follower_flow, positions[i]);
                         ctl.speed_gain * (q - self.formation.gradient(&positions, i))
                     }
-                    FollowerLaw::SlotFlow => self.slot_flow_desired(i, &positions, &follower_flow),
+                    FollowerLaw::SlotFlow => {
+                        let (desired, used) = self.slot_flow_desired(i, &positions, &follower_flow);
+                        if let Some(used) = used {
+                            own_circulations.push((i, used));
+                        }
+                        desired
+                    }
                 };
                 (desired, ctl.k_follower, ctl.max_speed)
             };
@@ -322,6 +332,11 @@ impl Simulation {
             robot.step(cmd.v_mps, cmd.w_radps, dt);
         }
         self.commands = commands;
+        for (i, used) in own_circulations {
+            if let Some(slot) = self.own_circulations.get_mut(i) {
+                *slot = used;
+            }
+        }
         self.world.advance_obstacles(dt);
         self.step_index += 1;
         self.time_s = self.step_index as f64 * dt;

@@ -23,6 +23,30 @@ pub const TRACK_CLUSTER_GAP_M: f64 = 0.05;
 /// A contour that moved less than this keeps the current factorisation (m).
 pub const REPLAN_TOLERANCE_M: f64 = 0.01;
 
+/// What [`Replanner::own_flow`] needs to know of a follower.
+#[derive(Clone, Copy, Debug)]
+pub struct OwnFlowQuery<'a> {
+    /// The follower's position (m).
+    pub position: DVec2,
+    /// Its goal point, where the sink goes (m).
+    pub goal: DVec2,
+    /// Freestream direction when it stands on its goal.
+    pub fallback_dir: DVec2,
+    /// The other robots' positions (m).
+    pub others: &'a [DVec2],
+    /// The circulations its own flow used last (`&[]`: none yet).
+    pub previous: &'a [f64],
+}
+
+/// A follower's own flow where it stands.
+#[derive(Clone, Debug)]
+pub struct OwnFlow {
+    /// Flow velocity at the follower (flow units; robots move at `speed_gain` times it).
+    pub velocity: DVec2,
+    /// The circulation of each body in it (m^2/s).
+    pub circulations: Vec<f64>,
+}
+
 /// Sensing and planning state of a run.
 pub struct Replanner {
     laser: LaserSpec,
@@ -182,7 +206,7 @@ impl Replanner {
             Some(d) => d.0.normalize(),
             None => (target - leader).try_normalize().unwrap_or(DVec2::Y),
         };
-        self.conditions_at(world, leader, target, dir)
+        self.conditions_at(world, leader, target, dir, &[])
     }
 
     /// The wall motion of every current body, in the flow's units: the true motion of the
@@ -234,20 +258,31 @@ impl Replanner {
     }
 
     /// Flow conditions for a robot at `p` heading for `goal` along `dir`.
-    fn conditions_at(&self, world: &World, p: DVec2, goal: DVec2, dir: DVec2) -> FlowConditions {
+    /// Flow conditions for a robot at `p` heading for `goal` along `dir`, which last used the
+    /// circulations `previous` on these bodies (`&[]`: none; see
+    /// [`panel::circulation::circulations_keeping`]).
+    fn conditions_at(
+        &self,
+        world: &World,
+        p: DVec2,
+        goal: DVec2,
+        dir: DVec2,
+        previous: &[f64],
+    ) -> FlowConditions {
         let spec = &world.scenario.flow;
         let freestream = dir * spec.freestream_speed;
         let sink = (spec.sink_strength > 0.0).then_some(Sink {
             position: goal,
             strength: spec.sink_strength,
         });
-        let mut circulations = panel::circulation::circulations(
+        let mut circulations = panel::circulation::circulations_keeping(
             spec.circulation,
             &self.bodies,
             p,
             freestream,
             sink,
             Some(world.scenario.arena.corners()),
+            previous,
         );
         super::circulation_override::apply(
             &mut circulations,
@@ -336,21 +371,15 @@ impl Replanner {
             .map_or_else(|| self.flow.clone(), |f| f.1.clone())
     }
 
-    /// Velocity at `p` of a follower's own flow: the current bodies with the sink at `goal`
-    /// and the freestream pointing there (`fallback_dir` when `p` is at the goal), the
-    /// circulation chosen by the scenario's policy for a robot at `p`, and the other robots
-    /// at `others` as cylinders (see [`crowd_velocity`]). One right-hand-side solve on the
-    /// current factorisation.
-    pub fn own_flow_velocity(
-        &self,
-        world: &World,
-        p: DVec2,
-        goal: DVec2,
-        fallback_dir: DVec2,
-        others: &[DVec2],
-    ) -> Result<DVec2> {
-        let dir = (goal - p).try_normalize().unwrap_or(fallback_dir);
-        let conditions = self.conditions_at(world, p, goal, dir);
+    /// A follower's own flow at its position: the current bodies with the sink at its goal
+    /// and the freestream pointing there, the circulation chosen by the scenario's policy for
+    /// a robot there (keeping the sides it used last), and the other robots as cylinders (see
+    /// [`crowd_velocity`]). One right-hand-side solve on the current factorisation.
+    pub fn own_flow(&self, world: &World, q: &OwnFlowQuery) -> Result<OwnFlow> {
+        let dir = (q.goal - q.position)
+            .try_normalize()
+            .unwrap_or(q.fallback_dir);
+        let conditions = self.conditions_at(world, q.position, q.goal, dir, q.previous);
         let flow = match self.planner.bodies() {
             Some(bodies) if bodies == self.bodies.as_slice() => {
                 self.planner.solve_rhs(&self.bodies, &conditions)?
@@ -363,7 +392,11 @@ impl Replanner {
             }
         };
         let radius_m = crowd_radius_m(world.scenario.robot_radius);
-        Ok(flow_or_escape(&flow, p) + crowd_velocity(&flow, p, goal, others, radius_m))
+        Ok(OwnFlow {
+            velocity: flow_or_escape(&flow, q.position)
+                + crowd_velocity(&flow, q.position, q.goal, q.others, radius_m),
+            circulations: conditions.circulations,
+        })
     }
 
     /// The flow the leader follows.
