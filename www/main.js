@@ -3,6 +3,9 @@
 // rendering live in Rust.
 import init, { App } from "./pkg/panelnav.js";
 
+import { installLayout } from "./layout.js";
+import { installRecording } from "./recording.js";
+
 // The running app; `pn` holds its methods under the names `window.panelnav` offers.
 let app = null;
 const METHODS = [
@@ -212,6 +215,8 @@ async function main() {
   saveToUrl();
   // A small handle for tests and guided tours.
   window.panelnav = { ...pn, obstacleScreenPosition: (k) => pn.obstacle_screen_position(k) };
+  installLayout(app, $);
+  installRecording($, () => JSON.parse(pn.scenario_json(false)).name);
 }
 
 main().catch((err) => {

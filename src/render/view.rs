@@ -85,6 +85,14 @@ impl View {
             (1.0 - f.y) * self.height_px as f64,
         )
     }
+
+    /// Height over width of the rectangle [`View::of_arena`] frames (the arena and its margin):
+    /// a viewport of this aspect shows the arena with no letterbox bands.
+    pub fn arena_aspect(arena: (DVec2, DVec2)) -> f64 {
+        let size = (arena.1 - arena.0).max(DVec2::splat(1e-9));
+        let framed = size + DVec2::splat(2.0 * size.max_element() * ARENA_MARGIN);
+        framed.y / framed.x
+    }
 }
 
 #[cfg(test)]
@@ -99,5 +107,28 @@ mod tests {
         let size = v.world_max - v.world_min;
         assert!((size.x / 800.0 - size.y / 600.0).abs() < 1e-12);
         assert!(v.world_min.y <= -0.0 && v.world_max.y >= 3.4);
+    }
+
+    #[test]
+    fn a_viewport_of_the_arena_aspect_has_no_letterbox_bands() {
+        for arena in [
+            (DVec2::ZERO, DVec2::new(2.4, 3.4)),
+            (DVec2::new(-1.0, 0.5), DVec2::new(5.0, 2.5)),
+        ] {
+            let aspect = View::arena_aspect(arena);
+            let (w, h) = (1000, (1000.0 * aspect).round() as u32);
+            let v = View::of_arena(arena, w, h);
+            // Both sides carry exactly the margin of the larger side (to a pixel's rounding).
+            let pad = (arena.1 - arena.0).max_element() * ARENA_MARGIN;
+            let px_m = v.meters_per_pixel();
+            for (lo, hi) in [(v.world_min, arena.0), (arena.1, v.world_max)] {
+                let band = hi - lo;
+                assert!((band.x - pad).abs() < px_m, "x band {} vs {pad}", band.x);
+                assert!((band.y - pad).abs() < px_m, "y band {} vs {pad}", band.y);
+            }
+        }
+        // The paper arena (2.4 x 3.4 m) is taller than wide: a phone-width canvas is taller.
+        let paper = View::arena_aspect((DVec2::ZERO, DVec2::new(2.4, 3.4)));
+        assert!((paper - 3.536 / 2.536).abs() < 1e-9, "{paper}");
     }
 }

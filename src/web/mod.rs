@@ -7,6 +7,7 @@
 
 mod dom;
 mod events;
+mod layout;
 mod shared;
 
 use crate::render::particle_pass::PARTICLE_COUNT;

@@ -8,6 +8,8 @@
 import { chromium } from "playwright-core";
 import { inflateSync } from "node:zlib";
 import { mkdirSync, writeFileSync } from "node:fs";
+import { checkLayout } from "./layout.mjs";
+import { checkRecording } from "./recording.mjs";
 
 const [url, mode, executablePath] = process.argv.slice(2);
 if (!url || !["webgpu", "webgl2"].includes(mode) || !executablePath) {
@@ -342,6 +344,9 @@ try {
   const frame = await page.textContent("#framems");
   const panels = await page.textContent("#panels");
   console.log(`info [${mode}] panels ${panels}, last re-plan ${solve}, frame ${frame}`);
+  const ctx = { browser, url, mode, check, decodePng, stats, outDir, errors };
+  await checkRecording(page, ctx);
+  await checkLayout(page, ctx);
 } finally {
   await browser.close();
 }

@@ -8,6 +8,8 @@ use std::process::Command;
 use std::sync::OnceLock;
 use std::time::Instant;
 
+mod wasm_tables;
+
 const WASM_TARGET: &str = "wasm32-unknown-unknown";
 const APT_BROWSER: &str = "apt-get install -y --no-install-recommends chromium";
 const APT_GPU: &str = "apt-get install -y --no-install-recommends mesa-vulkan-drivers libvulkan1";
@@ -119,6 +121,83 @@ fn gzip_len(bytes: &[u8]) -> Result<usize> {
     Ok(enc.finish()?.len())
 }
 
+/// The shipped wasm's budget: at most this many bytes gzipped.
+const WASM_GZIP_BUDGET_BYTES: usize = 1_000_000;
+
+/// `wasm-opt` arguments: optimise for size (`-Oz` gave the same size, 8 bytes less, and took
+/// longer), allowing exactly the features rustc's wasm32 output
+/// uses (its `target_features` section lists them; `+simd128` comes from .cargo/config.toml),
+/// so that binaryen neither rejects the input nor emits anything the browser was not promised.
+const WASM_OPT_ARGS: [&str; 9] = [
+    "-Os",
+    "--enable-simd",
+    "--enable-bulk-memory",
+    "--enable-nontrapping-float-to-int",
+    "--enable-sign-ext",
+    "--enable-mutable-globals",
+    "--enable-reference-types",
+    "--enable-multivalue",
+    "--strip-producers",
+];
+
+/// Optimise `wasm` in place with binaryen's `wasm-opt`; `Ok(false)` when it is not installed
+/// (in CI that is an error: CI ships the optimised wasm).
+fn wasm_opt(wasm: &Path) -> Result<bool> {
+    if Command::new("wasm-opt").arg("--version").output().is_err() {
+        if in_ci() {
+            bail!(
+                "wasm-opt not found: CI ships the optimised wasm; install binaryen (apt-get install -y --no-install-recommends binaryen)"
+            );
+        }
+        eprintln!(
+            "note: wasm-opt not found (apt-get install binaryen); shipping the unoptimised wasm"
+        );
+        return Ok(false);
+    }
+    let t0 = Instant::now();
+    let before = std::fs::read(wasm)?;
+    run(Command::new("wasm-opt")
+        .args(WASM_OPT_ARGS)
+        .arg("-o")
+        .arg(wasm)
+        .arg(wasm))?;
+    let mut after = std::fs::read(wasm)?;
+    let repaired = wasm_tables::repair_table_exports(&before, &mut after)?;
+    if repaired > 0 {
+        std::fs::write(wasm, &after)?;
+        eprintln!(
+            "note: renumbered {repaired} table export(s) that this wasm-opt wrote as table 0 \
+             (binaryen before 109, WebAssembly/binaryen#4711)"
+        );
+    }
+    eprintln!("dist: wasm-opt took {:.0} s", t0.elapsed().as_secs_f64());
+    Ok(true)
+}
+
+/// Check the gzipped wasm of `gzip_bytes` against [`WASM_GZIP_BUDGET_BYTES`]. Over budget (or
+/// not optimised) fails in CI; elsewhere it is a note (returned) and the site is still built.
+fn wasm_budget(gzip_bytes: usize, optimised: bool, ci: bool) -> Result<Option<String>> {
+    let mb = |b: usize| b as f64 / 1e6;
+    if gzip_bytes <= WASM_GZIP_BUDGET_BYTES {
+        return Ok(None);
+    }
+    let why = format!(
+        "the wasm is {:.3} MB gzipped, over its budget of {:.3} MB",
+        mb(gzip_bytes),
+        mb(WASM_GZIP_BUDGET_BYTES)
+    );
+    match (ci, optimised) {
+        (true, _) => bail!(
+            "{why}: find what grew it (a new dependency, a generic instantiated for many types) \
+             or raise WASM_GZIP_BUDGET_BYTES in xtask/src/main.rs with a reason"
+        ),
+        (false, false) => Ok(Some(format!(
+            "{why} without wasm-opt (install binaryen to check the budget; CI fails over it)"
+        ))),
+        (false, true) => Ok(Some(format!("{why}; CI fails over it"))),
+    }
+}
+
 /// Build the static site into `dist/` and return its path.
 fn dist() -> Result<PathBuf> {
     ensure_wasm_target()?;
@@ -151,30 +230,31 @@ fn dist() -> Result<PathBuf> {
         .generate(&pkg)
         .context("running wasm-bindgen")?;
     let bg = pkg.join("panelnav_bg.wasm");
-    if Command::new("wasm-opt").arg("--version").output().is_ok() {
-        run(Command::new("wasm-opt")
-            .args([
-                "-Os",
-                "--enable-simd",
-                "--enable-bulk-memory",
-                "--enable-nontrapping-float-to-int",
-                "-o",
-            ])
-            .arg(&bg)
-            .arg(&bg))?;
-    } else {
-        eprintln!(
-            "note: wasm-opt not found (apt-get install binaryen); shipping the unoptimised wasm"
-        );
-    }
-    let bytes = std::fs::read(&bg)?;
+    let built = std::fs::read(&bg)?;
+    let built_gz = gzip_len(&built)?;
     eprintln!(
-        "dist: {} ({:.2} MB wasm, {:.2} MB gzipped) in {:.0} s",
+        "dist: rustc + wasm-bindgen: {:.2} MB wasm, {:.2} MB gzipped",
+        built.len() as f64 / 1e6,
+        built_gz as f64 / 1e6
+    );
+    let optimised = wasm_opt(&bg)?;
+    let bytes = std::fs::read(&bg)?;
+    let gz = gzip_len(&bytes)?;
+    eprintln!(
+        "dist: {} ({:.2} MB wasm, {:.2} MB gzipped{}) in {:.0} s",
         out.display(),
         bytes.len() as f64 / 1e6,
-        gzip_len(&bytes)? as f64 / 1e6,
+        gz as f64 / 1e6,
+        if optimised {
+            ", after wasm-opt"
+        } else {
+            ", not optimised"
+        },
         t0.elapsed().as_secs_f64()
     );
+    if let Some(note) = wasm_budget(gz, optimised, in_ci())? {
+        eprintln!("note: {note}");
+    }
     Ok(out)
 }
 
@@ -487,6 +567,22 @@ fn main() -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_wasm_budget_fails_only_in_ci() {
+        let over = WASM_GZIP_BUDGET_BYTES + 1;
+        assert!(
+            wasm_budget(WASM_GZIP_BUDGET_BYTES, true, true)
+                .unwrap()
+                .is_none()
+        );
+        assert!(wasm_budget(over, true, true).is_err());
+        assert!(wasm_budget(over, false, true).is_err());
+        let note = wasm_budget(over, false, false).unwrap().unwrap();
+        assert!(note.contains("without wasm-opt"), "{note}");
+        let note = wasm_budget(over, true, false).unwrap().unwrap();
+        assert!(note.contains("over its budget"), "{note}");
+    }
 
     #[test]
     fn the_workspace_root_is_found_from_a_subdirectory_at_run_time() {
