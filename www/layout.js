@@ -34,6 +34,14 @@ function wireLegendCollapse($) {
   set(false);
 }
 
+// The stage's overlays that sit at its bottom (the probe read-out) stay above the legend strip:
+// --legend-height follows the strip's height (0 while the legend is hidden).
+function followLegendHeight(stage, legend) {
+  const update = () => stage.style.setProperty("--legend-height", `${legend.hidden ? 0 : legend.offsetHeight}px`);
+  new ResizeObserver(update).observe(legend); // hiding it resizes it to 0 too
+  update();
+}
+
 const rectOf = (el) => {
   const r = el.getBoundingClientRect();
   return { x: r.left, y: r.top, width: r.width, height: r.height };
@@ -44,6 +52,7 @@ export function installLayout(app, $) {
   const stage = $("stage");
   followArenaAspect(app, stage);
   wireLegendCollapse($);
+  followLegendHeight(stage, $("legend"));
   // What the page looks like now, in CSS pixels of the viewport: for the browser test and for
   // anyone checking a layout by hand from the console.
   window.panelnav.layout_report = () => {

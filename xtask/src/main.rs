@@ -210,8 +210,12 @@ fn dist() -> Result<PathBuf> {
         "--profile",
         "wasm-release",
     ]))?;
-    let wasm = root()
-        .join("target")
+    // Where cargo put it: CARGO_TARGET_DIR when set (relative to the workspace, as cargo reads
+    // it), else target/.
+    let target_dir = std::env::var_os("CARGO_TARGET_DIR")
+        .map(|d| root().join(d))
+        .unwrap_or_else(|| root().join("target"));
+    let wasm = target_dir
         .join(WASM_TARGET)
         .join("wasm-release")
         .join("panelnav.wasm");
