@@ -5,6 +5,9 @@ import init, { App } from "./pkg/panelnav.js";
 import { refreshCirculation, wireTopology } from "./topology.js";
 import { installLessons } from "./lessons.js";
 
+import { installLayout } from "./layout.js";
+import { installRecording } from "./recording.js";
+
 // The running app; `pn` holds its methods under the names `window.panelnav` offers.
 let app = null;
 const METHODS = [
@@ -220,6 +223,8 @@ async function main() {
   const lessons = installLessons(pn, $, call, note);
   // A small handle for tests and guided tours.
   window.panelnav = { ...pn, obstacleScreenPosition: (k) => pn.obstacle_screen_position(k), ...lessons };
+  installLayout(app, $);
+  installRecording($, () => JSON.parse(pn.scenario_json(false)).name);
 }
 
 main().catch((err) => {

@@ -9,6 +9,7 @@ mod accuracy;
 mod dom;
 mod events;
 mod ghost;
+mod layout;
 mod shared;
 mod topology;
 

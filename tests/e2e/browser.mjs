@@ -10,6 +10,8 @@ import { inflateSync } from "node:zlib";
 import { mkdirSync, writeFileSync } from "node:fs";
 import { checkTopology } from "./topology.mjs";
 import { checkLessons } from "./lessons.mjs";
+import { checkLayout } from "./layout.mjs";
+import { checkRecording } from "./recording.mjs";
 
 const [url, mode, executablePath] = process.argv.slice(2);
 if (!url || !["webgpu", "webgl2"].includes(mode) || !executablePath) {
@@ -346,6 +348,9 @@ try {
   const panels = await page.textContent("#panels");
   console.log(`info [${mode}] panels ${panels}, last re-plan ${solve}, frame ${frame}`);
   await checkLessons(page, { check, mode, outDir });
+  const ctx = { browser, url, mode, check, decodePng, stats, outDir, errors };
+  await checkRecording(page, ctx);
+  await checkLayout(page, ctx);
 } finally {
   await browser.close();
 }
