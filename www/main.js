@@ -4,7 +4,6 @@
 import init, { App } from "./pkg/panelnav.js";
 import { refreshCirculation, wireTopology } from "./topology.js";
 import { installLessons } from "./lessons.js";
-
 import { installLayout } from "./layout.js";
 import { installRecording } from "./recording.js";
 
