@@ -1,9 +1,10 @@
 //! The native window (`panelnav view`): the same session, actions, keys and renderer as the
 //! browser demo, in a winit window. Mouse: drag an obstacle, the target or (paused) a robot;
 //! drag an obstacle with Shift held and let go to fling it (it keeps moving; a slow fling
-//! stops it); wheel rotates, double-click adds a box (shift: a circle), right-click deletes.
-//! Keys: see [`Action::from_key`] (space pause, s step, r reset, q/e rotate, Delete, +/-, Esc
-//! quit).
+//! stops it); drag empty space (or with the middle button) to pan, the wheel zooms about the
+//! pointer, Alt + wheel rotates an obstacle, double-click adds a box (shift: a circle),
+//! right-click deletes. Keys: see [`Action::from_key`] (space pause, s step, r reset, q/e
+//! rotate, Delete, +/-, Esc quit); `0` fits the arena again (the view is the window's).
 
 use crate::error::{Error, Result};
 use crate::render::scene::Frame;
@@ -104,6 +105,8 @@ struct Viewer {
     cursor_px: DVec2,
     modifiers: Modifiers,
     last_press: Option<(f64, DVec2)>,
+    /// The cursor position (px) of the last pan step while a drag pans the view.
+    panning: Option<DVec2>,
     error: Option<Error>,
 }
 
@@ -114,20 +117,26 @@ impl Viewer {
     }
 
     /// Apply `action`; a refusal is reported (log and title) and the window stays open.
-    fn act(&mut self, event_loop: &ActiveEventLoop, action: Action) {
+    /// Returns whether the action was taken (not ignored, not refused).
+    fn act(&mut self, event_loop: &ActiveEventLoop, action: Action) -> bool {
         match self.session.apply(action) {
-            Ok(Outcome::Quit) => event_loop.exit(),
-            Ok(Outcome::Ignored) => {}
+            Ok(Outcome::Quit) => {
+                event_loop.exit();
+                true
+            }
+            Ok(Outcome::Ignored) => false,
             Ok(_) => {
                 if let Some(gpu) = &mut self.gpu {
                     gpu.note = None;
                 }
+                true
             }
             Err(e) => {
                 log::warn!("refused: {e}");
                 if let Some(gpu) = &mut self.gpu {
                     gpu.note = Some(format!("refused: {e}"));
                 }
+                false
             }
         }
     }
@@ -184,7 +193,12 @@ impl ApplicationHandler for Viewer {
                 };
             }
             WindowEvent::CursorMoved { position, .. } => {
-                self.cursor_px = DVec2::new(position.x, position.y);
+                let cursor = DVec2::new(position.x, position.y);
+                if let Some(last) = self.panning.replace(cursor) {
+                    let fitted = gpu.screen.fitted;
+                    gpu.screen.camera.pan_by_pixels(&fitted, cursor - last);
+                }
+                self.cursor_px = cursor;
                 if let Some(p) = self.cursor_world() {
                     let t_ms = wall_ms();
                     self.act(event_loop, Action::PointerMoveAt { at: p, t_ms });
@@ -210,15 +224,21 @@ impl ApplicationHandler for Viewer {
                             self.act(event_loop, add);
                         } else if self.modifiers.shift {
                             self.act(event_loop, Action::FlingDown { at: p, t_ms: now });
-                        } else {
-                            self.act(event_loop, Action::PointerDown(p));
+                        } else if !self.act(event_loop, Action::PointerDown(p)) {
+                            // Nothing to drag here: the drag pans the view.
+                            self.panning = Some(self.cursor_px);
                         }
                     }
+                    (MouseButton::Middle, ElementState::Pressed) => {
+                        self.panning = Some(self.cursor_px);
+                    }
+                    (MouseButton::Middle, ElementState::Released) => self.panning = None,
                     (MouseButton::Left, ElementState::Released) => {
-                        self.act(event_loop, Action::PointerUpAt { t_ms: wall_ms() })
+                        self.panning = None;
+                        self.act(event_loop, Action::PointerUpAt { t_ms: wall_ms() });
                     }
                     (MouseButton::Right, ElementState::Pressed) => {
-                        self.act(event_loop, Action::DeleteAt(p))
+                        self.act(event_loop, Action::DeleteAt(p));
                     }
                     _ => {}
                 }
@@ -228,8 +248,20 @@ impl ApplicationHandler for Viewer {
                     MouseScrollDelta::LineDelta(_, y) => -f64::from(y),
                     MouseScrollDelta::PixelDelta(d) => -d.y,
                 };
-                if let Some(at) = self.cursor_world() {
-                    self.act(event_loop, Action::RotateAt { at, notches });
+                if self.modifiers.alt {
+                    if let Some(at) = self.cursor_world() {
+                        self.act(event_loop, Action::RotateAt { at, notches });
+                    }
+                } else if let Some(gpu) = &mut self.gpu {
+                    // A line notch zooms by 1.2; pixel deltas (trackpads) by 1.2 per 50 px.
+                    let lines = match delta {
+                        MouseScrollDelta::LineDelta(_, y) => f64::from(y),
+                        MouseScrollDelta::PixelDelta(d) => d.y / 50.0,
+                    };
+                    let fitted = gpu.screen.fitted;
+                    gpu.screen
+                        .camera
+                        .zoom_about(&fitted, self.cursor_px, 1.2f64.powf(lines));
                 }
             }
             WindowEvent::KeyboardInput {
@@ -241,7 +273,9 @@ impl ApplicationHandler for Viewer {
                     },
                 ..
             } => {
-                if let Some(action) =
+                if key_name(&logical_key) == Some("0") {
+                    gpu.screen.camera.fit();
+                } else if let Some(action) =
                     key_name(&logical_key).and_then(|k| Action::from_key(k, self.modifiers))
                 {
                     self.act(event_loop, action);
@@ -265,6 +299,7 @@ pub fn run(scenario: Scenario) -> Result<()> {
         cursor_px: DVec2::ZERO,
         modifiers: Modifiers::default(),
         last_press: None,
+        panning: None,
         error: None,
     };
     event_loop

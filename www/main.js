@@ -2,6 +2,7 @@
 // keep the scene in the URL, and turn any failure into a visible message. Simulation and
 // rendering live in Rust.
 import init, { App } from "./pkg/panelnav.js";
+import { installView } from "./view.js";
 
 // The running app; `pn` holds its methods under the names `window.panelnav` offers.
 let app = null;
@@ -11,6 +12,7 @@ const METHODS = [
   "trajectories_csv", "plot_data", "field_at", "gpu_bytes", "predicted_path",
   "obstacle_screen_position", "status", "recover", "set_obstacle_motion", "stop_obstacle",
   "select_obstacle", "set_formation_size",
+  "view", "zoom", "zoom_in", "zoom_out", "zoom_fit", "probe", "probe_at", "particle_budget", "simulate_frame_ms",
 ];
 const pn = {};
 
@@ -210,6 +212,7 @@ async function main() {
   drawLegend();
   refreshInputs();
   saveToUrl();
+  installView(pn, $);
   // A small handle for tests and guided tours.
   window.panelnav = { ...pn, obstacleScreenPosition: (k) => pn.obstacle_screen_position(k) };
 }

@@ -16,6 +16,7 @@ pub mod fastmath;
 pub mod flow;
 pub mod gmres;
 pub mod motion;
+pub mod parts;
 pub mod planner;
 pub mod solver;
 pub mod streamline;

@@ -7,6 +7,7 @@
 //! colours + isolines), the trails screen-blended on top, and [`overlay_pass::OverlayPass`]
 //! (obstacles, contours and panels, laser, robots, trails, target).
 
+pub mod camera;
 pub mod field_pass;
 pub mod frame;
 pub mod gpu;
@@ -16,6 +17,7 @@ pub mod legend;
 pub mod overlay;
 pub mod overlay_pass;
 pub mod pack;
+pub mod particle_budget;
 pub mod particle_pass;
 mod pipeline;
 pub mod scene;
@@ -161,6 +163,13 @@ impl Renderer {
             for _ in 0..steps {
                 p.step(encoder);
             }
+        }
+    }
+
+    /// Run `budget` particles (see [`ParticlePass::set_budget`]); `None`: the fixed density.
+    pub fn set_particle_budget(&mut self, budget: Option<u32>) {
+        if let Some(p) = &mut self.particles {
+            p.set_budget(budget);
         }
     }
 

@@ -15,8 +15,10 @@ use super::trail_image::TrailImage;
 use super::view::View;
 use bytemuck::{Pod, Zeroable};
 
-/// Particles per side of the square state texture (64 x 64 = 4096 particles).
-pub const PARTICLE_STATE_WIDTH: u32 = 64;
+/// Particles per side of the square state texture (512 x 512 = 262,144 particles, 8 MiB for
+/// the two RGBA32F states; WebGL2 guarantees 2048 x 2048 textures). A step only touches the
+/// rows that hold particles in use, so the capacity costs memory, not time.
+pub const PARTICLE_STATE_WIDTH: u32 = 512;
 /// Format of the particle state textures.
 pub const STATE_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
 /// Distance a particle moves per step at the reference speed (px).
@@ -30,19 +32,40 @@ const RESPAWN_PROBABILITY: f32 = 1.0 / 200.0;
 /// Parked particles wait here (see `PARTICLE_PARKED` in the shader) and spawn on the first step.
 const PARKED_M: f32 = 1e9;
 
-/// Most particles in use at once.
+/// Most particles in use at once (the capacity of the state textures).
 pub const PARTICLE_COUNT: u32 = PARTICLE_STATE_WIDTH * PARTICLE_STATE_WIDTH;
-/// Arena area per particle (px^2): the density stays the same at any zoom or canvas size.
+/// Visible arena area per particle (px^2) of the fixed density that headless renders use and
+/// that budgets are measured against: the density stays the same at any zoom or canvas size.
 const ARENA_PX2_PER_PARTICLE: f64 = 240.0;
-/// Fewest particles in use.
+/// Fewest particles in use at the fixed density.
 const MIN_PARTICLES: u32 = 256;
+/// Most particles in use at the fixed density (the count of the snapshot references).
+const MAX_DENSITY_PARTICLES: u32 = 4096;
 
-/// Particles in use for an arena `(min, max)` seen through `view`.
+/// The part of the arena `(min, max)` that `view` shows, where particles spawn and live.
+pub fn visible_arena(arena: (glam::DVec2, glam::DVec2), view: &View) -> (glam::DVec2, glam::DVec2) {
+    let lo = arena.0.max(view.world_min);
+    let hi = arena.1.min(view.world_max).max(lo);
+    (lo, hi)
+}
+
+/// Particles in use at the fixed density for an arena `(min, max)` seen through `view`.
 pub fn particles_in_use(arena: (glam::DVec2, glam::DVec2), view: &View) -> u32 {
+    let (lo, hi) = visible_arena(arena, view);
     let m_per_px = view.meters_per_pixel().max(1e-12);
-    let size_px = (arena.1 - arena.0) / m_per_px;
+    let size_px = (hi - lo) / m_per_px;
     let wanted = (size_px.x.max(0.0) * size_px.y.max(0.0) / ARENA_PX2_PER_PARTICLE).round();
-    (wanted as u32).clamp(MIN_PARTICLES, PARTICLE_COUNT)
+    (wanted as u32).clamp(MIN_PARTICLES, MAX_DENSITY_PARTICLES)
+}
+
+/// Brightness of a new trail segment relative to the fixed density's: more particles than
+/// that density draw dimmer segments, so that a large budget reads as finer texture, not as
+/// a white wash (1 at or below the fixed density, at least 0.3).
+pub fn segment_intensity_scale(in_use: u32, density_in_use: u32) -> f32 {
+    if in_use <= density_in_use {
+        return 1.0;
+    }
+    ((density_in_use as f64 / in_use as f64).powf(0.25) as f32).max(0.3)
 }
 
 /// Whether particles can run on an adapter whose field is filled by `path`: the compute path
@@ -99,6 +122,8 @@ pub struct ParticlePass {
     /// Whether a step has been drawn into the trail image since the pass was made.
     stepped: bool,
     in_use: u32,
+    /// Particles to run, set by a frame-time controller; `None`: the fixed density.
+    budget: Option<u32>,
 }
 
 fn state_textures(device: &wgpu::Device, path: FieldPath) -> [wgpu::Texture; 2] {
@@ -203,6 +228,7 @@ impl ParticlePass {
             active: false,
             stepped: false,
             in_use: PARTICLE_COUNT,
+            budget: None,
         }
     }
 
@@ -220,6 +246,20 @@ impl ParticlePass {
     /// Particles in use at the last update.
     pub fn in_use(&self) -> u32 {
         self.in_use
+    }
+
+    /// Run `budget` particles (at most [`PARTICLE_COUNT`]) from the next update on; `None`
+    /// goes back to the fixed density of [`particles_in_use`] (headless renders keep it, so
+    /// that their pictures do not depend on the machine's speed).
+    pub fn set_budget(&mut self, budget: Option<u32>) {
+        self.budget = budget.map(|b| b.clamp(1, PARTICLE_COUNT));
+    }
+
+    /// Rows of the state texture holding the particles in use.
+    fn rows_in_use(&self) -> u32 {
+        self.in_use
+            .div_ceil(PARTICLE_STATE_WIDTH)
+            .clamp(1, PARTICLE_STATE_WIDTH)
     }
 
     /// The texture holding the current particle states (for readback in tests).
@@ -250,27 +290,32 @@ impl ParticlePass {
         }
         if std::mem::take(&mut self.needs_reset) {
             let parked = vec![[PARKED_M; 4]; PARTICLE_COUNT as usize];
-            queue.write_texture(
-                wgpu::TexelCopyTextureInfo {
-                    texture: &self.states[self.current_state],
-                    mip_level: 0,
-                    origin: wgpu::Origin3d::ZERO,
-                    aspect: wgpu::TextureAspect::All,
-                },
-                bytemuck::cast_slice(&parked),
-                wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(PARTICLE_STATE_WIDTH * 16),
-                    rows_per_image: Some(PARTICLE_STATE_WIDTH),
-                },
-                wgpu::Extent3d {
-                    width: PARTICLE_STATE_WIDTH,
-                    height: PARTICLE_STATE_WIDTH,
-                    depth_or_array_layers: 1,
-                },
-            );
+            // Both states: a step writes only the rows in use, and rows joining later must
+            // hold parked particles, not whatever the texture started with.
+            for state in &self.states {
+                queue.write_texture(
+                    wgpu::TexelCopyTextureInfo {
+                        texture: state,
+                        mip_level: 0,
+                        origin: wgpu::Origin3d::ZERO,
+                        aspect: wgpu::TextureAspect::All,
+                    },
+                    bytemuck::cast_slice(&parked),
+                    wgpu::TexelCopyBufferLayout {
+                        offset: 0,
+                        bytes_per_row: Some(PARTICLE_STATE_WIDTH * 16),
+                        rows_per_image: Some(PARTICLE_STATE_WIDTH),
+                    },
+                    wgpu::Extent3d {
+                        width: PARTICLE_STATE_WIDTH,
+                        height: PARTICLE_STATE_WIDTH,
+                        depth_or_array_layers: 1,
+                    },
+                );
+            }
         }
-        self.in_use = particles_in_use(frame.arena, view);
+        let density = particles_in_use(frame.arena, view);
+        self.in_use = self.budget.unwrap_or(density);
         let m_per_px = view.meters_per_pixel();
         let reference = scene::reference_speed(frame.flow);
         let sink = frame.flow.sink.map_or([0.0; 4], |s| {
@@ -281,7 +326,8 @@ impl ParticlePass {
                 1.0,
             ]
         });
-        let (lo, hi) = frame.arena;
+        // Particles live in the visible part of the arena: the field texture covers the view.
+        let (lo, hi) = visible_arena(frame.arena, view);
         let u = ParticleUniforms {
             world_from_clip: view.world_from_clip(),
             arena: [lo.x as f32, lo.y as f32, hi.x as f32, hi.y as f32],
@@ -300,7 +346,8 @@ impl ParticlePass {
             ],
         };
         queue.write_buffer(&self.step_uniforms, 0, bytemuck::bytes_of(&u));
-        self.trails.update(queue, view);
+        self.trails
+            .update(queue, view, segment_intensity_scale(self.in_use, density));
         // The field and element textures are replaced on resize and growth: bind them afresh then.
         if self.bound_version == Some(field.textures_version()) {
             return;
@@ -361,11 +408,25 @@ impl ParticlePass {
             pass.set_pipeline(pipeline);
             pass.set_bind_group(0, &binds[from], &[]);
             let groups = PARTICLE_STATE_WIDTH.div_ceil(8);
-            pass.dispatch_workgroups(groups, groups, 1);
+            pass.dispatch_workgroups(groups, self.rows_in_use().div_ceil(8), 1);
         } else if let Some(pipeline) = &self.step_render {
-            let mut pass = pipeline::clear_pass(encoder, "particle step", &self.state_views[to]);
+            // Keep the rows outside the scissor: they hold parked or resting particles.
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("particle step"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &self.state_views[to],
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Load,
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                ..Default::default()
+            });
             pass.set_pipeline(pipeline);
             pass.set_bind_group(0, &binds[from], &[]);
+            pass.set_scissor_rect(0, 0, PARTICLE_STATE_WIDTH, self.rows_in_use());
             pass.draw(0..3, 0..1);
         }
         self.current_state = to;

@@ -1,6 +1,8 @@
 //! The one frame loop on a window or canvas surface: keep the surface sized, fit the view to
-//! the arena, draw with [`Renderer::draw`], present; used by the page and the native window.
+//! the arena (through the user's [`Camera`]), draw with [`Renderer::draw`], present; used by
+//! the page and the native window.
 
+use super::camera::Camera;
 use super::gpu::Gpu;
 use super::scene::{Frame, Layers};
 use super::view::View;
@@ -15,6 +17,10 @@ pub struct Screen {
     pub renderer: Renderer,
     /// The view of the last frame.
     pub view: View,
+    /// The arena's fitted view of the last frame (what [`Camera`] operations start from).
+    pub fitted: View,
+    /// The user's pan and zoom.
+    pub camera: Camera,
     force_field: bool,
 }
 
@@ -37,6 +43,8 @@ impl Screen {
             config,
             renderer,
             view: View::fit(glam::DVec2::ZERO, glam::DVec2::ONE, size.0, size.1, 0.0),
+            fitted: View::fit(glam::DVec2::ZERO, glam::DVec2::ONE, size.0, size.1, 0.0),
+            camera: Camera::FIT,
             force_field: true,
         })
     }
@@ -67,7 +75,13 @@ impl Screen {
     /// Draw `frame` with `layers` and present it. `flow_changed` re-evaluates the field (so do
     /// a resize and a lost surface). A frame the surface cannot take now is skipped.
     pub fn draw(&mut self, gpu: &Gpu, frame: &Frame, layers: &Layers, flow_changed: bool) {
-        self.view = View::of_arena(frame.arena, self.config.width, self.config.height);
+        self.fitted = View::of_arena(frame.arena, self.config.width, self.config.height);
+        let view = self.camera.view(&self.fitted);
+        // A new view is a new field: evaluated afresh for it, never a scaled old picture.
+        if view != self.view {
+            self.force_field = true;
+        }
+        self.view = view;
         let texture = match self.surface.get_current_texture() {
             wgpu::CurrentSurfaceTexture::Success(t)
             | wgpu::CurrentSurfaceTexture::Suboptimal(t) => t,

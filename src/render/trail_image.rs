@@ -174,8 +174,9 @@ impl TrailImage {
         self.clear_trails = true;
     }
 
-    /// Upload the parameters for frames seen through `view`.
-    pub fn update(&self, queue: &wgpu::Queue, view: &View) {
+    /// Upload the parameters for frames seen through `view`, new segments at
+    /// `intensity_scale` times their usual brightness.
+    pub fn update(&self, queue: &wgpu::Queue, view: &View, intensity_scale: f32) {
         let t = TrailUniforms {
             clip_from_world: view.clip_from_world(),
             target_px: [
@@ -190,7 +191,12 @@ impl TrailImage {
                 TRAIL_TINT[2],
                 f32::from(u8::from(self.decode_srgb)),
             ],
-            particles: [PARTICLE_STATE_WIDTH as f32, SEGMENT_INTENSITY, 0.0, 0.0],
+            particles: [
+                PARTICLE_STATE_WIDTH as f32,
+                SEGMENT_INTENSITY * intensity_scale,
+                0.0,
+                0.0,
+            ],
         };
         queue.write_buffer(&self.trail_uniforms, 0, bytemuck::bytes_of(&t));
     }

@@ -169,8 +169,10 @@ impl Action {
     pub fn keys_help() -> String {
         let mut out = String::from(
             "Open the scenario in a window.\n\nPointer: drag an obstacle, the target or \
-             (paused) a robot; Shift-drag and let go flings an obstacle; the wheel turns one; \
-             double-click adds a box (Shift: a circle); right-click deletes.\n\nKeys:",
+             (paused) a robot; Shift-drag and let go flings an obstacle; drag empty space (or \
+             with the middle button) to pan; the wheel zooms, Alt + wheel turns an obstacle; \
+             0 fits the arena; double-click adds a box (Shift: a circle); right-click \
+             deletes.\n\nKeys:",
         );
         for (key, what) in Self::KEYS {
             out += &format!("\n  {key:<8} {what}");

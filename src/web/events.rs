@@ -2,6 +2,7 @@
 //! actions (keys through the one key map, [`Action::from_key`]), and the animation loop.
 
 use super::dom::{self, now_ms, report, set_text, show_error};
+use super::navigate;
 use super::shared::Shared;
 use crate::render::scene::Frame;
 use crate::session::readout::Readout;
@@ -71,11 +72,14 @@ pub fn install(shared: &Rc<Shared>) -> Result<(), JsValue> {
                     Action::PointerDown(at)
                 }
             };
-            if act_at(s, "pointerdown", &e, down) {
+            // The middle button always pans; a press on empty space is the view's (see navigate).
+            if e.button() != 1 && act_at(s, "pointerdown", &e, down) {
                 if let Err(err) = s.canvas.set_pointer_capture(e.pointer_id()) {
                     log::warn!("pointer capture: {err:?}");
                 }
                 e.prevent_default();
+            } else {
+                navigate::press(s, &e);
             }
         },
     )?;
@@ -89,11 +93,13 @@ pub fn install(shared: &Rc<Shared>) -> Result<(), JsValue> {
                 at,
                 t_ms,
             });
+            navigate::moved(s, &e);
         },
     )?;
     for name in ["pointerup", "pointercancel"] {
         listen(target, name, shared, |s, e: web_sys::PointerEvent| {
             let t_ms = e.time_stamp();
+            navigate::released(s, &e);
             if let Err(e) = s.with_session("pointerup", |s| {
                 report(&s.apply(Action::PointerUpAt { t_ms }))
             }) {
@@ -101,8 +107,13 @@ pub fn install(shared: &Rc<Shared>) -> Result<(), JsValue> {
             }
         })?;
     }
-    // Wheel over an obstacle rotates it (5 degrees a notch).
+    // The wheel zooms about the pointer; with Alt, over an obstacle, it rotates it (5 degrees a
+    // notch).
     listen(target, "wheel", shared, |s, e: web_sys::WheelEvent| {
+        if !e.alt_key() {
+            navigate::wheel_zoom(s, &e);
+            return;
+        }
         let notches = e.delta_y().signum();
         if act_at(s, "wheel", &e, |at| Action::RotateAt { at, notches }) {
             e.prevent_default();
@@ -152,6 +163,10 @@ pub fn install(shared: &Rc<Shared>) -> Result<(), JsValue> {
             if typing {
                 return;
             }
+            if e.key() == "0" && !(modifiers.ctrl || modifiers.alt || modifiers.meta) {
+                with_fit(s);
+                return;
+            }
             if let Some(action) = Action::from_key(&e.key(), modifiers)
                 && let Err(err) = s.with_session("keydown", |s| report(&s.apply(action)))
             {
@@ -162,6 +177,13 @@ pub fn install(shared: &Rc<Shared>) -> Result<(), JsValue> {
     Ok(())
 }
 
+/// The `0` key: fit the arena into the canvas again.
+fn with_fit(shared: &Shared) {
+    if let Err(e) = shared.with("fit", |p| p.screen.camera.fit()) {
+        log::debug!("fit: {e:?}");
+    }
+}
+
 /// Draw one frame: advance the session, render, update the read-outs.
 fn frame(shared: &Shared) {
     let result = shared.with("frame", |p| {
@@ -170,6 +192,7 @@ fn frame(shared: &Shared) {
         p.shared.frame_times.set((t, t - last));
         p.shared.fit_canvas(p.screen);
         p.shared.apply_pending(p.screen);
+        navigate::record_frame(p.shared, p.screen, t - last);
         let flow_changed = match p.session.tick(t) {
             Ok(changed) => changed,
             Err(e) => {

@@ -7,6 +7,7 @@
 
 mod dom;
 mod events;
+mod navigate;
 mod shared;
 
 use crate::render::particle_pass::PARTICLE_COUNT;

@@ -41,6 +41,8 @@ pub struct Shared {
     pending: Cell<(bool, bool)>,
     /// The view of the last frame.
     view: Cell<View>,
+    /// Pan, zoom, probe and particle-budget state.
+    pub view_nav: super::navigate::NavState,
 }
 
 /// What a call may touch.
@@ -74,6 +76,7 @@ impl Shared {
             frame_times: Cell::new((now_ms(), 0.0)),
             pending: Cell::new((false, false)),
             view: Cell::new(View::of_arena((DVec2::ZERO, DVec2::ONE), 1, 1)),
+            view_nav: Default::default(),
         }
     }
 
