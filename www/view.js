@@ -1,4 +1,5 @@
-// The View controls (zoom buttons, zoom level) and the velocity probe's arrows and read-out.
+// The View controls (zoom buttons; Rust writes the zoom level) and the velocity probe's arrows
+// and read-out.
 // The gestures themselves (pan, pinch, wheel, the press held still that starts the probe) run
 // in Rust (src/web/navigate.rs); this draws what `probe()` returns on a 2-D canvas over the
 // view, every animation frame.
@@ -59,7 +60,7 @@ export function installView(pn, $) {
   $("zoom-in").addEventListener("click", () => pn.zoom_in());
   $("zoom-out").addEventListener("click", () => pn.zoom_out());
   $("zoom-fit").addEventListener("click", () => pn.zoom_fit());
-  const cv = $("probe-arrows"), out = $("probe-parts"), level = $("zoom-level");
+  const cv = $("probe-arrows"), out = $("probe-parts");
   let wasShown = false;
   const tick = () => {
     requestAnimationFrame(tick);
@@ -69,7 +70,6 @@ export function installView(pn, $) {
     if (p) out.hidden = false;
     if (p || wasShown) drawProbe(cv, out, p);
     wasShown = !!p;
-    try { level.textContent = `${pn.zoom().toFixed(2)}x`; } catch { /* busy */ }
   };
   requestAnimationFrame(tick);
 }

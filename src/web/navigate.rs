@@ -189,7 +189,7 @@ pub fn wheel_zoom(shared: &Shared, e: &web_sys::WheelEvent) {
 }
 
 /// Feed the time since the last frame to the particle budget and hand the budget to the
-/// renderer; shows the count in `#particle-count`.
+/// renderer; shows the count in `#particle-count` and the zoom in `#zoom-level`.
 pub fn record_frame(shared: &Shared, screen: &mut crate::render::screen::Screen, frame_ms: f64) {
     let budget = shared.view_nav.budget.borrow_mut().record_frame(frame_ms);
     screen.renderer.set_particle_budget(Some(budget));
@@ -198,6 +198,7 @@ pub fn record_frame(shared: &Shared, screen: &mut crate::render::screen::Screen,
         None => "-".to_string(),
     };
     set_text("particle-count", &text);
+    set_text("zoom-level", &format!("{:.2}x", screen.camera.zoom()));
 }
 
 /// The probe's read-out: the point and the velocity there with its parts (m/s).

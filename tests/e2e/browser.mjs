@@ -8,6 +8,7 @@
 import { chromium } from "playwright-core";
 import { inflateSync } from "node:zlib";
 import { mkdirSync, writeFileSync } from "node:fs";
+import { checkView } from "./view.mjs";
 
 const [url, mode, executablePath] = process.argv.slice(2);
 if (!url || !["webgpu", "webgl2"].includes(mode) || !executablePath) {
@@ -337,6 +338,8 @@ try {
   }
   await page.evaluate(() => window.panelnav.load_preset("paper-fig4"));
   await page.waitForTimeout(2000);
+
+  await checkView(page, { check, decodePng, changedFraction, mode });
 
   const solve = await page.textContent("#solvems");
   const frame = await page.textContent("#framems");

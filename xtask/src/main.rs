@@ -158,6 +158,13 @@ fn dist() -> Result<PathBuf> {
                 "--enable-simd",
                 "--enable-bulk-memory",
                 "--enable-nontrapping-float-to-int",
+                // wasm-bindgen's glue keeps JS values in an externref table: without this the
+                // optimiser rewrites it into a funcref table and the page fails at start
+                // ("WebAssembly.Table.set(): Argument 1 is invalid for table").
+                "--enable-reference-types",
+                "--enable-sign-ext",
+                "--enable-mutable-globals",
+                "--enable-multivalue",
                 "-o",
             ])
             .arg(&bg)
