@@ -8,6 +8,8 @@ use std::process::Command;
 use std::sync::OnceLock;
 use std::time::Instant;
 
+mod wasm_check;
+
 const WASM_TARGET: &str = "wasm32-unknown-unknown";
 const APT_BROWSER: &str = "apt-get install -y --no-install-recommends chromium";
 const APT_GPU: &str = "apt-get install -y --no-install-recommends mesa-vulkan-drivers libvulkan1";
@@ -152,6 +154,7 @@ fn dist() -> Result<PathBuf> {
         .context("running wasm-bindgen")?;
     let bg = pkg.join("panelnav_bg.wasm");
     if Command::new("wasm-opt").arg("--version").output().is_ok() {
+        let unoptimised = std::fs::read(&bg)?;
         run(Command::new("wasm-opt")
             .args([
                 "-Os",
@@ -169,6 +172,15 @@ fn dist() -> Result<PathBuf> {
             ])
             .arg(&bg)
             .arg(&bg))?;
+        let table = "__wbindgen_externrefs";
+        let before = wasm_check::exported_table_type(&unoptimised, table);
+        if wasm_check::exported_table_type(&std::fs::read(&bg)?, table) != before {
+            eprintln!(
+                "note: this wasm-opt broke the export of {table} (binaryen 108 does); shipping \
+                 the unoptimised wasm"
+            );
+            std::fs::write(&bg, &unoptimised)?;
+        }
     } else {
         eprintln!(
             "note: wasm-opt not found (apt-get install binaryen); shipping the unoptimised wasm"
