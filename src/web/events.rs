@@ -136,7 +136,8 @@ pub fn install(shared: &Rc<Shared>) -> Result<(), JsValue> {
         "contextmenu",
         shared,
         |s, e: web_sys::MouseEvent| {
-            if act_at(s, "contextmenu", &e, Action::DeleteAt) {
+            // A touch held still (the probe) raises a context menu too: not on the canvas.
+            if act_at(s, "contextmenu", &e, Action::DeleteAt) || navigate::holding(s) {
                 e.prevent_default();
             }
         },

@@ -24,6 +24,8 @@ pub const PROBE_HOLD_MS: f64 = 300.0;
 pub const PAN_SLOP_CSS_PX: f64 = 4.0;
 /// Zoom per pixel of wheel travel (a 100 px notch zooms by about 1.22).
 const ZOOM_PER_WHEEL_PX: f64 = 0.002;
+/// The same for a trackpad pinch, which browsers send as a wheel with Ctrl and small deltas.
+const ZOOM_PER_PINCH_PX: f64 = 0.01;
 /// Wheel pixels per line and per page (`WheelEvent.deltaMode` 1 and 2).
 const WHEEL_LINE_PX: f64 = 16.0;
 const WHEEL_PAGE_PX: f64 = 400.0;
@@ -82,6 +84,10 @@ fn with_camera(
 
 /// A press the session did not take (empty space): start a view gesture.
 pub fn press(shared: &Shared, e: &web_sys::PointerEvent) {
+    // The right button is for the context menu (delete), not the view.
+    if e.button() > 1 {
+        return;
+    }
     let at = css_of(e);
     let id = e.pointer_id();
     let mut g = shared.view_nav.gesture.borrow_mut();
@@ -173,6 +179,11 @@ pub fn released(shared: &Shared, e: &web_sys::PointerEvent) {
     };
 }
 
+/// Whether a press on empty space is in progress (pending, probing, panning or pinching).
+pub fn holding(shared: &Shared) -> bool {
+    *shared.view_nav.gesture.borrow() != Gesture::Idle
+}
+
 /// The wheel: zoom about the pointer.
 pub fn wheel_zoom(shared: &Shared, e: &web_sys::WheelEvent) {
     let unit = match e.delta_mode() {
@@ -180,7 +191,12 @@ pub fn wheel_zoom(shared: &Shared, e: &web_sys::WheelEvent) {
         2 => WHEEL_PAGE_PX,
         _ => 1.0,
     };
-    let factor = (-e.delta_y() * unit * ZOOM_PER_WHEEL_PX).exp();
+    let rate = if e.ctrl_key() {
+        ZOOM_PER_PINCH_PX
+    } else {
+        ZOOM_PER_WHEEL_PX
+    };
+    let factor = (-e.delta_y() * unit * rate).exp();
     let at = css_of(e);
     with_camera(shared, "wheel zoom", |c, fitted, scale| {
         c.zoom_about(fitted, at * scale, factor)
