@@ -4,7 +4,8 @@
 // re-plans and changes the picture, moving obstacles move and keep their motion in the JSON and
 // the address, a Shift-fling and the motion controls give an obstacle a motion, the formation-size
 // control rebuilds the robots, bad input (a panel length of 1e-300) is refused and the page keeps
-// running, no console errors. Exits non-zero with a reason on failure.
+// running, pan/zoom/fit, the velocity probe and the particle budget (view.mjs), no console
+// errors. Exits non-zero with a reason on failure.
 import { chromium } from "playwright-core";
 import { inflateSync } from "node:zlib";
 import { mkdirSync, writeFileSync } from "node:fs";

@@ -5,13 +5,15 @@ const width = (v) => v[2] - v[0];
 const height = (v) => v[3] - v[1];
 
 export async function checkView(page, { check, decodePng, changedFraction, mode }) {
+  const t0 = Date.now();
   const canvas = await page.$("#view");
   const box = await canvas.boundingBox();
   const shot = async () => decodePng(await canvas.screenshot());
   const view = () => page.evaluate(() => Array.from(window.panelnav.view()));
   // Two animation frames: the camera's change has been drawn and mapped through.
   const frames = () => page.evaluate(() => new Promise((ok) => requestAnimationFrame(() => requestAnimationFrame(ok))));
-  await page.evaluate(() => { window.panelnav.load_preset("paper-fig4"); window.panelnav.zoom_fit(); window.panelnav.set_paused(true); });
+  // browser.mjs has just loaded paper-fig4.
+  await page.evaluate(() => { window.panelnav.zoom_fit(); window.panelnav.set_paused(true); });
   await frames();
   const v0 = await view();
   // A point left of the arena (the canvas is wider than the arena's aspect): empty space.
@@ -26,7 +28,6 @@ export async function checkView(page, { check, decodePng, changedFraction, mode 
   const before = await shot();
   await page.click("#zoom-in");
   await frames();
-  await page.waitForTimeout(300);
   const v1 = await view();
   const after = await shot();
   const zoomChange = changedFraction(before, after);
@@ -48,7 +49,6 @@ export async function checkView(page, { check, decodePng, changedFraction, mode 
   await page.mouse.move(box.x + p0[0], box.y + p0[1]);
   await page.mouse.wheel(0, -300);
   await frames();
-  await page.waitForTimeout(200);
   const v2 = await view();
   const w1 = await page.evaluate(([x, y]) => Array.from(window.panelnav.field_at(x, y)).slice(0, 2), p0);
   check(width(v2) < width(v0) * 0.8, `the wheel zooms in (${width(v0).toFixed(3)} -> ${width(v2).toFixed(3)} m wide)`);
@@ -77,7 +77,7 @@ export async function checkView(page, { check, decodePng, changedFraction, mode 
   check(vAfterDrag.every((x, k) => Math.abs(x - v2[k]) < 1e-9), "dragging an obstacle does not pan the view");
 
   // A drag on empty space pans: the view moves by the drag, its size stays.
-  await page.evaluate(() => { window.panelnav.load_preset("paper-fig4"); window.panelnav.zoom_fit(); window.panelnav.set_paused(true); });
+  await page.evaluate(() => window.panelnav.zoom_fit());
   await frames();
   // Dispatched in the page with their own time stamps: on a slow software renderer a round
   // trip per mouse event would hold the press still past the probe's hold time.
@@ -105,7 +105,7 @@ export async function checkView(page, { check, decodePng, changedFraction, mode 
   // The probe: a press held still on empty space shows the velocity and its parts.
   await page.mouse.move(empty.x, empty.y);
   await page.mouse.down();
-  await page.waitForTimeout(500);
+  await page.waitForTimeout(350);
   await frames();
   const probe = await page.evaluate(() => JSON.parse(window.panelnav.probe() ?? "null"));
   const text = await page.textContent("#probe-parts");
@@ -150,6 +150,6 @@ export async function checkView(page, { check, decodePng, changedFraction, mode 
   }))));
   check(drawn.legend.startsWith(`${drawn.budget} of 262144`) && drawn.shown === String(drawn.budget),
     `the renderer runs the budget's particles (${drawn.legend}; read-out ${drawn.shown})`);
-  console.log(`info [${mode}] particle budget on this renderer: ${drawn.budget}`);
-  await page.evaluate(() => { window.panelnav.load_preset("paper-fig4"); window.panelnav.zoom_fit(); window.panelnav.set_paused(false); });
+  console.log(`info [${mode}] particle budget on this renderer: ${drawn.budget} (before the hook: ${budget.start}); view checks took ${((Date.now() - t0) / 1000).toFixed(1)} s`);
+  await page.evaluate(() => { window.panelnav.zoom_fit(); window.panelnav.set_paused(false); });
 }
