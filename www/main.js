@@ -6,6 +6,7 @@ import { refreshCirculation, wireTopology } from "./topology.js";
 import { installLessons } from "./lessons.js";
 import { installLayout } from "./layout.js";
 import { installRecording } from "./recording.js";
+import { installView } from "./view.js";
 
 // The running app; `pn` holds its methods under the names `window.panelnav` offers.
 let app = null;
@@ -18,6 +19,7 @@ const METHODS = [
   "set_field_parts", "field_parts", "stagnation_points", "topology_drawn", "set_obstacle_circulation",
   "circulation_readout",
   "set_ghost", "ghost_status", "ghost_path", "accuracy_error", "accuracy_curve", "accuracy_scene_panels",
+  "view", "zoom", "zoom_in", "zoom_out", "zoom_fit", "probe", "probe_at", "particle_budget", "simulate_frame_ms",
 ];
 const pn = {};
 
@@ -220,6 +222,7 @@ async function main() {
   refreshInputs();
   saveToUrl();
   const lessons = installLessons(pn, $, call, note);
+  installView(pn, $);
   // A small handle for tests and guided tours.
   window.panelnav = { ...pn, obstacleScreenPosition: (k) => pn.obstacle_screen_position(k), ...lessons };
   installLayout(app, $);

@@ -4,7 +4,8 @@
 // re-plans and changes the picture, moving obstacles move and keep their motion in the JSON and
 // the address, a Shift-fling and the motion controls give an obstacle a motion, the formation-size
 // control rebuilds the robots, bad input (a panel length of 1e-300) is refused and the page keeps
-// running, no console errors. Exits non-zero with a reason on failure.
+// running, pan/zoom/fit, the velocity probe and the particle budget (view.mjs), no console
+// errors. Exits non-zero with a reason on failure.
 import { chromium } from "playwright-core";
 import { inflateSync } from "node:zlib";
 import { mkdirSync, writeFileSync } from "node:fs";
@@ -12,6 +13,7 @@ import { checkTopology } from "./topology.mjs";
 import { checkLessons } from "./lessons.mjs";
 import { checkLayout } from "./layout.mjs";
 import { checkRecording } from "./recording.mjs";
+import { checkView } from "./view.mjs";
 
 const [url, mode, executablePath] = process.argv.slice(2);
 if (!url || !["webgpu", "webgl2"].includes(mode) || !executablePath) {
@@ -342,6 +344,8 @@ try {
   await page.evaluate(() => window.panelnav.load_preset("paper-fig4"));
   await page.waitForTimeout(2000);
   await checkTopology(page, { mode, check, decodePng, changedFraction, canvas });
+
+  await checkView(page, { check, decodePng, changedFraction, mode });
 
   const solve = await page.textContent("#solvems");
   const frame = await page.textContent("#framems");
