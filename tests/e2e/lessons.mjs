@@ -50,7 +50,11 @@ export async function checkLessons(page, ctx) {
     const lead = stalled.main.sim_time_s - stalled.g.time_s;
     check(stalled.main.status !== "stalled" && lead >= -1e-6 && lead < 1.0,
       `the flow leader, in lockstep, has not stalled by then (${stalled.main.status} at ${stalled.main.sim_time_s.toFixed(1)} s)`);
-    await page.waitForTimeout(500);
+    // The read-out is written by the next frame, which on a loaded software renderer may take
+    // seconds: wait for it rather than for a fixed time.
+    await page.waitForFunction(
+      () => /^APF: stalled at/.test(document.getElementById("ghost-status")?.textContent ?? ""),
+      null, { timeout: 20_000 }).catch(() => {});
     const text = await page.textContent("#ghost-status");
     check(/^APF: stalled at \(\d/.test(text), `#ghost-status says so (${text})`);
     writeFileSync(new URL(`${mode}-ghost.png`, outDir), await page.locator("#view").screenshot());
