@@ -114,14 +114,14 @@ fn a_dragged_moving_obstacle_keeps_moving_from_where_it_was_put() {
     );
 }
 
-/// Random dynamic scenes (1-7 robots, moving obstacles at up to half the leader's speed cap):
-/// a regression bound on what the planner achieves now (every leader home, 27 of 30
-/// formations, no contact of either kind), below the target (95 % of the formations
-/// home); `panelnav bench nav --dynamic` prints the figures.
+/// The test: 50 random dynamic scenes (1-7 robots, moving obstacles at up to half the
+/// leader's speed cap): every leader home, at least 90 % of the formations home (46 of 50
+/// now), no contact of either kind. The benchmark target (95 % of the formations) is
+/// not met yet; `panelnav bench nav --dynamic` prints the figures.
 #[test]
 fn random_dynamic_scenes_leaders_arrive_and_robots_never_touch() {
     use panelnav::sim::random::random_dynamic_scenario;
-    let count = 30;
+    let count = 50;
     let summaries: Vec<Summary> = (0..count)
         .map(|seed| run(random_dynamic_scenario(seed)))
         .collect();
