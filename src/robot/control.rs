@@ -96,10 +96,12 @@ pub fn slide(
         }
         let w = 1.0 - ((clearance - min_clearance_m) / (range_m - min_clearance_m)).clamp(0.0, 1.0);
         v += away * (inward * w);
-        if clearance <= min_clearance_m {
-            // Exactly tangent at the least clearance, a heading a hair off the tangent would
-            // count as approaching and [`safe_speed`] would stop the robot for good: lean out.
-            v += away * (SLIDE_LEAN_OUT * v.length());
+        // Exactly tangent at (or a hair above) the least clearance, a heading a hair off the
+        // tangent would count as approaching and [`safe_speed`] would all but stop the robot
+        // for good: lean out, fully at the least clearance and fading over the band above it.
+        let lean = 1.0 - ((clearance - min_clearance_m) / SLIDE_LEAN_BAND_M).clamp(0.0, 1.0);
+        if lean > 0.0 {
+            v += away * (SLIDE_LEAN_OUT * lean * v.length());
         }
     }
     v
@@ -108,6 +110,8 @@ pub fn slide(
 /// At the least clearance [`slide`] turns the desired velocity this far outward (the tangent
 /// of the lean angle, about 6 degrees).
 pub const SLIDE_LEAN_OUT: f64 = 0.1;
+/// [`slide`] leans out within this much above the least clearance (m).
+pub const SLIDE_LEAN_BAND_M: f64 = 0.002;
 
 /// Largest safe forward speed given nearby surfaces.
 ///

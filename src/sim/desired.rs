@@ -3,7 +3,7 @@
 
 use super::followers::{self, Goal};
 use super::replanner::OwnFlowQuery;
-use super::{PlannerKind, Simulation, apf, flow_or_escape};
+use super::{PlannerKind, Simulation, apf, flow_or_escape, sight};
 use crate::geometry;
 use crate::panel::{Body, Flow};
 use crate::robot::slide;
@@ -52,15 +52,13 @@ impl Simulation {
                     0.0,
                 );
                 let paper = ctl.speed_gain * q + pull;
-                let w = if followers::sight_blocked(p, positions[0], self.replanner.bodies()) {
-                    1.0
-                } else {
+                let w = sight::sight_weight(p, positions[0], self.replanner.bodies()).max(
                     followers::flow_weight(
                         p.distance(slot),
                         followers::SLOT_BLEND_NEAR_M,
                         followers::SLOT_BLEND_FAR_M,
-                    )
-                };
+                    ),
+                );
                 (paper, w)
             }
             Goal::InLine(point) => (

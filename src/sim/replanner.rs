@@ -6,7 +6,7 @@ use super::crowd::{crowd_radius_m, crowd_velocity};
 use super::metrics::{ReplanEvent, ReplanReason};
 use super::scenario::Scenario;
 use super::world::{GUARD_RANGE_M, World};
-use super::{Clock, flow_or_escape};
+use super::{Clock, flow_or_slip};
 use crate::error::{Error, Result};
 use crate::geometry::{self, Shape};
 use crate::panel::{self, Body, Flow, FlowConditions, Planner, RigidMotion, Sink};
@@ -393,7 +393,7 @@ impl Replanner {
         };
         let radius_m = crowd_radius_m(world.scenario.robot_radius);
         Ok(OwnFlow {
-            velocity: flow_or_escape(&flow, q.position)
+            velocity: flow_or_slip(&flow, q.position)
                 + crowd_velocity(&flow, q.position, q.goal, q.others, radius_m),
             circulations: conditions.circulations,
         })

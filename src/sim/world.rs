@@ -107,6 +107,12 @@ impl World {
             .collect()
     }
 
+    /// The wall motion of obstacle `k` now; `None` when it stands still (or there is none).
+    pub fn obstacle_motion(&self, k: usize) -> Option<RigidMotion> {
+        let (_, state) = self.motions.get(k)?.as_ref()?;
+        Some(state.rigid_motion(self.scenario.obstacles.get(k)?.centroid()))
+    }
+
     /// Robot positions (m).
     pub fn positions(&self) -> Vec<DVec2> {
         self.robots.iter().map(|r| r.position).collect()
@@ -237,7 +243,8 @@ impl World {
     /// Every robot's evasive velocity (m/s): its own ([`World::evasion_velocity`]), passed on
     /// to the robots in its way: a robot within [`GUARD_RANGE_M`] of one that evades toward it
     /// evades as well, so a moving obstacle pushes a group aside instead of pinning one robot
-    /// against the next. Zero in a still world.
+    /// against the next. A robot pinned against another surface escapes along it instead
+    /// ([`World::unpinned_evasion`]). Zero in a still world.
     pub fn evasion_velocities(&self) -> Vec<DVec2> {
         let mut out: Vec<DVec2> = self
             .robots
@@ -264,7 +271,13 @@ impl World {
                 }
             }
         }
-        out
+        // A robot whose way out is shut slips out of the closing gap instead.
+        let max_speed = self.scenario.control.max_speed;
+        self.robots
+            .iter()
+            .zip(out)
+            .map(|(r, e)| self.unpinned_evasion(r.position, e, max_speed))
+            .collect()
     }
 
     /// True when a moving obstacle covers the target or lies within the inflation of it: the
