@@ -140,3 +140,44 @@ fn random_dynamic_scenes_leaders_arrive_and_robots_never_touch() {
     assert_eq!(robot_contacts, 0);
     assert_eq!(contacts, 0, "{contacts} obstacle contacts");
 }
+
+/// A contour that closes over a follower (a moving or freshly grown body) must not turn it
+/// round: just inside, the follower keeps the flow's way along the wall and leans out; deep
+/// inside it is pushed straight out.
+#[test]
+fn just_inside_a_contour_the_flow_slips_along_the_wall_and_leans_out() {
+    use panelnav::geometry::Shape;
+    use panelnav::panel::{FlowConditions, Method, PanelSystem, build_bodies};
+    use panelnav::sim::{SLIP_DEPTH_M, flow_or_escape, flow_or_slip};
+    let shapes = vec![(
+        "c".to_string(),
+        Shape::Circle {
+            center: DVec2::ZERO,
+            radius: 0.3,
+        },
+    )];
+    let bodies = build_bodies(&shapes, 0.0, 0.02).expect("bodies");
+    let flow = PanelSystem::new(Method::LinearVortex, bodies)
+        .expect("system")
+        .solve(&FlowConditions {
+            freestream: DVec2::X,
+            sink: None,
+            circulations: vec![0.0],
+            wall_motions: Vec::new(),
+        })
+        .expect("solve");
+    // On top of the cylinder the stream runs along +x at about 2U.
+    let inside = DVec2::new(0.0, 0.3 - 0.01);
+    let slip = flow_or_slip(&flow, inside);
+    assert!(slip.x > 1.5, "keeps the way along the wall: {slip}");
+    assert!(slip.y > 0.5, "and leans out: {slip}");
+    // The plain escape only pushes out, which turns a robot riding the wall round.
+    let escape = flow_or_escape(&flow, inside);
+    assert!(escape.x.abs() < 0.2 && escape.y > 0.9, "{escape}");
+    // Deep inside both push straight out.
+    let deep = DVec2::new(0.0, 0.3 - 2.0 * SLIP_DEPTH_M);
+    assert_eq!(flow_or_slip(&flow, deep), flow_or_escape(&flow, deep));
+    // Outside both are the flow itself.
+    let outside = DVec2::new(0.0, 0.35);
+    assert_eq!(flow_or_slip(&flow, outside), flow.velocity(outside));
+}

@@ -5,7 +5,7 @@ use panelnav::sim::followers::{ARRIVAL_TOLERANCE_M, Goal};
 use panelnav::sim::metrics::Summary;
 use panelnav::sim::random::random_hard_scenario;
 use panelnav::sim::scenario::{FollowerLaw, Scenario};
-use panelnav::sim::{PlannerKind, Simulation, Status, presets};
+use panelnav::sim::{GUARD_MIN_CLEARANCE_M, PlannerKind, Simulation, Status, presets};
 
 fn with_law(mut sc: Scenario, law: FollowerLaw) -> Scenario {
     sc.control.follower_law = law;
@@ -19,17 +19,19 @@ fn run(sc: Scenario) -> (Summary, Simulation) {
 }
 
 /// A wall whose tip lies between the followers and the leader's way at the start: eq. (20)
-/// pulls the followers into the wall, where they stay; their own flows take them round it.
+/// pulls the followers onto the wall, and only the proximity guard keeps them off it (they
+/// scrape along it at the guard's least clearance until they slip past its tip); their own
+/// flows take them round it with room to spare.
 #[test]
-fn thin_wall_jams_the_paper_law_and_not_the_slot_flow() {
+fn thin_wall_presses_the_paper_law_onto_the_wall_and_not_the_slot_flow() {
     let sc = presets::preset("thin-wall").expect("preset");
     let (paper, _) = run(with_law(sc.clone(), FollowerLaw::Paper));
     println!("paper law: {paper:?}");
     assert!(paper.leader_reached, "{paper:?}");
-    assert!(!paper.reached, "{paper:?}");
+    assert_eq!(paper.collisions, 0, "the guard holds: {paper:?}");
     assert!(
-        paper.max_follower_gap_m > 1.0,
-        "the paper law's follower should be stuck behind the wall: {paper:?}"
+        paper.min_clearance_m < GUARD_MIN_CLEARANCE_M + 1e-3,
+        "the paper law's follower should be pressed onto the wall: {paper:?}"
     );
 
     let (slot, sim) = run(with_law(sc, FollowerLaw::SlotFlow));
@@ -37,7 +39,11 @@ fn thin_wall_jams_the_paper_law_and_not_the_slot_flow() {
     assert!(slot.reached && slot.leader_reached, "{slot:?}");
     assert_eq!(slot.robots_reached, 3);
     assert_eq!(slot.collisions, 0);
-    assert!(slot.min_clearance_m > 0.02, "{slot:?}");
+    // The flow keeps the followers off the wall; the guard never has to.
+    assert!(
+        slot.min_clearance_m > 2.0 * GUARD_MIN_CLEARANCE_M,
+        "{slot:?}"
+    );
     // Arrival means every follower at its goal point at the end.
     for (i, goal) in sim.goals().iter().enumerate().skip(1) {
         let goal = goal.expect("followers have goals");

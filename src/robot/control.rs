@@ -198,5 +198,22 @@ mod tests {
         assert!((v.y - SLIDE_LEAN_OUT * 0.1).abs() < 1e-12, "{v}");
         let speed = safe_speed(0.1, v.normalize(), &[(0.005, away)], 0.1, 0.1, 0.005);
         assert!((speed - 0.1).abs() < 1e-12);
+        // A hair above the least clearance it still leans out (about half as much half-way
+        // up the band), so it is not left creeping exactly along the tangent, where
+        // `safe_speed` would all but stop it; above the band it does not.
+        let inward = DVec2::new(0.1, -0.01);
+        let lean_at = |gap: f64| slide(inward, &[(0.005 + gap, away)], 0.1, 0.005).y;
+        assert!(
+            lean_at(1e-6) > 0.99 * SLIDE_LEAN_OUT * 0.1,
+            "{}",
+            lean_at(1e-6)
+        );
+        let half = lean_at(0.5 * SLIDE_LEAN_BAND_M);
+        assert!((half - 0.5 * SLIDE_LEAN_OUT * 0.1).abs() < 2e-4, "{half}");
+        let above = lean_at(SLIDE_LEAN_BAND_M);
+        assert!(
+            above < 0.0 && above > -1e-3,
+            "only the inward part shrinks: {above}"
+        );
     }
 }
