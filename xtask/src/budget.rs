@@ -1,0 +1,51 @@
+//! The shipped wasm's size budget.
+
+use anyhow::{Result, bail};
+
+/// The shipped wasm's budget: at most this many bytes gzipped.
+const WASM_GZIP_BUDGET_BYTES: usize = 1_000_000;
+
+/// Check the gzipped wasm of `gzip_bytes` against [`WASM_GZIP_BUDGET_BYTES`]. Over budget (or
+/// not optimised) fails in CI; elsewhere it is a note (returned) and the site is still built.
+pub(crate) fn wasm_budget(gzip_bytes: usize, optimised: bool, ci: bool) -> Result<Option<String>> {
+    let mb = |b: usize| b as f64 / 1e6;
+    if gzip_bytes <= WASM_GZIP_BUDGET_BYTES {
+        return Ok(None);
+    }
+    let why = format!(
+        "the wasm is {:.3} MB gzipped, over its budget of {:.3} MB",
+        mb(gzip_bytes),
+        mb(WASM_GZIP_BUDGET_BYTES)
+    );
+    match (ci, optimised) {
+        (true, _) => bail!(
+            "{why}: find what grew it (a new dependency, a generic instantiated for many types) \
+             or raise WASM_GZIP_BUDGET_BYTES in xtask/src/budget.rs with a reason"
+        ),
+        (false, false) => Ok(Some(format!(
+            "{why} without wasm-opt (install binaryen to check the budget; CI fails over it)"
+        ))),
+        (false, true) => Ok(Some(format!("{why}; CI fails over it"))),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_wasm_budget_fails_only_in_ci() {
+        let over = WASM_GZIP_BUDGET_BYTES + 1;
+        assert!(
+            wasm_budget(WASM_GZIP_BUDGET_BYTES, true, true)
+                .unwrap()
+                .is_none()
+        );
+        assert!(wasm_budget(over, true, true).is_err());
+        assert!(wasm_budget(over, false, true).is_err());
+        let note = wasm_budget(over, false, false).unwrap().unwrap();
+        assert!(note.contains("without wasm-opt"), "{note}");
+        let note = wasm_budget(over, true, false).unwrap().unwrap();
+        assert!(note.contains("over its budget"), "{note}");
+    }
+}
