@@ -10,74 +10,17 @@
 //! suits both the row-by-row kernels and the planner's matrix-vector products, and the same
 //! buffer read column-major is `A^T`, which the dense LU factorises in place.
 //!
-//! Speed: per row and body, `ln r^2` and the angle of every vertex seen from the control point
-//! are computed once ([`fastmath`], vectorisable) and shared by the two panels meeting there;
-//! the per-panel pass is plain arithmetic over slices. Natively the loops run under a run-time
-//! CPU check ([`fastmath::vectorized`], AVX2) and the rows are spread over the cores.
-//!
-//! Longer than most files (~520 lines) on purpose: the layout, the per-method row kernels and the
-//! fill loops are one concept, and splitting them would put the kernels' shared scratch and
-//! branch bookkeeping across files.
+//! The per-method row kernels (one control point against one body's panels) and their scratch
+//! buffers are in [`row_kernel`](super::row_kernel); this file keeps the layout, what each row
+//! states and the fill loops.
 
 use super::body::Body;
 use super::elements;
-use super::fastmath;
+use super::row_kernel::{BodyGeometry, segment};
 use super::solver::Method;
 use glam::DVec2;
-use std::f64::consts::{PI, TAU};
 
-/// Per-body geometry in structure-of-arrays form for the row kernels.
-#[derive(Clone, Debug)]
-struct BodyGeometry {
-    /// Vertex x, with the first vertex repeated at the end (`m + 1` values).
-    vx: Vec<f64>,
-    /// Vertex y, likewise.
-    vy: Vec<f64>,
-    /// Unit tangent of each panel.
-    tx: Vec<f64>,
-    ty: Vec<f64>,
-    /// Panel length.
-    len: Vec<f64>,
-    /// Lumped vortex positions (quarter chord), lumped-vortex only.
-    px: Vec<f64>,
-    py: Vec<f64>,
-    interior: DVec2,
-}
-
-impl BodyGeometry {
-    fn new(method: Method, body: &Body) -> Self {
-        let m = body.panel_count();
-        let mut g = BodyGeometry {
-            vx: Vec::with_capacity(m + 1),
-            vy: Vec::with_capacity(m + 1),
-            tx: Vec::with_capacity(m),
-            ty: Vec::with_capacity(m),
-            len: Vec::with_capacity(m),
-            px: Vec::new(),
-            py: Vec::new(),
-            interior: body.interior,
-        };
-        for k in 0..=m {
-            let v = body.contour[k % m];
-            g.vx.push(v.x);
-            g.vy.push(v.y);
-        }
-        for k in 0..m {
-            let (a, b) = body.panel(k);
-            let e = b - a;
-            let len = e.length();
-            g.tx.push(e.x / len);
-            g.ty.push(e.y / len);
-            g.len.push(len);
-            if method == Method::LumpedVortex {
-                let p = a.lerp(b, 0.25);
-                g.px.push(p.x);
-                g.py.push(p.y);
-            }
-        }
-        g
-    }
-}
+pub use super::row_kernel::Scratch;
 
 /// What a row of the matrix states.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -91,34 +34,6 @@ enum RowKind {
     },
     /// The circulation condition of `body`.
     Circulation { body: usize },
-}
-
-/// Reusable buffers of one row kernel (one per thread).
-#[derive(Debug, Default)]
-pub struct Scratch {
-    wx: Vec<f64>,
-    wy: Vec<f64>,
-    ln_r2: Vec<f64>,
-    theta: Vec<f64>,
-    first: Vec<f64>,
-    second: Vec<f64>,
-}
-
-impl Scratch {
-    fn reserve(&mut self, vertices: usize) {
-        for v in [
-            &mut self.wx,
-            &mut self.wy,
-            &mut self.ln_r2,
-            &mut self.theta,
-            &mut self.first,
-            &mut self.second,
-        ] {
-            if v.len() < vertices {
-                v.resize(vertices, 0.0);
-            }
-        }
-    }
 }
 
 /// Index layout and kernel geometry of one system: which rows and columns belong to which body.
@@ -308,149 +223,6 @@ pub fn control_point(method: Method, a: DVec2, b: DVec2) -> (DVec2, DVec2) {
         Method::SourceVortex | Method::LinearVortex => a.lerp(b, 0.5),
     };
     (c, n)
-}
-
-/// `to - from` wrapped into `(-pi, pi]`: the angle a panel subtends (branch-free).
-#[inline(always)]
-fn angle_between(from: f64, to: f64) -> f64 {
-    let beta = to - from;
-    let beta = if beta > PI { beta - TAU } else { beta };
-    if beta <= -PI { beta + TAU } else { beta }
-}
-
-/// One row segment: the influence of body `g`'s panel unknowns on the normal velocity at
-/// `control`, written to `out` (one entry per panel unknown). `own` is the local index of the
-/// control point's own panel when the row belongs to this body. Returns, for source-vortex,
-/// the normal velocity of the body's unit vortex sheet (0 otherwise).
-fn segment(
-    method: Method,
-    g: &BodyGeometry,
-    control: DVec2,
-    normal: DVec2,
-    own: Option<usize>,
-    out: &mut [f64],
-    scratch: &mut Scratch,
-) -> f64 {
-    fastmath::vectorized(
-        #[inline(always)]
-        || segment_kernel(method, g, control, normal, own, out, scratch),
-    )
-}
-
-// Indexed loops over slices cut to one length: the form the vectoriser handles best.
-#[allow(clippy::needless_range_loop)]
-#[inline(always)]
-fn segment_kernel(
-    method: Method,
-    g: &BodyGeometry,
-    control: DVec2,
-    normal: DVec2,
-    own: Option<usize>,
-    out: &mut [f64],
-    scratch: &mut Scratch,
-) -> f64 {
-    let m = out.len();
-    let (cx, cy) = (control.x, control.y);
-    let (nx, ny) = (normal.x, normal.y);
-    if method == Method::LumpedVortex {
-        for k in 0..m {
-            let dx = cx - g.px[k];
-            let dy = cy - g.py[k];
-            let r2 = dx * dx + dy * dy;
-            let scale = if r2 < elements::CORE_RADIUS2 {
-                0.0
-            } else {
-                1.0 / (TAU * r2)
-            };
-            out[k] = (-dy * nx + dx * ny) * scale;
-        }
-        return 0.0;
-    }
-    let Scratch {
-        wx,
-        wy,
-        ln_r2,
-        theta,
-        first,
-        second,
-    } = scratch;
-    // Every slice is cut to the loop length so that the loops carry no bounds checks and
-    // vectorise.
-    let v = m + 1;
-    let (vx, vy) = (&g.vx[..v], &g.vy[..v]);
-    let (wx, wy) = (&mut wx[..v], &mut wy[..v]);
-    let (ln_r2, theta) = (&mut ln_r2[..v], &mut theta[..v]);
-    // Vertex pass: offset from each vertex to the control point, its log distance and the
-    // angle of the vertex seen from the control point.
-    for k in 0..v {
-        let dx = cx - vx[k];
-        let dy = cy - vy[k];
-        wx[k] = dx;
-        wy[k] = dy;
-        ln_r2[k] = fastmath::ln((dx * dx + dy * dy).max(elements::CORE_RADIUS2));
-        theta[k] = fastmath::atan2(-dy, -dx);
-    }
-    let (first, second) = (&mut first[..m], &mut second[..m]);
-    let (tx, ty, len) = (&g.tx[..m], &g.ty[..m], &g.len[..m]);
-    let (ln0, ln1) = (&ln_r2[..m], &ln_r2[1..v]);
-    let (th0, th1) = (&theta[..m], &theta[1..v]);
-    let (wx, wy) = (&wx[..m], &wy[..m]);
-    if method == Method::SourceVortex {
-        for k in 0..m {
-            let beta = angle_between(th0[k], th1[k]);
-            // Normal components of the panel tangent and of its left perpendicular.
-            let nt = nx * tx[k] + ny * ty[k];
-            let np = -nx * ty[k] + ny * tx[k];
-            let u_s = (ln0[k] - ln1[k]) * (1.0 / (4.0 * PI));
-            let v_s = beta * (1.0 / TAU);
-            first[k] = u_s * nt + v_s * np;
-            second[k] = -v_s * nt + u_s * np;
-        }
-    } else {
-        for k in 0..m {
-            let beta = angle_between(th0[k], th1[k]);
-            let nt = nx * tx[k] + ny * ty[k];
-            let np = -nx * ty[k] + ny * tx[k];
-            let xi = wx[k] * tx[k] + wy[k] * ty[k];
-            let eta = tx[k] * wy[k] - ty[k] * wx[k];
-            let j0 = 0.5 * (ln0[k] - ln1[k]);
-            let inv = 1.0 / (TAU * len[k]);
-            let ub = -(xi * beta - eta * j0) * inv;
-            let vb = (xi * j0 - len[k] + eta * beta) * inv;
-            let ua = -beta * (1.0 / TAU) - ub;
-            let va = j0 * (1.0 / TAU) - vb;
-            first[k] = ua * nt + va * np;
-            second[k] = ub * nt + vb * np;
-        }
-    }
-    let mut vortex_sum = 0.0;
-    match method {
-        Method::SourceVortex => {
-            if let Some(k) = own {
-                // Seen from outside, a source sheet's own normal velocity is sigma/2, and a
-                // straight vortex sheet induces no normal velocity on itself.
-                first[k] = 0.5;
-                second[k] = 0.0;
-            }
-            out.copy_from_slice(first);
-            for &x in second.iter() {
-                vortex_sum += x;
-            }
-        }
-        _ => {
-            if let Some(k) = own {
-                // Own panel: finite normal self-influence (gamma_b - gamma_a) / (2 pi).
-                first[k] = -1.0 / TAU;
-                second[k] = 1.0 / TAU;
-            }
-            // Node k collects the start of panel k and the end of panel k - 1.
-            out[0] = first[0] + second[m - 1];
-            for k in 1..m {
-                out[k] = first[k] + second[k - 1];
-            }
-        }
-    }
-    vortex_sum
 }
 
 /// Number of rows at which the row loop is spread over threads (natively).

@@ -5,7 +5,8 @@
 //! geometry; [`PanelSystem::solve`] takes the freestream, sink and circulations and returns a
 //! [`Flow`] that evaluates velocity and stream function anywhere. [`Planner`] does the same for
 //! a changing geometry, re-using the blocks of the bodies that did not change
-//! ([`planner`]: matrix rows refilled by [`assembly`], GMRES in [`gmres`], LU in [`dense`]).
+//! ([`planner`]: matrix rows refilled by [`assembly`] through the kernels of [`row_kernel`],
+//! GMRES in [`gmres`] on the products of [`matvec`], LU in [`dense`]).
 
 pub mod accuracy;
 pub mod assembly;
@@ -16,9 +17,11 @@ pub mod elements;
 pub mod fastmath;
 pub mod flow;
 pub mod gmres;
+pub mod matvec;
 pub mod motion;
 pub mod parts;
 pub mod planner;
+pub mod row_kernel;
 pub mod solver;
 pub mod stagnation;
 pub mod streamline;

@@ -3,6 +3,7 @@
 //!
 //! Potential flow has no memory: the flow at an instant depends only on that instant's
 //! boundary conditions, so a moving body changes the right-hand side, never the matrix.
+//! A body that only moved rigidly ([`rigid_match`]) also keeps its self-influence block.
 
 use crate::geometry::perp;
 use glam::DVec2;
@@ -47,6 +48,28 @@ pub fn motion_of(motions: &[RigidMotion], b: usize) -> RigidMotion {
     motions.get(b).copied().unwrap_or(RigidMotion::STILL)
 }
 
+/// Whether `new` is `old` moved rigidly (translated and rotated), to a tolerance far below any
+/// panel size; then the body's self-influence block is unchanged.
+pub fn rigid_match(old: &[DVec2], old_interior: DVec2, new: &[DVec2], new_interior: DVec2) -> bool {
+    if old.len() != new.len() || old.is_empty() {
+        return false;
+    }
+    let (a, b) = (old[0] - old_interior, new[0] - new_interior);
+    if a.length_squared() == 0.0 || (a.length() - b.length()).abs() > 1e-9 * (1.0 + a.length()) {
+        return false;
+    }
+    // Rotation taking a to b, as a unit complex number.
+    let rot = DVec2::new(a.dot(b), a.perp_dot(b)) / (a.length() * b.length());
+    let extent = old
+        .iter()
+        .map(|p| p.distance(old_interior))
+        .fold(0.0, f64::max);
+    let tol = 1e-9 * (1.0 + extent);
+    old.iter()
+        .zip(new)
+        .all(|(&p, &q)| (new_interior + rot.rotate(p - old_interior)).distance(q) <= tol)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -63,5 +86,31 @@ mod tests {
         assert!((v - DVec2::new(0.1, 1.0)).length() < 1e-15);
         assert_eq!(motion_of(&[], 3), RigidMotion::STILL);
         assert_eq!(motion_of(&[m], 0), m);
+    }
+
+    #[test]
+    fn rigid_match_accepts_moves_and_rotations_only() {
+        let square = vec![
+            DVec2::new(0.0, 0.0),
+            DVec2::new(1.0, 0.0),
+            DVec2::new(1.0, 1.0),
+            DVec2::new(0.0, 1.0),
+        ];
+        let c = DVec2::splat(0.5);
+        let rot = DVec2::from_angle(0.3);
+        let moved: Vec<DVec2> = square
+            .iter()
+            .map(|&p| DVec2::new(2.0, -1.0) + c + rot.rotate(p - c))
+            .collect();
+        assert!(rigid_match(&square, c, &moved, DVec2::new(2.0, -1.0) + c));
+        let mut stretched = moved.clone();
+        stretched[2].x += 1e-3;
+        assert!(!rigid_match(
+            &square,
+            c,
+            &stretched,
+            DVec2::new(2.0, -1.0) + c
+        ));
+        assert!(!rigid_match(&square, c, &moved[..3], c));
     }
 }

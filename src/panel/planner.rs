@@ -11,15 +11,16 @@
 //! for itself. The path is the same for every method: it works on body blocks, whatever the
 //! element type.
 //!
-//! Longer than most files (~545 lines) on purpose: the plan paths (factorise, refill + GMRES,
-//! right-hand side only) share one state (matrix, blocks, last solution) that only this file
-//! mutates.
+//! The matrix-vector product is in [`matvec`](super::matvec), the rigid-move test that keeps a
+//! body's block in [`motion`](super::motion).
 
 use super::assembly::{self, Layout};
 use super::body::Body;
 use super::dense::DenseLu;
 use super::flow::Flow;
 use super::gmres::{self, GmresReport};
+use super::matvec::product;
+use super::motion::rigid_match;
 use super::solver::{self, FlowConditions, Method};
 use crate::error::{Error, Result};
 use glam::DVec2;
@@ -38,9 +39,6 @@ const RESTART: usize = 40;
 /// A factorisation costs about `size / FACTOR_PAYBACK` products: after that many iterative
 /// products on one unchanged geometry the planner factorises.
 const FACTOR_PAYBACK: usize = 25;
-/// Rows from which the matrix-vector product runs on two threads (natively).
-#[cfg(not(target_arch = "wasm32"))]
-const PARALLEL_PRODUCT: usize = 400;
 
 /// How a plan's strengths were found.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -131,74 +129,6 @@ impl std::fmt::Debug for Planner {
             .field("incremental", &self.incremental)
             .field("last", &self.last)
             .finish()
-    }
-}
-
-/// Whether `new` is `old` moved rigidly (translated and rotated), to a tolerance far below any
-/// panel size; then the body's self-influence block is unchanged.
-fn rigid_match(old: &[DVec2], old_interior: DVec2, new: &[DVec2], new_interior: DVec2) -> bool {
-    if old.len() != new.len() || old.is_empty() {
-        return false;
-    }
-    let (a, b) = (old[0] - old_interior, new[0] - new_interior);
-    if a.length_squared() == 0.0 || (a.length() - b.length()).abs() > 1e-9 * (1.0 + a.length()) {
-        return false;
-    }
-    // Rotation taking a to b, as a unit complex number.
-    let rot = DVec2::new(a.dot(b), a.perp_dot(b)) / (a.length() * b.length());
-    let extent = old
-        .iter()
-        .map(|p| p.distance(old_interior))
-        .fold(0.0, f64::max);
-    let tol = 1e-9 * (1.0 + extent);
-    old.iter()
-        .zip(new)
-        .all(|(&p, &q)| (new_interior + rot.rotate(p - old_interior)).distance(q) <= tol)
-}
-
-/// `sum a_k b_k` with eight independent partial sums (vectorisable; fixed order).
-#[inline(always)]
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    let mut acc = [0.0f64; 8];
-    let chunks = a.len() / 8;
-    for c in 0..chunks {
-        let (x, y) = (&a[c * 8..c * 8 + 8], &b[c * 8..c * 8 + 8]);
-        for k in 0..8 {
-            acc[k] += x[k] * y[k];
-        }
-    }
-    let mut tail = 0.0;
-    for k in chunks * 8..a.len() {
-        tail += a[k] * b[k];
-    }
-    ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7])) + tail
-}
-
-/// `out = A v` for the row-major `matrix`.
-fn product(matrix: &[f64], v: &[f64], out: &mut [f64]) {
-    let n = v.len();
-    let row_dot = |row: &[f64]| {
-        super::fastmath::vectorized(
-            #[inline(always)]
-            || dot(row, v),
-        )
-    };
-    #[cfg(not(target_arch = "wasm32"))]
-    if n >= PARALLEL_PRODUCT {
-        use rayon::prelude::*;
-        out.par_chunks_mut(n.div_ceil(2))
-            .enumerate()
-            .for_each(|(half, chunk)| {
-                let first = half * n.div_ceil(2);
-                for (k, o) in chunk.iter_mut().enumerate() {
-                    let i = first + k;
-                    *o = row_dot(&matrix[i * n..(i + 1) * n]);
-                }
-            });
-        return;
-    }
-    for (i, o) in out.iter_mut().enumerate() {
-        *o = row_dot(&matrix[i * n..(i + 1) * n]);
     }
 }
 
@@ -512,36 +442,5 @@ impl Planner {
         let flow = solver::flow_from_strengths(state.method, &state.bodies, &rhs, conditions);
         self.state = Some(state);
         flow
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn rigid_match_accepts_moves_and_rotations_only() {
-        let square = vec![
-            DVec2::new(0.0, 0.0),
-            DVec2::new(1.0, 0.0),
-            DVec2::new(1.0, 1.0),
-            DVec2::new(0.0, 1.0),
-        ];
-        let c = DVec2::splat(0.5);
-        let rot = DVec2::from_angle(0.3);
-        let moved: Vec<DVec2> = square
-            .iter()
-            .map(|&p| DVec2::new(2.0, -1.0) + c + rot.rotate(p - c))
-            .collect();
-        assert!(rigid_match(&square, c, &moved, DVec2::new(2.0, -1.0) + c));
-        let mut stretched = moved.clone();
-        stretched[2].x += 1e-3;
-        assert!(!rigid_match(
-            &square,
-            c,
-            &stretched,
-            DVec2::new(2.0, -1.0) + c
-        ));
-        assert!(!rigid_match(&square, c, &moved[..3], c));
     }
 }

@@ -3,6 +3,7 @@
 //! the same; it owns no GPU or window state.
 
 pub mod action;
+mod drag;
 pub mod ghost;
 pub mod guard;
 pub mod layers;
@@ -16,31 +17,13 @@ use crate::error::{Error, Result};
 use crate::sim::scenario::Scenario;
 use crate::sim::{Clock, PlannerKind, Simulation, Status};
 pub use action::{Action, Modifiers, Outcome};
+use drag::Drag;
+pub use drag::{DragTarget, PICK_SLACK_M};
 use glam::DVec2;
 pub use layers::{Layer, Layers};
 
-/// How far outside an obstacle a press still picks it (m).
-pub const PICK_SLACK_M: f64 = 0.03;
 /// Pause after the goal is reached before the run restarts (ms).
 pub const RESTART_AFTER_MS: f64 = 2500.0;
-
-/// What a pointer drag moves.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum DragTarget {
-    /// True obstacle `k`.
-    Obstacle(usize),
-    /// The target.
-    Target,
-    /// Robot `k` (only while paused).
-    Robot(usize),
-}
-
-struct Drag {
-    what: DragTarget,
-    last_world: DVec2,
-    /// A fling's recent pointer samples (wall ms, world point); `None` for a plain drag.
-    samples: Option<Vec<(f64, DVec2)>>,
-}
 
 /// Size of the box a double-click adds (m).
 pub const NEW_BOX_HALF_M: f64 = 0.12;
@@ -195,91 +178,6 @@ impl Session {
     /// The leader's predicted path (the streamline from its position) as last traced.
     pub fn predicted(&self) -> &[DVec2] {
         &self.predicted
-    }
-
-    /// The obstacle under world point `p`, if any (the closest within [`PICK_SLACK_M`]).
-    pub fn pick(&self, p: DVec2) -> Option<usize> {
-        self.sim
-            .scenario()
-            .obstacles
-            .iter()
-            .enumerate()
-            .map(|(k, o)| (k, o.shape().signed_distance(p)))
-            .filter(|(_, d)| *d < PICK_SLACK_M)
-            .min_by(|a, b| a.1.total_cmp(&b.1))
-            .map(|(k, _)| k)
-    }
-
-    /// What a press at `p` would drag: the target, a robot (while paused), or an obstacle.
-    pub fn pick_drag(&self, p: DVec2) -> Option<DragTarget> {
-        let sc = self.sim.scenario();
-        if sc.target.0.distance(p) < 1.5 * sc.robot_radius.max(0.04) {
-            return Some(DragTarget::Target);
-        }
-        if self.paused
-            && let Some(k) = self
-                .sim
-                .robots()
-                .iter()
-                .position(|r| r.position.distance(p) < sc.robot_radius)
-        {
-            return Some(DragTarget::Robot(k));
-        }
-        self.pick(p).map(DragTarget::Obstacle)
-    }
-
-    /// Start a drag at `p`; returns whether something was picked.
-    pub fn begin_drag(&mut self, p: DVec2) -> bool {
-        let what = self.pick_drag(p);
-        if let Some(DragTarget::Obstacle(k)) = what {
-            self.selected = Some(k);
-        }
-        self.drag = what.map(|what| Drag {
-            what,
-            last_world: p,
-            samples: None,
-        });
-        self.drag.is_some()
-    }
-
-    /// Whether a drag is in progress.
-    pub fn dragging(&self) -> bool {
-        self.drag.is_some()
-    }
-
-    /// Move what is being dragged with the pointer to `p`; the world edit re-plans at once. An
-    /// edit the scenario rules refuse (a robot or the target would end up inside an obstacle)
-    /// leaves the world as it was and returns the reason.
-    pub fn drag_to(&mut self, p: DVec2) -> Result<()> {
-        let Some(drag) = &self.drag else {
-            return Ok(());
-        };
-        let delta = p - drag.last_world;
-        if delta.length() < 1e-6 {
-            return Ok(());
-        }
-        match drag.what {
-            DragTarget::Obstacle(k) => {
-                let mut moved = self.obstacle(k)?;
-                moved.translate(delta);
-                self.sim.set_obstacle(k, moved)?;
-            }
-            DragTarget::Target => self.sim.set_target(self.sim.scenario().target.0 + delta)?,
-            DragTarget::Robot(k) => {
-                let pos = self.sim.robots()[k].position + delta;
-                self.sim.set_robot_position(k, pos)?;
-            }
-        }
-        if let Some(d) = &mut self.drag {
-            d.last_world = p;
-        }
-        self.refresh();
-        Ok(())
-    }
-
-    /// End the drag.
-    pub fn end_drag(&mut self) {
-        self.drag = None;
     }
 
     fn obstacle(&self, k: usize) -> Result<crate::sim::scenario::ObstacleSpec> {

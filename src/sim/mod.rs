@@ -5,6 +5,8 @@
 //! ([`world`]) and its edits ([`edits`]), the [`Replanner`] (sensing and the flow, [`replanner`]), the
 //! followers' goals ([`goals`]), what each robot wants ([`desired`]), the running totals
 //! ([`accumulator`]) and the [`StallDetector`] ([`stall`]). One step reads them in that order.
+//! What a run reports is in [`summary`]; the flow probes robots steer by ([`flow_or_escape`],
+//! [`flow_or_slip`]) in [`flow_probe`].
 
 pub mod accumulator;
 pub mod accuracy;
@@ -14,31 +16,35 @@ pub mod crowd;
 mod desired;
 mod edits;
 pub mod escape;
+mod flow_probe;
 pub mod followers;
 pub mod goals;
 pub mod metrics;
 pub mod motion;
+mod own_flow;
 pub mod predicted;
 pub mod presets;
 pub mod random;
 pub mod replanner;
 pub mod scenario;
+mod shape_change;
 pub mod shortest;
 pub mod sight;
 pub mod stall;
+mod summary;
 pub mod wedge;
 pub mod window;
 pub mod world;
 
 pub use accumulator::{FOLLOWER_GAP_WINDOW_S, FORMATION_TRANSIENT_S, MetricsAccumulator};
 pub use desired::FORMATION_SLIDE_RANGE_M;
+pub use flow_probe::{SLIP_DEPTH_M, flow_or_escape, flow_or_slip};
 pub use goals::FollowerGoals;
 pub use replanner::{REPLAN_TOLERANCE_M, Replanner};
 pub use stall::{STALL_DISTANCE_M, STALL_WINDOW_S, StallDetector};
 pub use world::{GUARD_RANGE_M, World};
 
 use crate::error::Result;
-use crate::geometry;
 use crate::panel::{self, Body, Flow};
 use crate::robot::{
     Command, FormationPotential, Unicycle, safe_speed, slide, steer, steer_either_way,
@@ -47,7 +53,7 @@ use crate::sensor::laser::Scan;
 use accumulator::StepSample;
 use followers::Goal;
 use glam::DVec2;
-use metrics::{ReplanEvent, ReplanReason, StepRecord, Summary, Timing};
+use metrics::{ReplanEvent, StepRecord, Summary};
 use scenario::{FollowerLaw, Scenario};
 
 /// Clearance the guard never lets a robot go below (m).
@@ -411,15 +417,6 @@ impl Simulation {
         }
     }
 
-    /// Robots at their goal now: the leader within the goal radius, followers within
-    /// [`followers::ARRIVAL_TOLERANCE_M`] of their goal points.
-    fn robots_at_goal(&self) -> u32 {
-        let sc = &self.world.scenario;
-        let leader_home =
-            self.world.robots[0].position.distance(sc.target.0) <= sc.sim.goal_radius + 1e-9;
-        u32::from(leader_home) + self.goals.followers_home(&self.world.positions()) as u32
-    }
-
     fn update_status(&mut self) {
         let sc = &self.world.scenario;
         let leader = self.world.robots[0].position;
@@ -453,91 +450,4 @@ impl Simulation {
         while self.step()? == Status::Running {}
         Ok(self.summary())
     }
-
-    /// Summary of the run so far.
-    pub fn summary(&self) -> Summary {
-        let end_reason = match self.status {
-            Status::Running => "running",
-            Status::Reached => "the whole formation reached the goal",
-            Status::Stalled => "the leader stalled (moved < 2 cm in 20 s)",
-            Status::FollowersLate => {
-                "the leader reached the goal; a follower was not at its slot 60 s later"
-            }
-            Status::Timeout => "max_time reached",
-        };
-        Summary {
-            scenario: self.world.scenario.name.clone(),
-            planner: self.planner_kind.name().into(),
-            seed: self.world.scenario.sim.seed,
-            reached: self.status == Status::Reached,
-            leader_reached: self.leader_arrived_s.is_some(),
-            robots_reached: self.robots_at_goal(),
-            max_follower_gap_m: self.totals.max_follower_gap_m(),
-            stalled: self.status == Status::Stalled,
-            end_reason: end_reason.into(),
-            time_s: self.time_s,
-            steps: self.step_index,
-            collisions: self.totals.collisions(),
-            robot_collisions: self.totals.robot_collisions(),
-            min_robot_separation_m: self.totals.min_robot_separation_m().unwrap_or(-1.0),
-            min_clearance_m: self.totals.min_clearance_m().unwrap_or(-1.0),
-            formation_rms_error_m: self.totals.formation_rms_error_m(),
-            replans: self.events.len() as u32,
-            replans_new_obstacle: self
-                .events
-                .iter()
-                .filter(|e| {
-                    matches!(e.reason, ReplanReason::NewObstacle | ReplanReason::Initial)
-                        && e.panels > 0
-                })
-                .count() as u32,
-            rhs_solves: self.replanner.rhs_solves(),
-            path_length_m: self.totals.path_length_m(),
-            max_panels: self.replanner.max_panels(),
-        }
-    }
-
-    /// Re-plan timing so far.
-    pub fn timing(&self, wall_ms: f64) -> Timing {
-        let n = self.events.len().max(1) as f64;
-        Timing {
-            mean_replan_ms: self.events.iter().map(|e| e.solve_ms).sum::<f64>() / n,
-            max_replan_ms: self.events.iter().map(|e| e.solve_ms).fold(0.0, f64::max),
-            wall_ms,
-        }
-    }
-}
-
-/// Flow velocity at `p` (the raw potential flow, as drawn), or, when `p` lies inside a body
-/// (the flow is meaningless there), a unit push straight out through the nearest boundary point.
-pub fn flow_or_escape(flow: &Flow, p: DVec2) -> DVec2 {
-    match flow.body_at(p) {
-        None => flow.velocity(p),
-        Some(b) => {
-            let (q, _) = geometry::closest_on_boundary(&flow.bodies[b].contour, p);
-            (q - p).normalize_or_zero()
-        }
-    }
-}
-
-/// Below this depth inside a body [`flow_or_slip`] keeps the flow's tangential motion (m).
-pub const SLIP_DEPTH_M: f64 = 0.03;
-
-/// Like [`flow_or_escape`], but just inside a body (a moving or freshly grown contour closing
-/// over the robot) the robot keeps going the way the flow runs along the wall, leaning out:
-/// the flow at the nearest boundary point plus an outward push. A plain push out would turn a
-/// robot that rides the wall round at every step it crosses the contour, and it would chatter
-/// on the contour instead of getting past. Deeper than [`SLIP_DEPTH_M`] it is the plain push.
-pub fn flow_or_slip(flow: &Flow, p: DVec2) -> DVec2 {
-    let Some(b) = flow.body_at(p) else {
-        return flow.velocity(p);
-    };
-    let (q, depth) = geometry::closest_on_boundary(&flow.bodies[b].contour, p);
-    let out = (q - p).normalize_or_zero();
-    if depth >= SLIP_DEPTH_M || out == DVec2::ZERO {
-        return out;
-    }
-    let along = flow.velocity(q + out * 1e-3);
-    let along = along - out * along.dot(out);
-    along + out * along.length().max(1.0)
 }

@@ -2,50 +2,26 @@
 //! the planning contours changed, and keeps the flow solved for them through the incremental
 //! [`Planner`](crate::panel::Planner), with the delayed copies the followers act on.
 
-use super::crowd::{crowd_radius_m, crowd_velocity};
+use super::Clock;
 use super::metrics::{ReplanEvent, ReplanReason};
 use super::scenario::Scenario;
 use super::world::{GUARD_RANGE_M, World};
-use super::{Clock, flow_or_slip};
-use crate::error::{Error, Result};
-use crate::geometry::{self, Shape};
+use crate::error::Result;
+use crate::geometry::Shape;
 use crate::panel::{self, Body, Flow, FlowConditions, Planner, RigidMotion, Sink};
 use crate::rng::Rng;
 use crate::sensor::laser::{self, Hit, LaserSpec, Scan};
-use crate::sensor::perception::{self, Perception};
+use crate::sensor::perception::Perception;
 use crate::sensor::tracker::ContourTracker;
 use glam::DVec2;
 use std::collections::VecDeque;
 use std::sync::Arc;
 
+pub use super::own_flow::{OwnFlow, OwnFlowQuery};
+pub use super::shape_change::{REPLAN_TOLERANCE_M, compare_shapes};
+
 /// Smallest gap that splits the laser's hits into separate tracked obstacles (m).
 pub const TRACK_CLUSTER_GAP_M: f64 = 0.05;
-/// A contour that moved less than this keeps the current factorisation (m).
-pub const REPLAN_TOLERANCE_M: f64 = 0.01;
-
-/// What [`Replanner::own_flow`] needs to know of a follower.
-#[derive(Clone, Copy, Debug)]
-pub struct OwnFlowQuery<'a> {
-    /// The follower's position (m).
-    pub position: DVec2,
-    /// Its goal point, where the sink goes (m).
-    pub goal: DVec2,
-    /// Freestream direction when it stands on its goal.
-    pub fallback_dir: DVec2,
-    /// The other robots' positions (m).
-    pub others: &'a [DVec2],
-    /// The circulations its own flow used last (`&[]`: none yet).
-    pub previous: &'a [f64],
-}
-
-/// A follower's own flow where it stands.
-#[derive(Clone, Debug)]
-pub struct OwnFlow {
-    /// Flow velocity at the follower (flow units; robots move at `speed_gain` times it).
-    pub velocity: DVec2,
-    /// The circulation of each body in it (m^2/s).
-    pub circulations: Vec<f64>,
-}
 
 /// Sensing and planning state of a run.
 pub struct Replanner {
@@ -257,11 +233,10 @@ impl Replanner {
             .collect()
     }
 
-    /// Flow conditions for a robot at `p` heading for `goal` along `dir`.
     /// Flow conditions for a robot at `p` heading for `goal` along `dir`, which last used the
     /// circulations `previous` on these bodies (`&[]`: none; see
     /// [`panel::circulation::circulations_keeping`]).
-    fn conditions_at(
+    pub(super) fn conditions_at(
         &self,
         world: &World,
         p: DVec2,
@@ -371,34 +346,6 @@ impl Replanner {
             .map_or_else(|| self.flow.clone(), |f| f.1.clone())
     }
 
-    /// A follower's own flow at its position: the current bodies with the sink at its goal
-    /// and the freestream pointing there, the circulation chosen by the scenario's policy for
-    /// a robot there (keeping the sides it used last), and the other robots as cylinders (see
-    /// [`crowd_velocity`]). One right-hand-side solve on the current factorisation.
-    pub fn own_flow(&self, world: &World, q: &OwnFlowQuery) -> Result<OwnFlow> {
-        let dir = (q.goal - q.position)
-            .try_normalize()
-            .unwrap_or(q.fallback_dir);
-        let conditions = self.conditions_at(world, q.position, q.goal, dir, q.previous);
-        let flow = match self.planner.bodies() {
-            Some(bodies) if bodies == self.bodies.as_slice() => {
-                self.planner.solve_rhs(&self.bodies, &conditions)?
-            }
-            _ if self.bodies.is_empty() => Flow::free(conditions.freestream, conditions.sink),
-            _ => {
-                return Err(Error::InvalidArgument(
-                    "no panel system for the current bodies".into(),
-                ));
-            }
-        };
-        let radius_m = crowd_radius_m(world.scenario.robot_radius);
-        Ok(OwnFlow {
-            velocity: flow_or_slip(&flow, q.position)
-                + crowd_velocity(&flow, q.position, q.goal, q.others, radius_m),
-            circulations: conditions.circulations,
-        })
-    }
-
     /// The flow the leader follows.
     pub fn flow(&self) -> &Flow {
         &self.flow
@@ -452,31 +399,6 @@ fn body_sources(name: &str) -> Vec<(bool, usize)> {
             index.trim().parse().ok().map(|k| (sensed, k))
         })
         .collect()
-}
-
-/// Whether and why a new set of contours needs a refactorisation.
-pub fn compare_shapes(old: &[(String, Shape)], new: &[(String, Shape)]) -> Option<ReplanReason> {
-    let outline = |s: &Shape| s.outline(32);
-    let old_o: Vec<_> = old.iter().map(|s| outline(&s.1)).collect();
-    let new_o: Vec<_> = new.iter().map(|s| outline(&s.1)).collect();
-    // A new contour that overlaps none of the old ones is a newly seen obstacle.
-    let fresh = new_o
-        .iter()
-        .any(|n| !old_o.iter().any(|o| geometry::polygons_touch(n, o)));
-    if fresh {
-        return Some(ReplanReason::NewObstacle);
-    }
-    if new_o.len() < old_o.len() {
-        return Some(ReplanReason::ObstacleLost);
-    }
-    if new_o.len() != old_o.len() {
-        return Some(ReplanReason::ShapeChanged);
-    }
-    old_o
-        .iter()
-        .zip(&new_o)
-        .any(|(a, b)| perception::contour_distance(a, b) > REPLAN_TOLERANCE_M)
-        .then_some(ReplanReason::ShapeChanged)
 }
 
 #[cfg(test)]
@@ -538,33 +460,5 @@ mod tests {
         // Plans at 0, 1, 2, 3 s; with a 1.5 s delay at 3 s the one of 1 s is the newest old enough.
         assert_eq!(r.delayed_flow(3.0, 1.5).freestream, flows[1]);
         assert_eq!(r.delayed_flow(3.0, 0.0).freestream, flows[3]);
-    }
-
-    #[test]
-    fn shapes_compare_by_newness_loss_and_movement() {
-        let circle = |x: f64| {
-            (
-                "c".to_string(),
-                Shape::Circle {
-                    center: DVec2::new(x, 0.0),
-                    radius: 0.2,
-                },
-            )
-        };
-        let a = vec![circle(0.0)];
-        assert_eq!(compare_shapes(&a, &a), None);
-        assert_eq!(
-            compare_shapes(&a, &[circle(REPLAN_TOLERANCE_M * 0.5)]),
-            None
-        );
-        assert_eq!(
-            compare_shapes(&a, &[circle(REPLAN_TOLERANCE_M * 3.0)]),
-            Some(ReplanReason::ShapeChanged)
-        );
-        assert_eq!(
-            compare_shapes(&a, &[circle(0.0), circle(5.0)]),
-            Some(ReplanReason::NewObstacle)
-        );
-        assert_eq!(compare_shapes(&a, &[]), Some(ReplanReason::ObstacleLost));
     }
 }
