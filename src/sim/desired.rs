@@ -5,7 +5,7 @@ use super::followers::{self, Goal};
 use super::replanner::OwnFlowQuery;
 use super::{PlannerKind, Simulation, apf, flow_or_escape, sight};
 use crate::geometry;
-use crate::panel::{Body, Flow};
+use crate::panel::{Body, Flow, RigidMotion};
 use crate::robot::slide;
 use glam::DVec2;
 
@@ -16,12 +16,14 @@ impl Simulation {
     /// In formation and in sight of the leader it is eq. (20) on the leader's flow; a follower
     /// far from its slot, or with a body between it and the leader, rides its own flow to its
     /// slot instead (blended by distance). In line it tracks its place behind the leader,
-    /// riding its own flow to it when far.
+    /// riding its own flow to it when far. `wall_motions` is this step's
+    /// [`Replanner::wall_motions`](super::Replanner::wall_motions).
     pub(super) fn slot_flow_desired(
         &self,
         i: usize,
         positions: &[DVec2],
         follower_flow: &Flow,
+        wall_motions: &[RigidMotion],
     ) -> (DVec2, Option<Vec<f64>>) {
         let p = positions[i];
         let Some(goal) = self.goals.goals()[i] else {
@@ -92,6 +94,7 @@ impl Simulation {
             fallback_dir: self.world.robots[0].heading(),
             others: &others,
             previous: self.own_circulations.get(i).map_or(&[], Vec::as_slice),
+            wall_motions,
         };
         match self.replanner.own_flow(&self.world, &query) {
             // Away from its goal a follower rides its streamline at full speed: where the

@@ -280,6 +280,8 @@ impl Simulation {
         } else {
             Vec::new()
         };
+        // The walls' motion is the same for every follower's own flow this step: once, here.
+        let wall_motions = self.replanner.wall_motions(&self.world);
         let mut commands = Vec::with_capacity(positions.len());
         let mut own_circulations = Vec::new();
         for (i, robot) in self.world.robots.iter().enumerate() {
@@ -297,7 +299,8 @@ impl Simulation {
                         ctl.speed_gain * (q - self.formation.gradient(&positions, i))
                     }
                     FollowerLaw::SlotFlow => {
-                        let (desired, used) = self.slot_flow_desired(i, &positions, &follower_flow);
+                        let (desired, used) =
+                            self.slot_flow_desired(i, &positions, &follower_flow, &wall_motions);
                         if let Some(used) = used {
                             own_circulations.push((i, used));
                         }

@@ -6,7 +6,7 @@ use super::flow_or_slip;
 use super::replanner::Replanner;
 use super::world::World;
 use crate::error::{Error, Result};
-use crate::panel::Flow;
+use crate::panel::{Flow, RigidMotion};
 use glam::DVec2;
 
 /// What [`Replanner::own_flow`] needs to know of a follower.
@@ -22,6 +22,9 @@ pub struct OwnFlowQuery<'a> {
     pub others: &'a [DVec2],
     /// The circulations its own flow used last (`&[]`: none yet).
     pub previous: &'a [f64],
+    /// The walls' motion this step, from [`Replanner::wall_motions`]: the same for every
+    /// follower, so computed once per step rather than once per follower.
+    pub wall_motions: &'a [RigidMotion],
 }
 
 /// A follower's own flow where it stands.
@@ -42,7 +45,14 @@ impl Replanner {
         let dir = (q.goal - q.position)
             .try_normalize()
             .unwrap_or(q.fallback_dir);
-        let conditions = self.conditions_at(world, q.position, q.goal, dir, q.previous);
+        let conditions = self.conditions_at(
+            world,
+            q.position,
+            q.goal,
+            dir,
+            q.previous,
+            q.wall_motions.to_vec(),
+        );
         let flow = match self.planner().bodies() {
             Some(bodies) if bodies == self.bodies() => {
                 self.planner().solve_rhs(self.bodies(), &conditions)?

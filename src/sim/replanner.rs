@@ -182,7 +182,7 @@ impl Replanner {
             Some(d) => d.0.normalize(),
             None => (target - leader).try_normalize().unwrap_or(DVec2::Y),
         };
-        self.conditions_at(world, leader, target, dir, &[])
+        self.conditions_at(world, leader, target, dir, &[], self.wall_motions(world))
     }
 
     /// The wall motion of every current body, in the flow's units: the true motion of the
@@ -193,7 +193,10 @@ impl Replanner {
     /// Robots move at `control.speed_gain` times the flow, so a wall that moves at `V` m/s
     /// moves at `V / speed_gain` in the flow: then a robot riding the flow beside it keeps
     /// pace with it instead of being caught.
-    fn wall_motions(&self, world: &World) -> Vec<RigidMotion> {
+    ///
+    /// The same for every robot within a step: the simulation computes it once per step for
+    /// all the followers' own flows ([`OwnFlowQuery::wall_motions`]).
+    pub fn wall_motions(&self, world: &World) -> Vec<RigidMotion> {
         if !self.moving_world {
             return Vec::new();
         }
@@ -235,7 +238,8 @@ impl Replanner {
 
     /// Flow conditions for a robot at `p` heading for `goal` along `dir`, which last used the
     /// circulations `previous` on these bodies (`&[]`: none; see
-    /// [`panel::circulation::circulations_keeping`]).
+    /// [`panel::circulation::circulations_keeping`]), with the walls moving as `wall_motions`
+    /// (from [`Replanner::wall_motions`]).
     pub(super) fn conditions_at(
         &self,
         world: &World,
@@ -243,6 +247,7 @@ impl Replanner {
         goal: DVec2,
         dir: DVec2,
         previous: &[f64],
+        wall_motions: Vec<RigidMotion>,
     ) -> FlowConditions {
         let spec = &world.scenario.flow;
         let freestream = dir * spec.freestream_speed;
@@ -268,7 +273,7 @@ impl Replanner {
             circulations,
             freestream,
             sink,
-            wall_motions: self.wall_motions(world),
+            wall_motions,
         }
     }
 
