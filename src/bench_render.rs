@@ -33,6 +33,7 @@ fn ring_flow(n: usize) -> Result<panel::Flow> {
         let contour = panelnav::geometry::circle_polygon(pos, 0.15, count, 0.0);
         bodies.push(panel::Body {
             name: format!("c{c}"),
+            sources: Vec::new(),
             interior: pos,
             contour,
         });

@@ -51,6 +51,7 @@ fn ring(n: usize) -> Vec<Body> {
             };
             Body {
                 name: format!("c{c}"),
+                sources: Vec::new(),
                 interior: center,
                 contour: panelnav::geometry::circle_polygon(center, 0.5, count, 0.0),
             }

@@ -15,6 +15,7 @@ const TOLERANCE: f64 = 1e-10;
 fn circle(name: &str, center: DVec2, radius: f64, panels: usize) -> Body {
     Body {
         name: name.into(),
+        sources: Vec::new(),
         interior: center,
         contour: geometry::circle_polygon(center, radius, panels, 0.1),
     }
@@ -38,6 +39,7 @@ fn rectangle(name: &str, center: DVec2, w: f64, h: f64, angle: f64, per_side: us
     }
     Body {
         name: name.into(),
+        sources: Vec::new(),
         interior: center,
         contour,
     }

@@ -214,6 +214,7 @@ fn ill_conditioned_system_is_reported() {
     let c = geometry::circle_polygon(DVec2::ZERO, 1.0, 32, 0.0);
     let body = Body {
         name: "a".into(),
+        sources: Vec::new(),
         contour: c,
         interior: DVec2::ZERO,
     };

@@ -13,6 +13,10 @@ pub const MAX_PANELS: usize = 6000;
 pub struct Body {
     /// Human-readable name used in errors (`obstacle 2`, `sensed contour 0`, `obstacle 1+3`).
     pub name: String,
+    /// What the body stands for: the indices, into the shapes [`build_bodies`] was given, of
+    /// the shapes it was built from (several where touching bodies merged, in merge order, as
+    /// in the name). Empty for a body built by hand.
+    pub sources: Vec<usize>,
     /// Counter-clockwise vertices; edge `k` runs from `contour[k]` to `contour[k+1]`.
     pub contour: Vec<DVec2>,
     /// A point strictly inside the body.
@@ -67,8 +71,8 @@ pub fn validate_polygon(body: &str, points: &[DVec2]) -> Result<Vec<DVec2>> {
     Ok(geometry::to_ccw(cleaned))
 }
 
-/// A body during construction: name, exact circle if it is one, inflated outline.
-type Grown = (String, Option<(DVec2, f64)>, Vec<DVec2>);
+/// A body during construction: name, source shapes, exact circle if it is one, inflated outline.
+type Grown = (String, Vec<usize>, Option<(DVec2, f64)>, Vec<DVec2>);
 
 /// Turn named shapes into panelled bodies: each is validated, grown by `inflation` (m) and split
 /// into panels no longer than `panel_length` (m). Bodies that touch or overlap after inflation
@@ -100,7 +104,7 @@ pub fn build_bodies(
     let arc_step = panel_length;
     // Outlines after inflation, before resampling; circles stay exact until then.
     let mut grown: Vec<Grown> = Vec::new();
-    for (name, shape) in shapes {
+    for (index, (name, shape)) in shapes.iter().enumerate() {
         match shape {
             Shape::Circle { center, radius } => {
                 if !center.is_finite() || !radius.is_finite() || *radius <= 0.0 {
@@ -115,6 +119,7 @@ pub fn build_bodies(
                 let n = circle_segments(r, panel_length);
                 grown.push((
                     name.clone(),
+                    vec![index],
                     Some((*center, r)),
                     geometry::circle_polygon(*center, r, n, 0.0),
                 ));
@@ -123,6 +128,7 @@ pub fn build_bodies(
                 let poly = validate_polygon(name, points)?;
                 grown.push((
                     name.clone(),
+                    vec![index],
                     None,
                     geometry::inflate_or_hull(&poly, inflation, arc_step),
                 ));
@@ -134,14 +140,15 @@ pub fn build_bodies(
         let mut merged = false;
         'outer: for i in 0..grown.len() {
             for j in i + 1..grown.len() {
-                if geometry::polygons_touch(&grown[i].2, &grown[j].2) {
-                    let (name_j, _, poly_j) = grown.remove(j);
-                    let (name_i, _, poly_i) = &mut grown[i];
+                if geometry::polygons_touch(&grown[i].3, &grown[j].3) {
+                    let (name_j, sources_j, _, poly_j) = grown.remove(j);
+                    let (name_i, sources_i, _, poly_i) = &mut grown[i];
                     let mut pts = poly_i.clone();
                     pts.extend(poly_j);
                     *poly_i = geometry::convex_hull(&pts);
                     *name_i = format!("{name_i}+{}", name_j.trim_start_matches("obstacle "));
-                    grown[i].1 = None;
+                    sources_i.extend(sources_j);
+                    grown[i].2 = None;
                     merged = true;
                     break 'outer;
                 }
@@ -153,7 +160,7 @@ pub fn build_bodies(
     }
     let mut bodies = Vec::with_capacity(grown.len());
     let mut total = 0;
-    for (name, circle, outline) in grown {
+    for (name, sources, circle, outline) in grown {
         let contour = match circle {
             // Vertices on a slightly larger circle so the polygon encloses the disc's area:
             // this removes the O(1/N^2) shrinkage of an inscribed polygon.
@@ -173,6 +180,7 @@ pub fn build_bodies(
         let interior = geometry::interior_point(&contour);
         bodies.push(Body {
             name,
+            sources,
             contour,
             interior,
         });
@@ -314,5 +322,8 @@ mod tests {
         let b = build_bodies(&shapes, 0.0, 0.05).unwrap();
         assert_eq!(b.len(), 2);
         assert_eq!(b[0].name, "obstacle 0+1");
+        // The merged body records both shapes it stands for, the other its own.
+        assert_eq!(b[0].sources, vec![0, 1]);
+        assert_eq!(b[1].sources, vec![2]);
     }
 }

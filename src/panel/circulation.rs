@@ -192,6 +192,7 @@ mod tests {
     fn square() -> Body {
         Body {
             name: "square".into(),
+            sources: Vec::new(),
             contour: vec![
                 DVec2::new(-0.2, 1.0),
                 DVec2::new(0.2, 1.0),

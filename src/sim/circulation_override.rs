@@ -6,11 +6,12 @@
 //! scenario and seed: the JSON export, the `#s=` link and `panelnav sim` reproduce it, and it
 //! moves and is deleted with its obstacle.
 //!
-//! Bodies are matched to obstacles by name where the map is known (`obstacle 2`, merged
-//! `obstacle 1+3`) and by geometry where they are sensed contours (`sensed contour 0`): the
+//! Bodies are matched to obstacles by their sources ([`Body::sources`]) where the map is known
+//! (obstacle 2, or 1 and 3 merged) and by geometry where they are sensed contours: the
 //! obstacle nearest the contour's interior point, within [`SENSED_MATCH_M`].
 
 use super::Simulation;
+use super::replanner::BodySources;
 use super::scenario::ObstacleSpec;
 use crate::error::{Error, Result};
 use crate::panel::{Body, CirculationName, CirculationPolicy};
@@ -34,14 +35,18 @@ pub fn validate(k: usize, g: f64) -> Result<()> {
     Ok(())
 }
 
-/// The obstacles `body` stands for, in its name's order (sensed contours: the nearest one).
-pub fn obstacles_of_body(body: &Body, obstacles: &[ObstacleSpec]) -> Vec<usize> {
-    if body.name.starts_with("obstacle ") {
+/// The obstacles `body` stands for, in its sources' order (sensed contours: the nearest one);
+/// `sources` says what the body's [`Body::sources`] index.
+pub fn obstacles_of_body(
+    body: &Body,
+    sources: BodySources,
+    obstacles: &[ObstacleSpec],
+) -> Vec<usize> {
+    if sources == BodySources::Obstacles {
         return body
-            .name
-            .trim_start_matches("obstacle ")
-            .split('+')
-            .filter_map(|k| k.trim().parse().ok())
+            .sources
+            .iter()
+            .copied()
             .filter(|&k| k < obstacles.len())
             .collect();
     }
@@ -57,9 +62,14 @@ pub fn obstacles_of_body(body: &Body, obstacles: &[ObstacleSpec]) -> Vec<usize> 
 }
 
 /// Replace the policy's circulation of every body whose obstacle has its own.
-pub fn apply(circulations: &mut [f64], bodies: &[Body], obstacles: &[ObstacleSpec]) {
+pub fn apply(
+    circulations: &mut [f64],
+    bodies: &[Body],
+    sources: BodySources,
+    obstacles: &[ObstacleSpec],
+) {
     for (g, body) in circulations.iter_mut().zip(bodies) {
-        if let Some(own) = obstacles_of_body(body, obstacles)
+        if let Some(own) = obstacles_of_body(body, sources, obstacles)
             .into_iter()
             .find_map(|k| obstacles[k].circulation)
         {
@@ -127,12 +137,13 @@ impl Simulation {
     pub fn circulation_readout(&self, k: usize) -> Option<CirculationReadout> {
         let obstacles = &self.world.scenario.obstacles;
         let own = obstacles.get(k)?.circulation;
+        let sources = self.replanner.body_sources();
         let bodies: Vec<usize> = self
             .replanner
             .bodies()
             .iter()
             .enumerate()
-            .filter(|(_, b)| obstacles_of_body(b, obstacles).contains(&k))
+            .filter(|(_, b)| obstacles_of_body(b, sources, obstacles).contains(&k))
             .map(|(i, _)| i)
             .collect();
         let auto_all = self

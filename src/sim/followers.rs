@@ -374,6 +374,7 @@ mod tests {
         let mut slots = Slots::from_start(&start);
         let wall = Body {
             name: "wall".into(),
+            sources: Vec::new(),
             // The slot lies 0.15 m inside this body: deeper than a squeeze can fix.
             contour: vec![
                 DVec2::new(-0.6, 0.05),

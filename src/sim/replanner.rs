@@ -23,6 +23,16 @@ pub use super::shape_change::{REPLAN_TOLERANCE_M, compare_shapes};
 /// Smallest gap that splits the laser's hits into separate tracked obstacles (m).
 pub const TRACK_CLUSTER_GAP_M: f64 = 0.05;
 
+/// What the indices in the current bodies' [`Body::sources`] refer to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum BodySources {
+    /// The scenario's obstacles (a known map).
+    #[default]
+    Obstacles,
+    /// Perception's sensed contours, in its order.
+    SensedContours,
+}
+
 /// Sensing and planning state of a run.
 pub struct Replanner {
     laser: LaserSpec,
@@ -39,6 +49,8 @@ pub struct Replanner {
     /// The contours the current flow was planned for, before inflation.
     sensed: Vec<(String, Shape)>,
     bodies: Vec<Body>,
+    /// What `bodies`' sources index.
+    body_sources: BodySources,
     flow: Arc<Flow>,
     /// `(time_s, flow)` of recent plans, for the followers' delay.
     history: VecDeque<(f64, Arc<Flow>)>,
@@ -69,6 +81,7 @@ impl Replanner {
             planner: Planner::new(),
             sensed: Vec::new(),
             bodies: Vec::new(),
+            body_sources: BodySources::default(),
             flow: Arc::new(Flow::default()),
             history: VecDeque::new(),
             last_scan: None,
@@ -169,6 +182,11 @@ impl Replanner {
                 0.0
             };
             self.bodies = panel::build_bodies(&self.sensed, inflation, sc.flow.panel_length)?;
+            self.body_sources = if sc.sensor.known_map {
+                BodySources::Obstacles
+            } else {
+                BodySources::SensedContours
+            };
         }
         self.solve(world, reason, time_s)
     }
@@ -210,12 +228,14 @@ impl Replanner {
                 center: m.center,
             })
             .collect();
+        let sensed = self.body_sources == BodySources::SensedContours;
         self.bodies
             .iter()
             .map(|body| {
-                let parts: Vec<RigidMotion> = body_sources(&body.name)
-                    .into_iter()
-                    .map(|(sensed, k)| {
+                let parts: Vec<RigidMotion> = body
+                    .sources
+                    .iter()
+                    .map(|&k| {
                         if sensed {
                             let v = self.sensed_velocities.get(k).copied().unwrap_or_default()
                                 * to_flow;
@@ -267,6 +287,7 @@ impl Replanner {
         super::circulation_override::apply(
             &mut circulations,
             &self.bodies,
+            self.body_sources,
             &world.scenario.obstacles,
         );
         FlowConditions {
@@ -361,6 +382,11 @@ impl Replanner {
         &self.bodies
     }
 
+    /// What the current bodies' [`Body::sources`] index.
+    pub fn body_sources(&self) -> BodySources {
+        self.body_sources
+    }
+
     /// Latest laser scan.
     pub fn last_scan(&self) -> Option<&Scan> {
         self.last_scan.as_ref()
@@ -390,20 +416,6 @@ impl Replanner {
     pub fn max_panels(&self) -> usize {
         self.max_panels
     }
-}
-
-/// What a body stands for, from its name: `(sensed, index)` for each of `obstacle k` or
-/// `sensed contour k` joined by `+` where bodies merged (`obstacle 1+3`).
-fn body_sources(name: &str) -> Vec<(bool, usize)> {
-    let sensed = name.starts_with("sensed contour ");
-    name.split('+')
-        .filter_map(|part| {
-            let index = part
-                .trim_start_matches("sensed contour ")
-                .trim_start_matches("obstacle ");
-            index.trim().parse().ok().map(|k| (sensed, k))
-        })
-        .collect()
 }
 
 #[cfg(test)]

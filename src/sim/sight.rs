@@ -78,6 +78,7 @@ mod tests {
         ];
         Body {
             name: "square".into(),
+            sources: Vec::new(),
             contour: c,
             interior: center,
         }
