@@ -2,49 +2,35 @@
 //! the planning contours changed, and keeps the flow solved for them through the incremental
 //! [`Planner`](crate::panel::Planner), with the delayed copies the followers act on.
 
-use super::crowd::{crowd_radius_m, crowd_velocity};
+use super::Clock;
 use super::metrics::{ReplanEvent, ReplanReason};
 use super::scenario::Scenario;
 use super::world::{GUARD_RANGE_M, World};
-use super::{Clock, flow_or_slip};
-use crate::error::{Error, Result};
-use crate::geometry::{self, Shape};
+use crate::error::Result;
+use crate::geometry::Shape;
 use crate::panel::{self, Body, Flow, FlowConditions, Planner, RigidMotion, Sink};
 use crate::rng::Rng;
 use crate::sensor::laser::{self, Hit, LaserSpec, Scan};
-use crate::sensor::perception::{self, Perception};
+use crate::sensor::perception::Perception;
 use crate::sensor::tracker::ContourTracker;
 use glam::DVec2;
 use std::collections::VecDeque;
 use std::sync::Arc;
 
+pub use super::own_flow::{OwnFlow, OwnFlowQuery};
+pub use super::shape_change::{REPLAN_TOLERANCE_M, compare_shapes};
+
 /// Smallest gap that splits the laser's hits into separate tracked obstacles (m).
 pub const TRACK_CLUSTER_GAP_M: f64 = 0.05;
-/// A contour that moved less than this keeps the current factorisation (m).
-pub const REPLAN_TOLERANCE_M: f64 = 0.01;
 
-/// What [`Replanner::own_flow`] needs to know of a follower.
-#[derive(Clone, Copy, Debug)]
-pub struct OwnFlowQuery<'a> {
-    /// The follower's position (m).
-    pub position: DVec2,
-    /// Its goal point, where the sink goes (m).
-    pub goal: DVec2,
-    /// Freestream direction when it stands on its goal.
-    pub fallback_dir: DVec2,
-    /// The other robots' positions (m).
-    pub others: &'a [DVec2],
-    /// The circulations its own flow used last (`&[]`: none yet).
-    pub previous: &'a [f64],
-}
-
-/// A follower's own flow where it stands.
-#[derive(Clone, Debug)]
-pub struct OwnFlow {
-    /// Flow velocity at the follower (flow units; robots move at `speed_gain` times it).
-    pub velocity: DVec2,
-    /// The circulation of each body in it (m^2/s).
-    pub circulations: Vec<f64>,
+/// What the indices in the current bodies' [`Body::sources`] refer to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum BodySources {
+    /// The scenario's obstacles (a known map).
+    #[default]
+    Obstacles,
+    /// Perception's sensed contours, in its order.
+    SensedContours,
 }
 
 /// Sensing and planning state of a run.
@@ -63,6 +49,8 @@ pub struct Replanner {
     /// The contours the current flow was planned for, before inflation.
     sensed: Vec<(String, Shape)>,
     bodies: Vec<Body>,
+    /// What `bodies`' sources index.
+    body_sources: BodySources,
     flow: Arc<Flow>,
     /// `(time_s, flow)` of recent plans, for the followers' delay.
     history: VecDeque<(f64, Arc<Flow>)>,
@@ -93,6 +81,7 @@ impl Replanner {
             planner: Planner::new(),
             sensed: Vec::new(),
             bodies: Vec::new(),
+            body_sources: BodySources::default(),
             flow: Arc::new(Flow::default()),
             history: VecDeque::new(),
             last_scan: None,
@@ -193,6 +182,11 @@ impl Replanner {
                 0.0
             };
             self.bodies = panel::build_bodies(&self.sensed, inflation, sc.flow.panel_length)?;
+            self.body_sources = if sc.sensor.known_map {
+                BodySources::Obstacles
+            } else {
+                BodySources::SensedContours
+            };
         }
         self.solve(world, reason, time_s)
     }
@@ -206,7 +200,7 @@ impl Replanner {
             Some(d) => d.0.normalize(),
             None => (target - leader).try_normalize().unwrap_or(DVec2::Y),
         };
-        self.conditions_at(world, leader, target, dir, &[])
+        self.conditions_at(world, leader, target, dir, &[], self.wall_motions(world))
     }
 
     /// The wall motion of every current body, in the flow's units: the true motion of the
@@ -217,7 +211,10 @@ impl Replanner {
     /// Robots move at `control.speed_gain` times the flow, so a wall that moves at `V` m/s
     /// moves at `V / speed_gain` in the flow: then a robot riding the flow beside it keeps
     /// pace with it instead of being caught.
-    fn wall_motions(&self, world: &World) -> Vec<RigidMotion> {
+    ///
+    /// The same for every robot within a step: the simulation computes it once per step for
+    /// all the followers' own flows ([`OwnFlowQuery::wall_motions`]).
+    pub fn wall_motions(&self, world: &World) -> Vec<RigidMotion> {
         if !self.moving_world {
             return Vec::new();
         }
@@ -231,12 +228,14 @@ impl Replanner {
                 center: m.center,
             })
             .collect();
+        let sensed = self.body_sources == BodySources::SensedContours;
         self.bodies
             .iter()
             .map(|body| {
-                let parts: Vec<RigidMotion> = body_sources(&body.name)
-                    .into_iter()
-                    .map(|(sensed, k)| {
+                let parts: Vec<RigidMotion> = body
+                    .sources
+                    .iter()
+                    .map(|&k| {
                         if sensed {
                             let v = self.sensed_velocities.get(k).copied().unwrap_or_default()
                                 * to_flow;
@@ -257,17 +256,18 @@ impl Replanner {
             .collect()
     }
 
-    /// Flow conditions for a robot at `p` heading for `goal` along `dir`.
     /// Flow conditions for a robot at `p` heading for `goal` along `dir`, which last used the
     /// circulations `previous` on these bodies (`&[]`: none; see
-    /// [`panel::circulation::circulations_keeping`]).
-    fn conditions_at(
+    /// [`panel::circulation::circulations_keeping`]), with the walls moving as `wall_motions`
+    /// (from [`Replanner::wall_motions`]).
+    pub(super) fn conditions_at(
         &self,
         world: &World,
         p: DVec2,
         goal: DVec2,
         dir: DVec2,
         previous: &[f64],
+        wall_motions: Vec<RigidMotion>,
     ) -> FlowConditions {
         let spec = &world.scenario.flow;
         let freestream = dir * spec.freestream_speed;
@@ -287,13 +287,14 @@ impl Replanner {
         super::circulation_override::apply(
             &mut circulations,
             &self.bodies,
+            self.body_sources,
             &world.scenario.obstacles,
         );
         FlowConditions {
             circulations,
             freestream,
             sink,
-            wall_motions: self.wall_motions(world),
+            wall_motions,
         }
     }
 
@@ -371,34 +372,6 @@ impl Replanner {
             .map_or_else(|| self.flow.clone(), |f| f.1.clone())
     }
 
-    /// A follower's own flow at its position: the current bodies with the sink at its goal
-    /// and the freestream pointing there, the circulation chosen by the scenario's policy for
-    /// a robot there (keeping the sides it used last), and the other robots as cylinders (see
-    /// [`crowd_velocity`]). One right-hand-side solve on the current factorisation.
-    pub fn own_flow(&self, world: &World, q: &OwnFlowQuery) -> Result<OwnFlow> {
-        let dir = (q.goal - q.position)
-            .try_normalize()
-            .unwrap_or(q.fallback_dir);
-        let conditions = self.conditions_at(world, q.position, q.goal, dir, q.previous);
-        let flow = match self.planner.bodies() {
-            Some(bodies) if bodies == self.bodies.as_slice() => {
-                self.planner.solve_rhs(&self.bodies, &conditions)?
-            }
-            _ if self.bodies.is_empty() => Flow::free(conditions.freestream, conditions.sink),
-            _ => {
-                return Err(Error::InvalidArgument(
-                    "no panel system for the current bodies".into(),
-                ));
-            }
-        };
-        let radius_m = crowd_radius_m(world.scenario.robot_radius);
-        Ok(OwnFlow {
-            velocity: flow_or_slip(&flow, q.position)
-                + crowd_velocity(&flow, q.position, q.goal, q.others, radius_m),
-            circulations: conditions.circulations,
-        })
-    }
-
     /// The flow the leader follows.
     pub fn flow(&self) -> &Flow {
         &self.flow
@@ -407,6 +380,11 @@ impl Replanner {
     /// The bodies (inflated contours) the current flow was solved for.
     pub fn bodies(&self) -> &[Body] {
         &self.bodies
+    }
+
+    /// What the current bodies' [`Body::sources`] index.
+    pub fn body_sources(&self) -> BodySources {
+        self.body_sources
     }
 
     /// Latest laser scan.
@@ -438,45 +416,6 @@ impl Replanner {
     pub fn max_panels(&self) -> usize {
         self.max_panels
     }
-}
-
-/// What a body stands for, from its name: `(sensed, index)` for each of `obstacle k` or
-/// `sensed contour k` joined by `+` where bodies merged (`obstacle 1+3`).
-fn body_sources(name: &str) -> Vec<(bool, usize)> {
-    let sensed = name.starts_with("sensed contour ");
-    name.split('+')
-        .filter_map(|part| {
-            let index = part
-                .trim_start_matches("sensed contour ")
-                .trim_start_matches("obstacle ");
-            index.trim().parse().ok().map(|k| (sensed, k))
-        })
-        .collect()
-}
-
-/// Whether and why a new set of contours needs a refactorisation.
-pub fn compare_shapes(old: &[(String, Shape)], new: &[(String, Shape)]) -> Option<ReplanReason> {
-    let outline = |s: &Shape| s.outline(32);
-    let old_o: Vec<_> = old.iter().map(|s| outline(&s.1)).collect();
-    let new_o: Vec<_> = new.iter().map(|s| outline(&s.1)).collect();
-    // A new contour that overlaps none of the old ones is a newly seen obstacle.
-    let fresh = new_o
-        .iter()
-        .any(|n| !old_o.iter().any(|o| geometry::polygons_touch(n, o)));
-    if fresh {
-        return Some(ReplanReason::NewObstacle);
-    }
-    if new_o.len() < old_o.len() {
-        return Some(ReplanReason::ObstacleLost);
-    }
-    if new_o.len() != old_o.len() {
-        return Some(ReplanReason::ShapeChanged);
-    }
-    old_o
-        .iter()
-        .zip(&new_o)
-        .any(|(a, b)| perception::contour_distance(a, b) > REPLAN_TOLERANCE_M)
-        .then_some(ReplanReason::ShapeChanged)
 }
 
 #[cfg(test)]
@@ -538,33 +477,5 @@ mod tests {
         // Plans at 0, 1, 2, 3 s; with a 1.5 s delay at 3 s the one of 1 s is the newest old enough.
         assert_eq!(r.delayed_flow(3.0, 1.5).freestream, flows[1]);
         assert_eq!(r.delayed_flow(3.0, 0.0).freestream, flows[3]);
-    }
-
-    #[test]
-    fn shapes_compare_by_newness_loss_and_movement() {
-        let circle = |x: f64| {
-            (
-                "c".to_string(),
-                Shape::Circle {
-                    center: DVec2::new(x, 0.0),
-                    radius: 0.2,
-                },
-            )
-        };
-        let a = vec![circle(0.0)];
-        assert_eq!(compare_shapes(&a, &a), None);
-        assert_eq!(
-            compare_shapes(&a, &[circle(REPLAN_TOLERANCE_M * 0.5)]),
-            None
-        );
-        assert_eq!(
-            compare_shapes(&a, &[circle(REPLAN_TOLERANCE_M * 3.0)]),
-            Some(ReplanReason::ShapeChanged)
-        );
-        assert_eq!(
-            compare_shapes(&a, &[circle(0.0), circle(5.0)]),
-            Some(ReplanReason::NewObstacle)
-        );
-        assert_eq!(compare_shapes(&a, &[]), Some(ReplanReason::ObstacleLost));
     }
 }
