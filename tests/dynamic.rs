@@ -34,6 +34,13 @@ fn moving_gate_is_reached_without_contact() {
     assert_clean_arrival(&run(presets::preset("moving-gate").expect("preset")));
 }
 
+/// The disc of `swarm-7` sweeps through the formation's place at the target for good: the
+/// followers step aside as it passes and the whole wedge still forms, untouched.
+#[test]
+fn swarm_7_is_reached_without_contact() {
+    assert_clean_arrival(&run(presets::preset("swarm-7").expect("preset")));
+}
+
 #[test]
 fn motion_keeps_the_summary_a_pure_function_of_the_scenario() {
     let sc = presets::preset("crossing").expect("preset");
@@ -115,9 +122,10 @@ fn a_dragged_moving_obstacle_keeps_moving_from_where_it_was_put() {
 }
 
 /// The issue's test: 50 random dynamic scenes (1-7 robots, moving obstacles at up to half the
-/// leader's speed cap): every leader home, at least 90 % of the formations home (46 of 50
-/// now), no contact of either kind. The issue's benchmark target (95 % of the formations) is
-/// not met yet; `panelnav bench nav --dynamic` prints the figures.
+/// leader's speed cap): every leader home, at least the issue's benchmark target of 95 % of
+/// the formations home (the issue asks 90 % here; all 50 are now), no contact of either kind.
+/// `panelnav bench nav --dynamic` prints the figures, and `--seed 50 --count 250` those of
+/// scenes this test does not see.
 #[test]
 fn random_dynamic_scenes_leaders_arrive_and_robots_never_touch() {
     use panelnav::sim::random::random_dynamic_scenario;
@@ -134,7 +142,7 @@ fn random_dynamic_scenes_leaders_arrive_and_robots_never_touch() {
     );
     assert_eq!(leaders, count as usize);
     assert!(
-        whole as f64 >= 0.9 * count as f64,
+        whole as f64 >= 0.95 * count as f64,
         "only {whole} of {count} formations home"
     );
     assert_eq!(robot_contacts, 0);

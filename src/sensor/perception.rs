@@ -10,7 +10,7 @@ use crate::geometry;
 use crate::geometry::Shape;
 use crate::sensor::spec::Memory;
 use glam::DVec2;
-use std::collections::HashSet;
+use std::collections::HashMap;
 
 /// Most points an inflation arc is sampled with, whatever the arc step.
 pub const MAX_ARC_SEGMENTS: usize = 6000;
@@ -45,6 +45,13 @@ fn seen_through(scan: &Scan, p: DVec2) -> bool {
     r < reach - SEEN_THROUGH_MARGIN_M
 }
 
+/// A remembered point this close to a hit on a moving obstacle is marked as lying on it (m):
+/// the obstacle's own earlier hits, up to a few scans old.
+pub const MOVING_MARK_M: f64 = 0.05;
+/// A point marked moving that no ray or ring has hit for this long is forgotten (s): four
+/// scans at the default rate, in which an obstacle at the random scenes' top speed moves 3.5 cm.
+pub const MOVING_MEMORY_S: f64 = 2.0;
+
 /// A remembered point within a proximity ring's reach stays only with a ring hit this close (m).
 pub const TOUCH_CONFIRM_M: f64 = 0.02;
 
@@ -56,7 +63,12 @@ pub struct Perception {
     arc_step_m: f64,
     cluster_gap_m: f64,
     points: Vec<DVec2>,
-    cells: HashSet<(i64, i64)>,
+    /// Per point: when a ray or a proximity ring last hit it (s).
+    seen_s: Vec<f64>,
+    /// Per point: whether it lies on an obstacle the tracker saw moving.
+    moving: Vec<bool>,
+    /// Memory cell of each point -> its index in `points`.
+    cells: HashMap<(i64, i64), usize>,
     /// Convex hull of each cluster of `points`, kept in step with them.
     hulls: Vec<Vec<DVec2>>,
     /// Forget remembered points that a newer ray passes through (for worlds that move).
@@ -72,7 +84,9 @@ impl Perception {
             arc_step_m,
             cluster_gap_m: inflation_m.max(0.05),
             points: Vec::new(),
-            cells: HashSet::new(),
+            seen_s: Vec::new(),
+            moving: Vec::new(),
+            cells: HashMap::new(),
             hulls: Vec::new(),
             forget_seen_through: false,
         }
@@ -93,6 +107,8 @@ impl Perception {
     /// Forget everything (the world changed under us).
     pub fn clear(&mut self) {
         self.points.clear();
+        self.seen_s.clear();
+        self.moving.clear();
         self.cells.clear();
         self.hulls.clear();
     }
@@ -106,6 +122,23 @@ impl Perception {
     /// short-range proximity sensors found (they see what the laser's cone misses, such as a
     /// wall beside a follower).
     pub fn update_with_touch(&mut self, scan: &Scan, touch: &[DVec2]) -> Vec<(String, Shape)> {
+        self.update_with_motion(scan, touch, 0.0, &[])
+    }
+
+    /// As [`Perception::update_with_touch`], for a world where obstacles move: the scan is
+    /// taken at `time_s`, and `moving_hits` are this scan's hits (laser and touch) on obstacles
+    /// the tracker sees moving. Remembered points within [`MOVING_MARK_M`] of them are marked
+    /// as lying on a moving obstacle, and a marked point no ray or ring has hit for
+    /// [`MOVING_MEMORY_S`] is forgotten: it is where that obstacle was, not where it is. A
+    /// moving obstacle that has left the laser's cone leaves no ghost behind, while still
+    /// obstacles are remembered as before.
+    pub fn update_with_motion(
+        &mut self,
+        scan: &Scan,
+        touch: &[DVec2],
+        time_s: f64,
+        moving_hits: &[DVec2],
+    ) -> Vec<(String, Shape)> {
         if self.memory == Memory::CurrentScan {
             self.clear();
         } else if self.forget_seen_through {
@@ -116,9 +149,22 @@ impl Perception {
             _ => None,
         });
         for p in hits.chain(touch.iter().copied()) {
-            if self.cells.insert(memory_cell(p)) {
-                self.points.push(p);
+            match self.cells.get(&memory_cell(p)) {
+                Some(&k) => {
+                    // Hit again: fresh, and moving only if marked so below.
+                    self.seen_s[k] = time_s;
+                    self.moving[k] = false;
+                }
+                None => {
+                    self.cells.insert(memory_cell(p), self.points.len());
+                    self.points.push(p);
+                    self.seen_s.push(time_s);
+                    self.moving.push(false);
+                }
             }
+        }
+        if !moving_hits.is_empty() || self.moving.iter().any(|&m| m) {
+            self.forget_moved_on(time_s, moving_hits);
         }
         self.hulls = cluster(&self.points, self.cluster_gap_m)
             .iter()
@@ -130,12 +176,44 @@ impl Perception {
         self.contours()
     }
 
-    fn forget_points_seen_through(&mut self, scan: &Scan) {
-        let before = self.points.len();
-        self.points.retain(|&p| !seen_through(scan, p));
-        if self.points.len() != before {
-            self.cells = self.points.iter().map(|&p| memory_cell(p)).collect();
+    /// Mark the points near `moving_hits` as moving and forget the marked points not hit for
+    /// [`MOVING_MEMORY_S`] up to `time_s`.
+    fn forget_moved_on(&mut self, time_s: f64, moving_hits: &[DVec2]) {
+        let reach2 = MOVING_MARK_M * MOVING_MARK_M;
+        for (p, moving) in self.points.iter().zip(self.moving.iter_mut()) {
+            if !*moving && moving_hits.iter().any(|h| h.distance_squared(*p) <= reach2) {
+                *moving = true;
+            }
         }
+        let stale: Vec<bool> = self
+            .moving
+            .iter()
+            .zip(&self.seen_s)
+            .map(|(&m, &seen)| m && time_s - seen > MOVING_MEMORY_S + 1e-9)
+            .collect();
+        self.retain_points(|k, _| !stale[k]);
+    }
+
+    /// Keep only the points `keep(index, point)` accepts, with their records and cells.
+    fn retain_points(&mut self, keep: impl Fn(usize, DVec2) -> bool) {
+        let before = self.points.len();
+        let kept: Vec<usize> = (0..before).filter(|&k| keep(k, self.points[k])).collect();
+        if kept.len() == before {
+            return;
+        }
+        self.points = kept.iter().map(|&k| self.points[k]).collect();
+        self.seen_s = kept.iter().map(|&k| self.seen_s[k]).collect();
+        self.moving = kept.iter().map(|&k| self.moving[k]).collect();
+        self.cells = self
+            .points
+            .iter()
+            .enumerate()
+            .map(|(k, &p)| (memory_cell(p), k))
+            .collect();
+    }
+
+    fn forget_points_seen_through(&mut self, scan: &Scan) {
+        self.retain_points(|_, p| !seen_through(scan, p));
     }
 
     /// Forget remembered points that the robots' proximity rings now find free: points
@@ -148,14 +226,10 @@ impl Perception {
         if !self.forget_seen_through || self.points.is_empty() {
             return;
         }
-        let before = self.points.len();
-        self.points.retain(|&p| {
+        self.retain_points(|_, p| {
             let in_reach = robots.iter().any(|r| r.distance(p) <= reach_m);
             !in_reach || touch.iter().any(|t| t.distance(p) <= TOUCH_CONFIRM_M)
         });
-        if self.points.len() != before {
-            self.cells = self.points.iter().map(|&p| memory_cell(p)).collect();
-        }
     }
 
     /// What was sensed, before inflation: the convex hull of each cluster of remembered points
@@ -243,6 +317,74 @@ pub fn contour_distance(a: &[DVec2], b: &[DVec2]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geometry::{Arena, P2};
+    use crate::rng::Rng;
+    use crate::sensor::laser::{self, LaserSpec};
+    use crate::sensor::spec::SensorSpec;
+    use crate::sensor::tracker::ContourTracker;
+
+    #[test]
+    fn a_moving_obstacle_out_of_sight_is_forgotten_and_a_still_one_is_kept() {
+        let spec = LaserSpec::from(&SensorSpec::default());
+        let arena = Arena {
+            min: P2(DVec2::ZERO),
+            max: P2(DVec2::new(3.0, 4.0)),
+        };
+        let eye = DVec2::new(1.5, 0.5);
+        let still = Shape::Circle {
+            center: DVec2::new(1.2, 2.0),
+            radius: 0.15,
+        };
+        let velocity = DVec2::new(0.0175, 0.0);
+        let mover = |t: f64| Shape::Circle {
+            center: DVec2::new(1.7, 2.0) + velocity * t,
+            radius: 0.15,
+        };
+        let mut perception = Perception::new(Memory::Accumulate, 0.1, 0.02);
+        perception.set_forgetting_seen_through(true);
+        let mut tracker = ContourTracker::new();
+        let mut rng = Rng::new(7);
+        // Ten seconds looking at both, scanned every 0.5 s; then four looking away (the cone
+        // toward a target behind the eye), while the mover goes on.
+        for k in 0..=28 {
+            let t = 0.5 * k as f64;
+            let target = if t <= 10.0 {
+                DVec2::new(1.5, 3.5)
+            } else {
+                DVec2::new(1.5, -3.0)
+            };
+            let shapes = [still.clone(), mover(t)];
+            let scan = laser::scan(&spec, eye, 0.0, target, &shapes, &arena, &mut rng);
+            let hits: Vec<DVec2> = scan
+                .rays
+                .iter()
+                .filter(|r| matches!(r.hit, Hit::Obstacle(_)))
+                .map(|r| r.end(scan.origin))
+                .collect();
+            tracker.observe(t, &hits, 0.05);
+            perception.update_with_motion(&scan, &[], t, &tracker.moving_hits());
+            if t == 10.0 {
+                // Both are remembered while in sight.
+                let near = |shape: &Shape| {
+                    perception
+                        .points()
+                        .iter()
+                        .filter(|p| shape.signed_distance(**p).abs() < 0.01)
+                        .count()
+                };
+                assert!(near(&still) > 10 && near(&mover(t)) > 10);
+            }
+        }
+        let points = perception.points();
+        assert!(points.len() > 10, "the still obstacle is remembered");
+        for p in points {
+            assert!(
+                still.signed_distance(*p).abs() < 0.01,
+                "{p} is not on the still obstacle: a ghost of the mover"
+            );
+        }
+        assert_eq!(perception.sensed_hulls().len(), 1);
+    }
 
     #[test]
     fn clusters_split_on_gaps() {

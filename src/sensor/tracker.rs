@@ -182,6 +182,16 @@ impl ContourTracker {
         }
     }
 
+    /// This scan's hits on obstacles seen moving: those of every track with a velocity
+    /// estimate (at least [`STILL_BELOW_MPS`]).
+    pub fn moving_hits(&self) -> Vec<DVec2> {
+        self.tracks
+            .iter()
+            .filter(|t| t.velocity() != DVec2::ZERO)
+            .flat_map(|t| t.hits.iter().copied())
+            .collect()
+    }
+
     /// The velocity estimate (m/s) of the obstacle a contour (`hull`, before inflation)
     /// stands for: that of the track seen this scan whose hits lie nearest the hull's
     /// centroid, within [`TRACK_GATE_M`] of the hull; still when none is.

@@ -159,6 +159,25 @@ impl Slots {
         );
     }
 
+    /// The frame heading (rad) that puts the slots' centroid, seen from the leader, in the
+    /// direction of the followers' centroid at `positions` (the leader first): the frame a
+    /// formation that has come in behind its leader settles in, the one it holds once every
+    /// follower is at its slot. `None` when either centroid sits on the leader.
+    pub fn heading_toward(&self, positions: &[DVec2]) -> Option<f64> {
+        let leader = *positions.first()?;
+        let n = positions.len().min(self.offsets.len());
+        if n < 2 {
+            return None;
+        }
+        let count = (n - 1) as f64;
+        let offsets = self.offsets[1..n].iter().sum::<DVec2>() / count;
+        let followers = positions[1..n].iter().sum::<DVec2>() / count - leader;
+        if offsets.length() < 1e-6 || followers.length() < 1e-6 {
+            return None;
+        }
+        Some(geometry::wrap_angle(followers.to_angle() - offsets.to_angle()))
+    }
+
     /// Formation slot of robot `i` for the leader's current position and the formation frame.
     pub fn slot(&self, leader: &Unicycle, i: usize) -> DVec2 {
         leader.position + DVec2::from_angle(self.frame_theta).rotate(self.offsets[i])
@@ -337,6 +356,39 @@ mod tests {
         assert!((s1 - DVec2::new(1.7, 2.15)).length() < 1e-9, "{s1}");
         assert_eq!(slots.rank[1], 1);
         assert_eq!(slots.rank[2], 2);
+    }
+
+    #[test]
+    fn a_waiting_formation_turns_its_slots_to_where_its_followers_are() {
+        // Wedge behind a leader facing +y, near the arena's top wall.
+        let start = [
+            robot(1.0, 4.0, std::f64::consts::FRAC_PI_2),
+            robot(0.85, 3.7, std::f64::consts::FRAC_PI_2),
+            robot(1.15, 3.7, std::f64::consts::FRAC_PI_2),
+        ];
+        let mut slots = Slots::from_start(&start);
+        let positions: Vec<DVec2> = start.iter().map(|r| r.position).collect();
+        // Followers at their slots: the frame they ask for is the one it has.
+        let held = slots.heading_toward(&positions).expect("heading");
+        assert!(geometry::wrap_angle(held - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+        // The leader has arrived facing down (-y): slots laid out behind it would lie above it,
+        // beyond the wall. Turning toward the followers, still below it, keeps them below.
+        let backwards = robot(1.0, 4.0, -std::f64::consts::FRAC_PI_2);
+        for _ in 0..2000 {
+            slots.turn_toward(backwards.theta, 0.05);
+        }
+        assert!(slots.slot(&backwards, 1).y > 4.0, "the leader's heading puts them above");
+        for _ in 0..2000 {
+            let theta = slots.heading_toward(&positions).expect("heading");
+            slots.turn_toward(theta, 0.05);
+        }
+        for i in 1..3 {
+            let s = slots.slot(&backwards, i);
+            assert!((s - positions[i]).length() < 1e-6, "slot {i} at {s}");
+        }
+        // Nothing to turn toward without followers, or with them on the leader.
+        assert_eq!(slots.heading_toward(&positions[..1]), None);
+        assert_eq!(slots.heading_toward(&[positions[0]; 3]), None);
     }
 
     #[test]

@@ -18,6 +18,19 @@ pub struct FollowerGoals {
     last_trade_s: Option<f64>,
 }
 
+/// How the formation frame turns in a step.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FrameTurn {
+    /// It keeps its heading.
+    Hold,
+    /// Toward the leader's heading (en route).
+    LeaderHeading,
+    /// So that the slots lie where the followers are (once the leader waits at the target,
+    /// its heading means nothing: it may have arrived sideways or backwards, and slots laid
+    /// out behind it could fall outside the arena or across an obstacle).
+    TowardFollowers,
+}
+
 /// Followers trade slots only when that shortens their summed way by this much (m).
 pub const TRADE_GAIN_M: f64 = 0.05;
 /// Followers consider trading slots at most this often (s).
@@ -36,20 +49,25 @@ impl FollowerGoals {
     }
 
     /// Update every follower's goal for the leader's pose and `leader_trail`, around the
-    /// planning `bodies`, at `time_s`; `turn_frame` turns the formation frame toward the
-    /// leader's heading over one step first.
+    /// planning `bodies`, at `time_s`; `turn` turns the formation frame over one step first.
     pub fn update(
         &mut self,
         world: &World,
         leader_trail: &[DVec2],
         bodies: &[Body],
         time_s: f64,
-        turn_frame: bool,
+        turn: FrameTurn,
     ) {
         let leader = world.robots[0];
         let dt = world.scenario.sim.dt;
-        if turn_frame {
-            self.slots.turn_toward(leader.theta, dt);
+        match turn {
+            FrameTurn::Hold => {}
+            FrameTurn::LeaderHeading => self.slots.turn_toward(leader.theta, dt),
+            FrameTurn::TowardFollowers => {
+                if let Some(theta) = self.slots.heading_toward(&world.positions()) {
+                    self.slots.turn_toward(theta, dt);
+                }
+            }
         }
         let margin = DVec2::splat(world.scenario.robot_radius + GUARD_RANGE_M * 0.5);
         let (lo, hi) = world.scenario.arena.corners();
@@ -112,6 +130,11 @@ impl FollowerGoals {
         traded
     }
 
+    /// Follower `i`'s formation slot for the world's leader now, before any squeeze (m).
+    pub fn slot(&self, world: &World, i: usize) -> DVec2 {
+        self.slots.slot(&world.robots[0], i)
+    }
+
     /// Each robot's goal (`None` for the leader and before the first update).
     pub fn goals(&self) -> &[Option<Goal>] {
         &self.goals
@@ -171,7 +194,7 @@ mod tests {
         let mut g = FollowerGoals::new(&w);
         assert!(g.goals().iter().all(Option::is_none));
         let trail = vec![w.robots[0].position];
-        g.update(&w, &trail, &[], 0.0, false);
+        g.update(&w, &trail, &[], 0.0, FrameTurn::Hold);
         assert!(g.goals()[0].is_none());
         let before: Vec<DVec2> = (1..3)
             .map(|i| g.goals()[i].expect("goal").point())
@@ -181,7 +204,7 @@ mod tests {
         let step = w.robots[0].heading() * 0.01;
         w.robots[0].position += step;
         let trail = vec![trail[0], w.robots[0].position];
-        g.update(&w, &trail, &[], dt, false);
+        g.update(&w, &trail, &[], dt, FrameTurn::Hold);
         for (i, b) in (1..3).zip(before) {
             let now = g.goals()[i].expect("goal");
             assert!(matches!(now, Goal::Slot(_)), "{now:?}");
@@ -194,7 +217,7 @@ mod tests {
     fn home_and_gap_measure_the_followers_against_their_goals() {
         let w = open_world();
         let mut g = FollowerGoals::new(&w);
-        g.update(&w, &[w.robots[0].position], &[], 0.0, false);
+        g.update(&w, &[w.robots[0].position], &[], 0.0, FrameTurn::Hold);
         let mut at_goals: Vec<DVec2> = (0..3)
             .map(|i| g.goals()[i].map_or(w.robots[0].position, |x| x.point()))
             .collect();

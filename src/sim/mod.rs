@@ -39,7 +39,7 @@ pub mod world;
 pub use accumulator::{FOLLOWER_GAP_WINDOW_S, FORMATION_TRANSIENT_S, MetricsAccumulator};
 pub use desired::FORMATION_SLIDE_RANGE_M;
 pub use flow_probe::{SLIP_DEPTH_M, flow_or_escape, flow_or_slip};
-pub use goals::FollowerGoals;
+pub use goals::{FollowerGoals, FrameTurn};
 pub use replanner::{REPLAN_TOLERANCE_M, Replanner};
 pub use stall::{STALL_DISTANCE_M, STALL_WINDOW_S, StallDetector};
 pub use world::{GUARD_RANGE_M, World};
@@ -168,7 +168,7 @@ impl Simulation {
             &sim.trails[0],
             sim.replanner.bodies(),
             sim.time_s,
-            false,
+            FrameTurn::Hold,
         );
         sim.replan()?;
         Ok(sim)
@@ -243,6 +243,12 @@ impl Simulation {
     /// place in line behind the leader where the slot is blocked.
     pub fn goals(&self) -> &[Option<Goal>] {
         self.goals.goals()
+    }
+
+    /// Follower `i`'s formation slot now, before any squeeze around a body or the arena's
+    /// wall (m): where its goal is when the slot is free.
+    pub fn slot(&self, i: usize) -> DVec2 {
+        self.goals.slot(&self.world, i)
     }
 
     /// When the leader reached the goal radius, if it has (s).
@@ -363,12 +369,17 @@ impl Simulation {
         if self.leader_arrived_s.is_some() {
             self.goals.trade_slots(&self.world, self.time_s);
         }
+        let turn = if self.leader_arrived_s.is_some() {
+            FrameTurn::TowardFollowers
+        } else {
+            FrameTurn::LeaderHeading
+        };
         self.goals.update(
             &self.world,
             &self.trails[0],
             self.replanner.bodies(),
             self.time_s,
-            true,
+            turn,
         );
         self.update_metrics();
         self.update_status();

@@ -145,8 +145,7 @@ impl Replanner {
                 sc.robot_radius + GUARD_RANGE_M,
                 &touch,
             );
-            let shapes = self.perception.update_with_touch(&scan, &touch);
-            if self.moving_world {
+            let shapes = if self.moving_world {
                 // What the robots sense now: the laser's hits and the proximity ring's points.
                 let hits: Vec<DVec2> = scan
                     .rays
@@ -157,13 +156,20 @@ impl Replanner {
                     .collect();
                 self.tracker
                     .observe(time_s, &hits, sc.inflation().max(TRACK_CLUSTER_GAP_M));
+                let moving_hits = self.tracker.moving_hits();
+                let shapes =
+                    self.perception
+                        .update_with_motion(&scan, &touch, time_s, &moving_hits);
                 self.sensed_velocities = self
                     .perception
                     .sensed_hulls()
                     .iter()
                     .map(|h| self.tracker.velocity_of(h))
                     .collect();
-            }
+                shapes
+            } else {
+                self.perception.update_with_touch(&scan, &touch)
+            };
             self.last_scan = Some(scan);
             shapes
         };
