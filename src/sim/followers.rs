@@ -175,7 +175,9 @@ impl Slots {
         if offsets.length() < 1e-6 || followers.length() < 1e-6 {
             return None;
         }
-        Some(geometry::wrap_angle(followers.to_angle() - offsets.to_angle()))
+        Some(geometry::wrap_angle(
+            followers.to_angle() - offsets.to_angle(),
+        ))
     }
 
     /// Formation slot of robot `i` for the leader's current position and the formation frame.
@@ -377,14 +379,17 @@ mod tests {
         for _ in 0..2000 {
             slots.turn_toward(backwards.theta, 0.05);
         }
-        assert!(slots.slot(&backwards, 1).y > 4.0, "the leader's heading puts them above");
+        assert!(
+            slots.slot(&backwards, 1).y > 4.0,
+            "the leader's heading puts them above"
+        );
         for _ in 0..2000 {
             let theta = slots.heading_toward(&positions).expect("heading");
             slots.turn_toward(theta, 0.05);
         }
-        for i in 1..3 {
+        for (i, p) in positions.iter().enumerate().skip(1) {
             let s = slots.slot(&backwards, i);
-            assert!((s - positions[i]).length() < 1e-6, "slot {i} at {s}");
+            assert!((s - *p).length() < 1e-6, "slot {i} at {s}");
         }
         // Nothing to turn toward without followers, or with them on the leader.
         assert_eq!(slots.heading_toward(&positions[..1]), None);
