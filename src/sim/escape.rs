@@ -3,7 +3,8 @@
 //! wall or a second moving obstacle. Then stepping away only presses it into the other
 //! surface, the guard stops it, and the gap closes on it. A pinned robot instead takes the
 //! direction that keeps the most clearance a little ahead in time (along the wall, out of the
-//! closing gap's open end).
+//! closing gap's open end). So does a robot squeezed between two surfaces closing from opposite
+//! sides, whose pushes away from each cancel: it would stand still while the gap closes.
 
 use super::world::{GUARD_RANGE_M, World};
 use glam::DVec2;
@@ -43,18 +44,48 @@ impl World {
         let Some(dir) = evade.try_normalize() else {
             return evade;
         };
-        let reach_m = max_speed_mps * ESCAPE_HORIZON_S;
-        // A way counts by its worst clearance half-way and at the end, so a direction that
-        // passes through a surface to open space beyond does not win.
-        let score = |d: DVec2| {
-            let half = self.predicted_clearance(p + d * reach_m * 0.5, ESCAPE_HORIZON_S * 0.5);
-            let end = self.predicted_clearance(p + d * reach_m, ESCAPE_HORIZON_S);
-            half.min(end)
-        };
-        let keep = score(dir);
+        let keep = self.escape_score(p, dir, max_speed_mps);
         if keep >= GUARD_RANGE_M {
             return evade;
         }
+        self.best_escape(p, dir, keep, evade, max_speed_mps)
+    }
+
+    /// The way out for a robot at `p` squeezed between surfaces that close from opposite sides
+    /// (their pushes `evade` all but cancel): whichever direction keeps the most clearance over
+    /// [`ESCAPE_HORIZON_S`], at full speed, since the gap closes at the surfaces' summed speed.
+    pub fn squeeze_escape(&self, p: DVec2, evade: DVec2, max_speed_mps: f64) -> DVec2 {
+        let dir = evade.try_normalize().unwrap_or(DVec2::X);
+        let keep = self.escape_score(p, dir, max_speed_mps);
+        let out = self.best_escape(p, dir, keep, evade, max_speed_mps);
+        if out == evade {
+            dir * max_speed_mps
+        } else {
+            out
+        }
+    }
+
+    /// Worst predicted clearance (m) on the way from `p` along unit `d` at `max_speed_mps`,
+    /// half-way and at the end of [`ESCAPE_HORIZON_S`]: a way counts by its worst point, so a
+    /// direction that passes through a surface to open space beyond does not win.
+    fn escape_score(&self, p: DVec2, d: DVec2, max_speed_mps: f64) -> f64 {
+        let reach_m = max_speed_mps * ESCAPE_HORIZON_S;
+        let half = self.predicted_clearance(p + d * reach_m * 0.5, ESCAPE_HORIZON_S * 0.5);
+        let end = self.predicted_clearance(p + d * reach_m, ESCAPE_HORIZON_S);
+        half.min(end)
+    }
+
+    /// The best of [`ESCAPE_DIRECTIONS`] at full speed where it keeps clearly more clearance
+    /// than `keep` (that of `dir`), else `evade`.
+    fn best_escape(
+        &self,
+        p: DVec2,
+        dir: DVec2,
+        keep: f64,
+        evade: DVec2,
+        max_speed_mps: f64,
+    ) -> DVec2 {
+        let score = |d: DVec2| self.escape_score(p, d, max_speed_mps);
         let (best_dir, best) = (0..ESCAPE_DIRECTIONS)
             .map(|k| DVec2::from_angle(k as f64 * std::f64::consts::TAU / ESCAPE_DIRECTIONS as f64))
             .map(|d| (d, score(d)))
@@ -117,6 +148,44 @@ mod tests {
         // Following it keeps more clearance than stepping into the wall.
         let ahead = |v: DVec2| w.predicted_clearance(p + v.normalize() * 0.1, 2.0);
         assert!(ahead(out) > ahead(evade) + 0.02);
+    }
+
+    #[test]
+    fn a_robot_squeezed_between_two_movers_leaves_the_gap_at_full_speed() {
+        // Two discs close on the robot from left and right: their pushes cancel.
+        let p = DVec2::new(1.2, 2.0);
+        let mut w = world_with_mover(
+            DVec2::new(p.x + 0.065 + 0.2 + 0.05, 2.0),
+            DVec2::new(-0.0175, 0.0),
+        );
+        let mut left = w.scenario.obstacles[0].clone();
+        left.outline = ShapeSpec::Circle(CircleSpec {
+            center: P2(DVec2::new(p.x - 0.065 - 0.2 - 0.05, 2.0)),
+            radius: 0.2,
+        });
+        left.motion = Some(MotionSpec {
+            velocity: Some(P2(DVec2::new(0.0175, 0.0))),
+            ..MotionSpec::default()
+        });
+        w.scenario.obstacles.push(left);
+        let w = World::new(w.scenario);
+        let evade = w.evasion_velocity(p);
+        assert!(evade.length() < 1e-9, "the pushes cancel: {evade}");
+        // The plain evasion would leave it standing while the gap closes at 35 mm/s.
+        assert!(w.unpinned_evasion(p, evade, 0.05).length() < 1e-9);
+        let out = w.squeeze_escape(p, evade, 0.05);
+        assert!((out.length() - 0.05).abs() < 1e-12, "at full speed: {out}");
+        assert!(out.y.abs() > 0.9 * out.length(), "along the gap: {out}");
+        // The simulation's evasions find the squeeze (the robots start elsewhere, so place
+        // one robot there).
+        let mut sc = w.scenario.clone();
+        sc.robots.truncate(1);
+        sc.robots[0].position = p;
+        let v = World::new(sc).evasion_velocities()[0];
+        assert!(
+            (v.length() - 0.05).abs() < 1e-12 && v.y.abs() > 0.9 * v.length(),
+            "{v}"
+        );
     }
 
     #[test]

@@ -18,6 +18,9 @@ pub const GUARD_RANGE_M: f64 = 0.10;
 /// Range within which a robot steps aside from an approaching moving surface (m): in full
 /// inside [`GUARD_RANGE_M`], fading to nothing here.
 pub const EVASION_RANGE_M: f64 = 0.2;
+/// A robot whose evasive pushes sum to less than this fraction of their summed speeds is
+/// squeezed between surfaces closing from opposite sides.
+pub const SQUEEZED_BELOW: f64 = 0.5;
 /// Spacing of the surface points the infrared ring reports (m).
 pub const PROXIMITY_STEP_M: f64 = 0.01;
 
@@ -213,8 +216,15 @@ impl World {
     /// outward normal, from none at the evasion range through the full speed at
     /// [`GUARD_RANGE_M`] to twice it at contact (zero in a still world).
     pub fn evasion_velocity(&self, p: DVec2) -> DVec2 {
+        self.evasion_pushes(p).0
+    }
+
+    /// [`World::evasion_velocity`] and the summed speed of the pushes it adds up: pushes from
+    /// opposite sides (two movers closing a gap on the robot) cancel in the sum but not here.
+    fn evasion_pushes(&self, p: DVec2) -> (DVec2, f64) {
         let r = self.scenario.robot_radius;
         let mut out = DVec2::ZERO;
+        let mut pushes_mps = 0.0;
         for (o, motion) in self.scenario.obstacles.iter().zip(&self.motions) {
             let Some((_, state)) = motion else {
                 continue;
@@ -235,9 +245,10 @@ impl World {
                 let weight = ((EVASION_RANGE_M - clearance) / (EVASION_RANGE_M - GUARD_RANGE_M))
                     .clamp(0.0, EVASION_RANGE_M / (EVASION_RANGE_M - GUARD_RANGE_M));
                 out += away * approach * weight;
+                pushes_mps += approach * weight;
             }
         }
-        out
+        (out, pushes_mps)
     }
 
     /// Every robot's evasive velocity (m/s): its own ([`World::evasion_velocity`]), passed on
@@ -246,11 +257,17 @@ impl World {
     /// against the next. A robot pinned against another surface escapes along it instead
     /// ([`World::unpinned_evasion`]). Zero in a still world.
     pub fn evasion_velocities(&self) -> Vec<DVec2> {
-        let mut out: Vec<DVec2> = self
+        let pushes: Vec<(DVec2, f64)> = self
             .robots
             .iter()
-            .map(|r| self.evasion_velocity(r.position))
+            .map(|r| self.evasion_pushes(r.position))
             .collect();
+        // Squeezed: pushes from opposite sides all but cancel.
+        let squeezed: Vec<bool> = pushes
+            .iter()
+            .map(|(v, speed)| *speed > 0.0 && v.length() < SQUEEZED_BELOW * speed)
+            .collect();
+        let mut out: Vec<DVec2> = pushes.iter().map(|p| p.0).collect();
         let two_radii = 2.0 * self.scenario.robot_radius;
         // A push crosses at most a few robots of a formation.
         for _ in 0..3 {
@@ -276,7 +293,14 @@ impl World {
         self.robots
             .iter()
             .zip(out)
-            .map(|(r, e)| self.unpinned_evasion(r.position, e, max_speed))
+            .zip(squeezed)
+            .map(|((r, e), squeezed)| {
+                if squeezed {
+                    self.squeeze_escape(r.position, e, max_speed)
+                } else {
+                    self.unpinned_evasion(r.position, e, max_speed)
+                }
+            })
             .collect()
     }
 
