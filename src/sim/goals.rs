@@ -130,11 +130,6 @@ impl FollowerGoals {
         traded
     }
 
-    /// Follower `i`'s formation slot for the world's leader now, before any squeeze (m).
-    pub fn slot(&self, world: &World, i: usize) -> DVec2 {
-        self.slots.slot(&world.robots[0], i)
-    }
-
     /// Each robot's goal (`None` for the leader and before the first update).
     pub fn goals(&self) -> &[Option<Goal>] {
         &self.goals

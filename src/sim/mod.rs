@@ -245,12 +245,6 @@ impl Simulation {
         self.goals.goals()
     }
 
-    /// Follower `i`'s formation slot now, before any squeeze around a body or the arena's
-    /// wall (m): where its goal is when the slot is free.
-    pub fn slot(&self, i: usize) -> DVec2 {
-        self.goals.slot(&self.world, i)
-    }
-
     /// When the leader reached the goal radius, if it has (s).
     pub fn leader_arrived_s(&self) -> Option<f64> {
         self.leader_arrived_s
