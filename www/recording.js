@@ -38,12 +38,15 @@ function clipName(sceneName) {
 /**
  * Wire the Record button; `sceneName()` names the clip. Adds `start_recording`,
  * `stop_recording` (a promise of the clip's size in bytes), `is_recording`,
- * `last_recording_bytes` and `last_recording_name` to `window.panelnav`.
+ * `recording_bytes` (what the running recorder has delivered so far: the recorder hands over
+ * its data every second), `last_recording_bytes` and `last_recording_name` to `window.panelnav`.
  */
 export function installRecording($, sceneName) {
   const canvas = $("view"), button = $("record"), link = $("record-link"), note = $("record-note");
   let recorder = null, stopTimer = 0, finished = null;
   let last = { bytes: 0, name: "", url: "" };
+  // Bytes the running recorder has delivered so far (0 when none is running).
+  let deliveredBytes = 0;
 
   const showButton = (recording) => {
     button.textContent = recording ? "Stop recording" : "Record clip";
@@ -65,7 +68,10 @@ export function installRecording($, sceneName) {
       return false;
     }
     const chunks = [], name = clipName(sceneName());
-    recorder.addEventListener("dataavailable", (e) => { if (e.data.size) chunks.push(e.data); });
+    deliveredBytes = 0;
+    recorder.addEventListener("dataavailable", (e) => {
+      if (e.data.size) { chunks.push(e.data); deliveredBytes += e.data.size; }
+    });
     finished = new Promise((resolve) => {
       recorder.addEventListener("stop", () => {
         stream.getTracks().forEach((t) => t.stop());
@@ -74,6 +80,7 @@ export function installRecording($, sceneName) {
         const blob = new Blob(chunks, { type: support.mimeType });
         last = { bytes: blob.size, name, url: blob.size ? URL.createObjectURL(blob) : "" };
         recorder = null;
+        deliveredBytes = 0;
         showButton(false);
         if (last.url) {
           link.href = last.url;
@@ -111,6 +118,7 @@ export function installRecording($, sceneName) {
     start_recording: start,
     stop_recording: stop,
     is_recording: () => recorder !== null,
+    recording_bytes: () => deliveredBytes,
     last_recording_bytes: () => last.bytes,
     last_recording_name: () => last.name,
   });

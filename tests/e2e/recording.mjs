@@ -1,4 +1,6 @@
-// Recording a clip: the Record button records the canvas for about 1.5 s and offers a WebM
+// Recording a clip: the Record button records the canvas until the recorder has delivered data
+// (it hands it over every second; a loaded machine may take several seconds before its first
+// frame reaches the encoder, so the check waits for data, not for a fixed time) and offers a WebM
 // download named after the scene; where the browser lacks what that needs, the page says so
 // (checked for each missing piece through the support test the button uses).
 
@@ -29,10 +31,14 @@ export async function checkRecording(page, ctx) {
   await page.evaluate(() => window.panelnav.set_paused(false));
   await page.click("#record");
   check(await page.evaluate(() => window.panelnav.is_recording()), `Record starts recording (${reasons.here.mimeType})`);
-  await page.waitForTimeout(1500);
+  const t0 = Date.now();
+  const delivered = await page.waitForFunction(() => window.panelnav.recording_bytes() > 0, null, { timeout: 60_000 })
+    .then(() => true, () => false);
+  const recordedMs = Date.now() - t0;
+  check(delivered, `the recorder delivers data while recording (after ${recordedMs} ms)`);
   await page.click("#record");
   await page.waitForFunction(() => !window.panelnav.is_recording() && !document.getElementById("record-link").hidden,
-    null, { timeout: 10_000 }).catch(() => {});
+    null, { timeout: 30_000 }).catch(() => {});
   const clip = await page.evaluate(async () => {
     const a = document.getElementById("record-link");
     const head = a.href ? new Uint8Array(await (await fetch(a.href)).arrayBuffer()).subarray(0, 4) : [];
@@ -41,7 +47,7 @@ export async function checkRecording(page, ctx) {
       magic: Array.from(head).map((b) => b.toString(16).padStart(2, "0")).join(""),
     };
   });
-  console.log(`info [${ctx.mode}] recorded ${clip.bytes} bytes in about 1.5 s as ${clip.name}`);
+  console.log(`info [${ctx.mode}] recorded ${clip.bytes} bytes in ${(recordedMs / 1000).toFixed(1)} s as ${clip.name}`);
   check(clip.bytes > 0 && !clip.hidden && clip.href.startsWith("blob:"), `Stop offers a non-empty clip (${clip.bytes} bytes)`);
   check(clip.name === "panelnav-paper-fig4.webm", `the clip is named after the scene (${clip.name})`);
   // Every WebM file opens with the EBML magic number.
