@@ -134,7 +134,8 @@ fn random_drags_match_fresh_factorisations_for_every_method() {
             let cond = conditions(&bodies, &mut rng);
             let (flow, replanned) = planner.plan(method, &bodies, &cond).unwrap();
             assert!(replanned);
-            if planner.last.path == SolvePath::Incremental {
+            // A body moved twice in a row starts a drag: the Schur path is incremental too.
+            if matches!(planner.last.path, SolvePath::Incremental | SolvePath::Schur) {
                 incremental += 1;
                 assert!(
                     planner.last.relative_residual <= 1e-10,
@@ -191,13 +192,13 @@ fn a_rigid_move_reuses_every_block_and_a_grown_body_refactors_only_its_own() {
     assert_eq!(planner.last.path, SolvePath::Incremental);
     assert_eq!(planner.last.blocks_factorised, bodies.len());
     // A rigid move and turn: every block is re-used; only the moved body's rows and columns
-    // are refilled.
+    // are refilled. (The second move of the same body starts a drag: the Schur path.)
     translate(&mut bodies[2], DVec2::new(0.0, 0.02));
     rotate(&mut bodies[2], 0.2);
     planner
         .plan(method, &bodies, &conditions(&bodies, &mut rng))
         .unwrap();
-    assert_eq!(planner.last.path, SolvePath::Incremental);
+    assert_eq!(planner.last.path, SolvePath::Schur);
     assert_eq!(planner.last.blocks_factorised, 0);
     let size = bodies.iter().map(|b| b.contour.len() + 1).sum::<usize>();
     let moved = bodies[2].contour.len() + 1;
@@ -259,4 +260,106 @@ fn an_overlapping_drag_that_cannot_converge_falls_back_or_refuses_cleanly() {
             "{e}"
         ),
     }
+}
+
+#[test]
+fn drags_on_the_schur_path_match_fresh_factorisations_for_every_method() {
+    for method in Method::ALL {
+        let mut rng = Rng::new(33);
+        let mut bodies = scene();
+        let mut planner = Planner::new();
+        planner
+            .plan(method, &bodies, &conditions(&bodies, &mut rng))
+            .unwrap();
+        // The drag of body 1 starts: its static block is factorised before the first move.
+        assert!(planner.prepare_motion(&[1]), "{}", method.name());
+        let mut on_schur = 0;
+        let mut worst: f64 = 0.0;
+        for step in 0..16 {
+            match step {
+                // Close to body 0 (2 cm gap), then away again: near bodies couple exactly.
+                6 => {
+                    let gap = bodies[1].interior - bodies[0].interior;
+                    let to = bodies[0].interior + gap.normalize() * (0.3 + 0.25 + 0.02);
+                    let delta = to - bodies[1].interior;
+                    translate(&mut bodies[1], delta);
+                }
+                9 => rotate(&mut bodies[1], 0.4),
+                // A long pull: the frame is re-centred.
+                11 => translate(&mut bodies[1], DVec2::new(0.3, 0.2)),
+                _ => translate(
+                    &mut bodies[1],
+                    DVec2::new(rng.range(-0.03, 0.03), rng.range(-0.03, 0.03)),
+                ),
+            }
+            let cond = conditions(&bodies, &mut rng);
+            let (flow, replanned) = planner.plan(method, &bodies, &cond).unwrap();
+            assert!(replanned);
+            if planner.last.path == SolvePath::Schur {
+                on_schur += 1;
+                assert!(
+                    planner.last.relative_residual <= 1e-11,
+                    "{:?}",
+                    planner.last
+                );
+            }
+            let fresh = PanelSystem::new(method, bodies.clone())
+                .unwrap()
+                .solve(&cond)
+                .unwrap();
+            let d = difference(&flow, &fresh);
+            worst = worst.max(d);
+            assert!(
+                d <= TOLERANCE,
+                "{}: step {step}: {d:e} from a fresh factorisation ({:?})",
+                method.name(),
+                planner.last
+            );
+            // Another right-hand side on the dragged geometry goes through the drag too.
+            let other = conditions(&bodies, &mut rng);
+            let again = planner.solve_rhs(&bodies, &other).unwrap();
+            let fresh_other = PanelSystem::new(method, bodies.clone())
+                .unwrap()
+                .solve(&other)
+                .unwrap();
+            assert!(difference(&again, &fresh_other) <= TOLERANCE);
+        }
+        println!(
+            "{}: {on_schur} of 16 drag steps on the Schur path, worst difference {worst:.1e}",
+            method.name()
+        );
+        assert_eq!(on_schur, 16, "{}: {:?}", method.name(), planner.last);
+        assert_eq!(planner.static_factorizations, 1);
+    }
+}
+
+#[test]
+fn a_second_move_of_the_same_body_starts_a_drag_without_an_announcement() {
+    let mut rng = Rng::new(4);
+    let mut bodies = scene();
+    let mut planner = Planner::new();
+    let method = Method::LinearVortex;
+    planner
+        .plan(method, &bodies, &conditions(&bodies, &mut rng))
+        .unwrap();
+    translate(&mut bodies[3], DVec2::new(0.02, 0.0));
+    planner
+        .plan(method, &bodies, &conditions(&bodies, &mut rng))
+        .unwrap();
+    assert_eq!(planner.last.path, SolvePath::Incremental);
+    translate(&mut bodies[3], DVec2::new(0.02, 0.01));
+    let cond = conditions(&bodies, &mut rng);
+    let (flow, _) = planner.plan(method, &bodies, &cond).unwrap();
+    assert_eq!(planner.last.path, SolvePath::Schur);
+    let fresh = PanelSystem::new(method, bodies.clone())
+        .unwrap()
+        .solve(&cond)
+        .unwrap();
+    assert!(difference(&flow, &fresh) <= TOLERANCE);
+    // Another body moves: the drag does not cover it; GMRES solves it.
+    translate(&mut bodies[0], DVec2::new(0.0, 0.02));
+    planner
+        .plan(method, &bodies, &conditions(&bodies, &mut rng))
+        .unwrap();
+    assert_eq!(planner.last.path, SolvePath::Incremental);
 }

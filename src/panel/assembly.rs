@@ -16,7 +16,7 @@
 
 use super::body::Body;
 use super::elements;
-use super::row_kernel::{BodyGeometry, segment};
+use super::row_kernel::{self, BodyGeometry, segment};
 use super::solver::Method;
 use glam::DVec2;
 
@@ -186,30 +186,126 @@ impl Layout {
                 }
             }
             RowKind::Panel {
-                body: own_body,
+                body,
+                local,
+                control,
+                normal,
+            } => self.fill_panel_row(
+                Some((body, local)),
+                control,
+                normal,
+                row,
+                vortex,
+                only,
+                scratch,
+            ),
+        }
+    }
+
+    /// Fill `row` (length [`Layout::size`]) with the normal velocity along `normal` at the
+    /// field point `p` (on no panel) per unit strength of every unknown, and `vortex` as in
+    /// [`Layout::fill_row`]; with `only` just the columns of the marked bodies. With the unit
+    /// normals `(1, 0)` and `(0, 1)` this is the velocity each unknown induces at `p`.
+    pub fn fill_point(
+        &self,
+        p: DVec2,
+        normal: DVec2,
+        row: &mut [f64],
+        vortex: &mut [f64],
+        only: Option<&[bool]>,
+        scratch: &mut Scratch,
+    ) {
+        scratch.reserve(self.max_vertices);
+        self.fill_panel_row(None, p, normal, row, vortex, only, scratch);
+    }
+
+    /// The panel-row part of [`Layout::fill_row`]: `own` is the row's `(body, local panel)`.
+    #[allow(clippy::too_many_arguments)]
+    fn fill_panel_row(
+        &self,
+        own: Option<(usize, usize)>,
+        control: DVec2,
+        normal: DVec2,
+        row: &mut [f64],
+        vortex: &mut [f64],
+        only: Option<&[bool]>,
+        scratch: &mut Scratch,
+    ) {
+        for (b, g) in self.geometry.iter().enumerate() {
+            if only.is_some_and(|mask| !mask[b]) {
+                continue;
+            }
+            let own_panel = own.and_then(|(ob, local)| (ob == b).then_some(local));
+            let offset = self.offsets[b];
+            let m = self.counts[b];
+            let out = &mut row[offset..offset + m];
+            let vortex_entry = segment(self.method, g, control, normal, own_panel, out, scratch);
+            if self.method == Method::SourceVortex {
+                vortex[b] = vortex_entry;
+            }
+            if self.method.has_body_unknowns() {
+                row[self.panels + b] = elements::point_source(control, g.interior, 1.0)
+                    .0
+                    .dot(normal);
+            }
+        }
+    }
+
+    /// The body and local index of unknown `j` (`local == counts[body]` for a body's extra
+    /// unknown).
+    pub fn column_owner(&self, j: usize) -> (usize, usize) {
+        if j >= self.panels {
+            let b = j - self.panels;
+            return (b, self.counts[b]);
+        }
+        let b = self.offsets.partition_point(|&o| o <= j) - 1;
+        (b, j - self.offsets[b])
+    }
+
+    /// Entry `(i, j)` of the matrix: the value [`Layout::fill_row`] writes there, computed alone
+    /// (for compressed solvers that sample single columns).
+    pub fn entry(&self, i: usize, j: usize) -> f64 {
+        let (b, k) = self.column_owner(j);
+        let extra = k == self.counts[b];
+        match self.rows[i] {
+            RowKind::Circulation { body } => {
+                if body != b || extra {
+                    0.0
+                } else {
+                    let g = &self.geometry[b];
+                    let m = self.counts[b];
+                    match self.method {
+                        Method::LinearVortex => 0.5 * (g.len[(k + m - 1) % m] + g.len[k]),
+                        _ => 1.0,
+                    }
+                }
+            }
+            RowKind::Panel {
+                body,
                 local,
                 control,
                 normal,
             } => {
-                for (b, g) in self.geometry.iter().enumerate() {
-                    if only.is_some_and(|mask| !mask[b]) {
-                        continue;
-                    }
-                    let own = (b == own_body).then_some(local);
-                    let offset = self.offsets[b];
-                    let m = self.counts[b];
-                    let out = &mut row[offset..offset + m];
-                    let vortex_entry = segment(self.method, g, control, normal, own, out, scratch);
-                    if self.method == Method::SourceVortex {
-                        vortex[b] = vortex_entry;
-                    }
-                    if self.method.has_body_unknowns() {
-                        row[self.panels + b] = elements::point_source(control, g.interior, 1.0)
-                            .0
-                            .dot(normal);
-                    }
+                let g = &self.geometry[b];
+                if extra {
+                    elements::point_source(control, g.interior, 1.0)
+                        .0
+                        .dot(normal)
+                } else {
+                    let own = (body == b).then_some(local);
+                    row_kernel::entry(self.method, g, control, normal, own, k)
                 }
             }
+        }
+    }
+
+    /// Control point and outward normal of row `i` (`None` for a circulation row).
+    pub fn row_control(&self, i: usize) -> Option<(DVec2, DVec2)> {
+        match self.rows[i] {
+            RowKind::Panel {
+                control, normal, ..
+            } => Some((control, normal)),
+            RowKind::Circulation { .. } => None,
         }
     }
 }
@@ -294,4 +390,48 @@ pub fn assemble_rows(layout: &Layout) -> (Vec<f64>, Vec<f64>) {
     };
     fill_rows(layout, &mut matrix, &mut vortex, None, None);
     (matrix, vortex)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry;
+
+    #[test]
+    fn single_entries_are_the_filled_rows_bit_for_bit() {
+        let bodies = vec![
+            Body {
+                name: "a".into(),
+                sources: Vec::new(),
+                interior: DVec2::new(0.1, 0.0),
+                contour: geometry::circle_polygon(DVec2::new(0.1, 0.0), 0.3, 23, 0.1),
+            },
+            Body {
+                name: "b".into(),
+                sources: Vec::new(),
+                interior: DVec2::new(1.0, 0.5),
+                contour: vec![
+                    DVec2::new(0.8, 0.3),
+                    DVec2::new(1.2, 0.35),
+                    DVec2::new(1.15, 0.7),
+                    DVec2::new(0.85, 0.65),
+                ],
+            },
+        ];
+        for method in Method::ALL {
+            let layout = Layout::new(method, &bodies);
+            let n = layout.size();
+            let (matrix, _) = assemble_rows(&layout);
+            for i in 0..n {
+                for j in 0..n {
+                    assert_eq!(
+                        layout.entry(i, j).to_bits(),
+                        matrix[i * n + j].to_bits(),
+                        "{}: ({i}, {j})",
+                        method.name()
+                    );
+                }
+            }
+        }
+    }
 }

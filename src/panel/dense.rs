@@ -87,26 +87,41 @@ impl DenseLu {
 
     /// Overwrite `b` with `A^-1 b`.
     pub fn solve(&self, b: &mut [f64]) {
-        self.solve_impl(b, true);
+        self.solve_impl(b, 1, true);
     }
 
     /// Overwrite `b` with `A^-T b`.
     pub fn solve_transpose(&self, b: &mut [f64]) {
-        self.solve_impl(b, false);
+        self.solve_impl(b, 1, false);
     }
 
-    fn solve_impl(&self, b: &mut [f64], of_a: bool) {
+    /// Overwrite the `columns` right-hand sides in `b` (column-major, `n x columns`) with
+    /// `A^-1 b`; many columns run on two threads natively.
+    pub fn solve_columns(&self, b: &mut [f64], columns: usize) {
+        assert_eq!(
+            b.len(),
+            self.n * columns,
+            "right-hand sides of the wrong size"
+        );
+        self.solve_impl(b, columns, true);
+    }
+
+    fn solve_impl(&self, b: &mut [f64], columns: usize, of_a: bool) {
         let n = self.n;
-        if n == 0 {
+        if n == 0 || columns == 0 {
             return;
         }
         let (lu, perm) = self.parts();
-        let rhs = MatMut::from_column_major_slice_mut(b, n, 1);
-        let par = Par::Seq;
+        let rhs = MatMut::from_column_major_slice_mut(b, n, columns);
+        let par = if columns >= 16 {
+            parallelism(n)
+        } else {
+            Par::Seq
+        };
         if of_a {
             // A = (A^T)^T: a transposed solve of the stored factorisation.
             let mut buffer = MemBuffer::new(solve::solve_transpose_in_place_scratch::<usize, f64>(
-                n, 1, par,
+                n, columns, par,
             ));
             solve::solve_transpose_in_place_with_conj(
                 lu,
@@ -118,7 +133,8 @@ impl DenseLu {
                 MemStack::new(&mut buffer),
             );
         } else {
-            let mut buffer = MemBuffer::new(solve::solve_in_place_scratch::<usize, f64>(n, 1, par));
+            let mut buffer =
+                MemBuffer::new(solve::solve_in_place_scratch::<usize, f64>(n, columns, par));
             solve::solve_in_place_with_conj(
                 lu,
                 lu,

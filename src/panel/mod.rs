@@ -6,7 +6,8 @@
 //! [`Flow`] that evaluates velocity and stream function anywhere. [`Planner`] does the same for
 //! a changing geometry, re-using the blocks of the bodies that did not change
 //! ([`planner`]: matrix rows refilled by [`assembly`] through the kernels of [`row_kernel`],
-//! GMRES in [`gmres`] on the products of [`matvec`], LU in [`dense`]).
+//! GMRES in [`gmres`] on the products of [`matvec`], LU in [`dense`]); a drag re-plans on the
+//! Schur complement of the moving bodies ([`schur`], couplings compressed by [`expansion`]).
 
 pub mod accuracy;
 pub mod assembly;
@@ -14,6 +15,7 @@ pub mod body;
 pub mod circulation;
 pub mod dense;
 pub mod elements;
+pub mod expansion;
 pub mod fastmath;
 pub mod flow;
 pub mod gmres;
@@ -22,6 +24,7 @@ pub mod motion;
 pub mod parts;
 pub mod planner;
 pub mod row_kernel;
+pub mod schur;
 pub mod solver;
 pub mod stagnation;
 pub mod streamline;

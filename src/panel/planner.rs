@@ -21,6 +21,7 @@ use super::flow::Flow;
 use super::gmres::{self, GmresReport};
 use super::matvec::product;
 use super::motion::rigid_match;
+use super::schur::SchurDrag;
 use super::solver::{self, FlowConditions, Method};
 use crate::error::{Error, Result};
 use glam::DVec2;
@@ -52,6 +53,9 @@ pub enum SolvePath {
     Factorised,
     /// GMRES on the updated matrix with the body-block preconditioner.
     Incremental,
+    /// The Schur complement of the moving bodies on the static block's factorisation
+    /// ([`schur`](super::schur)).
+    Schur,
 }
 
 impl SolvePath {
@@ -62,6 +66,7 @@ impl SolvePath {
             SolvePath::Reused => "reused",
             SolvePath::Factorised => "factorised",
             SolvePath::Incremental => "incremental",
+            SolvePath::Schur => "schur",
         }
     }
 }
@@ -79,6 +84,8 @@ pub struct PlanStats {
     pub entries_filled: usize,
     /// Body blocks factorised anew (the others were re-used).
     pub blocks_factorised: usize,
+    /// Why a faster path was not taken or gave up (`None`: it was taken, or none applied).
+    pub fallback: Option<&'static str>,
 }
 
 /// One body's self-influence block and its factorisation, with the shape it was built for.
@@ -105,6 +112,10 @@ struct State {
     solution: Vec<f64>,
     /// Iterative products spent on this geometry.
     products_on_geometry: usize,
+    /// The drag in progress, when the geometry was last solved by it (or prepared for one).
+    schur: Option<SchurDrag>,
+    /// The bodies the last re-plan moved (a second re-plan moving the same ones starts a drag).
+    last_moved: Vec<usize>,
 }
 
 /// Plans flows for a changing geometry, re-using factorisations where they still hold.
@@ -117,8 +128,14 @@ pub struct Planner {
     pub solves: usize,
     /// Geometry changes solved incrementally.
     pub incremental: usize,
+    /// Geometry changes solved on the Schur path of a drag.
+    pub schur: usize,
+    /// Static blocks factorised for drags.
+    pub static_factorizations: usize,
     /// What the last plan did.
     pub last: PlanStats,
+    /// Bodies announced to move next ([`Planner::prepare_motion`]).
+    motion_hint: Vec<usize>,
 }
 
 impl std::fmt::Debug for Planner {
@@ -127,6 +144,7 @@ impl std::fmt::Debug for Planner {
             .field("factorizations", &self.factorizations)
             .field("solves", &self.solves)
             .field("incremental", &self.incremental)
+            .field("schur", &self.schur)
             .field("last", &self.last)
             .finish()
     }
@@ -145,7 +163,15 @@ impl State {
             blocks: Vec::new(),
             solution: Vec::new(),
             products_on_geometry: 0,
+            schur: None,
+            last_moved: Vec::new(),
         }
+    }
+
+    /// The Schur drag's solve of `rhs` on the current geometry, when it has one.
+    fn schur_solve(&self, rhs: &[f64]) -> Option<Vec<f64>> {
+        let drag = self.schur.as_ref().filter(|d| d.current(&self.bodies))?;
+        drag.solve(rhs).ok().map(|(x, _)| x)
     }
 
     /// Block-Jacobi preconditioner: each body's unknowns through its own block's LU.
@@ -225,6 +251,62 @@ impl Planner {
         Self::default()
     }
 
+    /// Announce that the bodies `moving` (indices into the current plan's bodies) are about
+    /// to move, as when a drag starts: the static bodies' block is factorised now, so that
+    /// each step of the move costs only the moving bodies' couplings and their small Schur
+    /// complement ([`schur`](super::schur)). Returns whether a drag was prepared; it is not for
+    /// systems below [`INCREMENTAL_MIN_SIZE`] or above [`INCREMENTAL_MAX_SIZE`] unknowns, nor
+    /// when the moving bodies hold more than a third of the unknowns (the next re-plan that
+    /// moves just them starts one where it can).
+    pub fn prepare_motion(&mut self, moving: &[usize]) -> bool {
+        let mut moving = moving.to_vec();
+        moving.sort_unstable();
+        moving.dedup();
+        self.motion_hint.clone_from(&moving);
+        let Some(state) = self.state.as_mut() else {
+            return false;
+        };
+        if moving.iter().any(|&b| b >= state.bodies.len()) || state.matrix.is_empty() {
+            return false;
+        }
+        if state
+            .schur
+            .as_ref()
+            .is_some_and(|d| d.moving() == moving.as_slice() && d.covers(&state.bodies))
+        {
+            return true;
+        }
+        let unknowns: usize = moving
+            .iter()
+            .map(|&b| state.layout.body_indices(b).len())
+            .sum();
+        if moving.is_empty() || unknowns * 3 > state.layout.size() {
+            return false;
+        }
+        state.schur = Some(SchurDrag::dense(
+            &state.layout,
+            &state.bodies,
+            &moving,
+            &state.matrix,
+        ));
+        self.static_factorizations += 1;
+        true
+    }
+
+    /// The announced motion is over ([`Planner::prepare_motion`]); a drag's factorisation is
+    /// kept while it still solves the current geometry.
+    pub fn end_motion(&mut self) {
+        self.motion_hint.clear();
+    }
+
+    /// Whether a re-plan that moved `moved` should start a drag: announced, or the same bodies
+    /// as the last re-plan, and at most a third of the unknowns.
+    fn starts_drag(&self, moved: &[usize], last_moved: &[usize], layout: &Layout) -> bool {
+        let unknowns: usize = moved.iter().map(|&b| layout.body_indices(b).len()).sum();
+        unknowns * 3 <= layout.size()
+            && (moved.iter().all(|b| self.motion_hint.contains(b)) || moved == last_moved)
+    }
+
     /// The bodies of the current plan.
     pub fn bodies(&self) -> Option<&[Body]> {
         self.state.as_ref().map(|s| s.bodies.as_slice())
@@ -272,23 +354,22 @@ impl Planner {
                 Error::InvalidArgument("no panel system for the current bodies".into())
             })?;
         let rhs = solver::right_hand_side(&state.layout, &state.bodies, &state.vortex, conditions)?;
-        let x = match &state.direct {
-            Some(lu) => {
-                let mut x = rhs;
-                lu.solve(&mut x);
-                x
+        let x = if let Some(lu) = &state.direct {
+            let mut x = rhs;
+            lu.solve(&mut x);
+            x
+        } else if let Some(x) = state.schur_solve(&rhs) {
+            x
+        } else {
+            let (x, report) = state.iterate(&rhs, &state.solution);
+            if !report.converged {
+                return Err(Error::NotConverged {
+                    unknowns: rhs.len(),
+                    residual: report.relative_residual,
+                    products: report.iterations,
+                });
             }
-            None => {
-                let (x, report) = state.iterate(&rhs, &state.solution);
-                if !report.converged {
-                    return Err(Error::NotConverged {
-                        unknowns: rhs.len(),
-                        residual: report.relative_residual,
-                        products: report.iterations,
-                    });
-                }
-                x
-            }
+            x
         };
         solver::flow_from_strengths(state.method, &state.bodies, &x, conditions)
     }
@@ -306,6 +387,9 @@ impl Planner {
         };
         if let Some(lu) = &state.direct {
             lu.solve(&mut rhs);
+        } else if let Some(x) = state.schur_solve(&rhs) {
+            rhs = x;
+            stats.path = SolvePath::Schur;
         } else {
             let (x, report) = state.iterate(&rhs, &state.solution);
             state.products_on_geometry += report.iterations;
@@ -372,8 +456,10 @@ impl Planner {
         let size = layout.size();
         let same_layout = old.layout.counts() == layout.counts() && !old.matrix.is_empty();
         let mut entries_filled = size * size;
+        let mut moved = Vec::new();
         let (matrix, vortex, start) = if same_layout {
             let changed: Vec<bool> = old.bodies.iter().zip(bodies).map(|(a, b)| a != b).collect();
+            moved = (0..changed.len()).filter(|&b| changed[b]).collect();
             let own_rows: Vec<bool> = (0..size).map(|i| changed[layout.row_body(i)]).collect();
             let other_rows: Vec<bool> = own_rows.iter().map(|r| !r).collect();
             let (mut matrix, mut vortex) = (
@@ -414,10 +500,62 @@ impl Planner {
             (matrix, vortex, start)
         };
         let mut state = State::new(layout, bodies, matrix, vortex);
-        let blocks_factorised = state.refresh_blocks(std::mem::take(&mut old.blocks));
+        let old_blocks = std::mem::take(&mut old.blocks);
+        let drag = old.schur.take();
+        let last_moved = std::mem::take(&mut old.last_moved);
         drop(old);
         let mut rhs =
             solver::right_hand_side(&state.layout, &state.bodies, &state.vortex, conditions)?;
+        let mut fallback = None;
+        if !moved.is_empty() {
+            // The drag in progress if it covers this move, else a new one for bodies announced
+            // to move or moved twice in a row.
+            let mut drag =
+                drag.filter(|d| d.covers(bodies) && moved.iter().all(|b| d.moving().contains(b)));
+            if drag.is_none() && self.starts_drag(&moved, &last_moved, &state.layout) {
+                drag = Some(SchurDrag::dense(
+                    &state.layout,
+                    bodies,
+                    &moved,
+                    &state.matrix,
+                ));
+                self.static_factorizations += 1;
+            }
+            if let Some(mut d) = drag {
+                let solved = d
+                    .step(&state.layout, bodies, &state.matrix)
+                    .and_then(|()| d.solve(&rhs));
+                match solved {
+                    Ok((x, report)) => {
+                        // The body blocks stay for a later GMRES (refreshed there).
+                        state.blocks = old_blocks;
+                        state.schur = Some(d);
+                        state.last_moved = moved;
+                        state.solution.clone_from(&x);
+                        self.schur += 1;
+                        self.last = PlanStats {
+                            path: SolvePath::Schur,
+                            products: report.sweeps,
+                            relative_residual: report.relative_residual,
+                            entries_filled,
+                            blocks_factorised: 0,
+                            fallback: None,
+                        };
+                        let flow = solver::flow_from_strengths(
+                            state.method,
+                            &state.bodies,
+                            &x,
+                            conditions,
+                        );
+                        self.state = Some(state);
+                        return flow;
+                    }
+                    Err(refusal) => fallback = Some(refusal.name()),
+                }
+            }
+        }
+        state.last_moved = moved;
+        let blocks_factorised = state.refresh_blocks(old_blocks);
         let (x, report) = state.iterate(&rhs, &start);
         let mut stats = PlanStats {
             path: SolvePath::Incremental,
@@ -425,6 +563,7 @@ impl Planner {
             relative_residual: report.relative_residual,
             entries_filled,
             blocks_factorised,
+            fallback,
         };
         if report.converged {
             rhs = x;

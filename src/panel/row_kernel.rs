@@ -241,3 +241,94 @@ fn segment_kernel(
     }
     vortex_sum
 }
+
+/// The `(first, second)` normal-velocity coefficients of panel `p` of `g` at `control` (the
+/// per-panel pass of [`segment`] for one panel, with the same operations, so the same bits).
+#[inline]
+fn panel_pair(
+    method: Method,
+    g: &BodyGeometry,
+    control: DVec2,
+    normal: DVec2,
+    p: usize,
+) -> (f64, f64) {
+    let (cx, cy) = (control.x, control.y);
+    let (nx, ny) = (normal.x, normal.y);
+    let vertex = |k: usize| {
+        let dx = cx - g.vx[k];
+        let dy = cy - g.vy[k];
+        (
+            dx,
+            dy,
+            fastmath::ln((dx * dx + dy * dy).max(elements::CORE_RADIUS2)),
+            fastmath::atan2(-dy, -dx),
+        )
+    };
+    let (wx, wy, ln0, th0) = vertex(p);
+    let (_, _, ln1, th1) = vertex(p + 1);
+    let (tx, ty, len) = (g.tx[p], g.ty[p], g.len[p]);
+    let beta = angle_between(th0, th1);
+    let nt = nx * tx + ny * ty;
+    let np = -nx * ty + ny * tx;
+    if method == Method::SourceVortex {
+        let u_s = (ln0 - ln1) * (1.0 / (4.0 * PI));
+        let v_s = beta * (1.0 / TAU);
+        return (u_s * nt + v_s * np, -v_s * nt + u_s * np);
+    }
+    let xi = wx * tx + wy * ty;
+    let eta = tx * wy - ty * wx;
+    let j0 = 0.5 * (ln0 - ln1);
+    let inv = 1.0 / (TAU * len);
+    let ub = -(xi * beta - eta * j0) * inv;
+    let vb = (xi * j0 - len + eta * beta) * inv;
+    let ua = -beta * (1.0 / TAU) - ub;
+    let va = j0 * (1.0 / TAU) - vb;
+    (ua * nt + va * np, ub * nt + vb * np)
+}
+
+/// One entry of a row segment: the coefficient of panel unknown `k` of body `g` in the normal
+/// velocity at `control`; `own` as in [`segment`]. The same value [`segment`] writes there.
+pub(super) fn entry(
+    method: Method,
+    g: &BodyGeometry,
+    control: DVec2,
+    normal: DVec2,
+    own: Option<usize>,
+    k: usize,
+) -> f64 {
+    let m = g.len.len();
+    match method {
+        Method::LumpedVortex => {
+            let dx = control.x - g.px[k];
+            let dy = control.y - g.py[k];
+            let r2 = dx * dx + dy * dy;
+            let scale = if r2 < elements::CORE_RADIUS2 {
+                0.0
+            } else {
+                1.0 / (TAU * r2)
+            };
+            (-dy * normal.x + dx * normal.y) * scale
+        }
+        Method::SourceVortex => {
+            if own == Some(k) {
+                0.5
+            } else {
+                panel_pair(method, g, control, normal, k).0
+            }
+        }
+        Method::LinearVortex => {
+            let before = (k + m - 1) % m;
+            let first = if own == Some(k) {
+                -1.0 / TAU
+            } else {
+                panel_pair(method, g, control, normal, k).0
+            };
+            let second = if own == Some(before) {
+                1.0 / TAU
+            } else {
+                panel_pair(method, g, control, normal, before).1
+            };
+            first + second
+        }
+    }
+}

@@ -1,0 +1,281 @@
+//! Multipole and local expansions of the unknowns' velocity about a centre, read off the exact
+//! panel kernel on a check circle: the compression of the couplings between a moving body and
+//! the static world in the Schur drag ([`schur`](super::schur)).
+//!
+//! In complex form the velocity `w = u - i v` of singularities inside the disc `|z - c| < r_in`
+//! is, outside it, the multipole series `w(z) = sum_k a_k (r / (z - c))^(k+1)`; that of
+//! singularities outside `|z - c| > r_out` is, inside, the local series
+//! `w(z) = sum_l b_l ((z - c) / r)^l`. On the check circle `|z - c| = r` (between the two radii)
+//! both are Fourier series, so `a_k` and `b_l` are discrete Fourier coefficients of `w` sampled
+//! there by the same row kernels that fill the matrix ([`Layout::fill_point`]): no element needs
+//! its own moment formula, and the expansion of a body does not depend on how it got where it is
+//! (a rigid move or turn only changes the samples).
+//!
+//! Accuracy: the series are cut after `P` terms with `(r_in / r_out)^P` below [`TOLERANCE`], and
+//! the circle carries enough points that aliasing stays below it too. The normal velocity at a
+//! control point with unit normal `n` is `Re(w n)`; every coefficient is stored as its real and
+//! imaginary part, so the maps here are plain real matrices.
+
+use super::assembly::{Layout, Scratch};
+use glam::DVec2;
+use std::f64::consts::TAU;
+
+/// Relative size of the first dropped term of either series.
+pub const TOLERANCE: f64 = 1e-14;
+/// Most complex terms a frame uses (a ratio of radii close to 1 would need more).
+pub const MAX_TERMS: usize = 96;
+
+/// The expansion frame: a centre, the check circle and the number of terms.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Frame {
+    /// Centre of both series (m).
+    pub centre: DVec2,
+    /// Radius of the disc holding the expanded (moving) singularities (m).
+    pub r_in: f64,
+    /// Radius outside which the other singularities and the rows lie (m).
+    pub r_out: f64,
+    /// Check-circle radius (m), the geometric mean of the two.
+    pub r_check: f64,
+    /// Complex terms of each series.
+    pub terms: usize,
+    /// Points on the check circle.
+    pub points: usize,
+}
+
+#[inline]
+fn mul(a: DVec2, b: DVec2) -> DVec2 {
+    DVec2::new(a.x * b.x - a.y * b.y, a.x * b.y + a.y * b.x)
+}
+
+#[inline]
+fn div(a: DVec2, b: DVec2) -> DVec2 {
+    let d = b.length_squared();
+    DVec2::new(a.x * b.x + a.y * b.y, a.y * b.x - a.x * b.y) / d
+}
+
+impl Frame {
+    /// A frame about `centre` for singularities within `r_in` and rows and other singularities
+    /// beyond `r_out`; `None` when the radii are too close for [`MAX_TERMS`] terms.
+    pub fn new(centre: DVec2, r_in: f64, r_out: f64) -> Option<Self> {
+        if !(r_in > 0.0 && r_out > r_in && centre.is_finite()) {
+            return None;
+        }
+        let ratio = r_in / r_out;
+        let terms = (TOLERANCE.ln() / ratio.ln()).ceil() as usize;
+        if terms > MAX_TERMS {
+            return None;
+        }
+        let terms = terms.max(4);
+        Some(Frame {
+            centre,
+            r_in,
+            r_out,
+            r_check: (r_in * r_out).sqrt(),
+            terms,
+            // Aliasing: (r_in / r_check)^points = sqrt(ratio)^points, below the tolerance.
+            points: 2 * terms + 4,
+        })
+    }
+
+    /// Real coefficients per series (twice the complex terms).
+    pub fn width(&self) -> usize {
+        2 * self.terms
+    }
+
+    /// Point `q` of the check circle and its angle.
+    fn check_point(&self, q: usize) -> (DVec2, f64) {
+        let phi = TAU * q as f64 / self.points as f64;
+        (
+            self.centre + self.r_check * DVec2::new(phi.cos(), phi.sin()),
+            phi,
+        )
+    }
+
+    /// `(u, v)` of every unknown in `columns` (of the bodies marked in `mask`) at each check
+    /// point: `2 points x columns`, row-major, the `u` rows first.
+    fn samples(&self, layout: &Layout, mask: &[bool], columns: &[usize]) -> Vec<f64> {
+        let q_count = self.points;
+        let n = columns.len();
+        let mut out = vec![0.0; 2 * q_count * n];
+        let mut row = vec![0.0; layout.size()];
+        let mut vortex = vec![0.0; layout.bodies()];
+        let mut scratch = Scratch::default();
+        for q in 0..q_count {
+            let (p, _) = self.check_point(q);
+            for (axis, normal) in [DVec2::X, DVec2::Y].into_iter().enumerate() {
+                layout.fill_point(p, normal, &mut row, &mut vortex, Some(mask), &mut scratch);
+                let dst = &mut out[(axis * q_count + q) * n..(axis * q_count + q + 1) * n];
+                for (d, &c) in dst.iter_mut().zip(columns) {
+                    *d = row[c];
+                }
+            }
+        }
+        out
+    }
+
+    /// Multipole coefficients (`width x columns`, row-major: `Re a_k`, `Im a_k` per term) of
+    /// the unknowns `columns`, which belong to the bodies marked in `mask`; those bodies must
+    /// lie within `r_in`.
+    pub fn multipole(&self, layout: &Layout, mask: &[bool], columns: &[usize]) -> Vec<f64> {
+        self.transform(layout, mask, columns, true)
+    }
+
+    /// Local coefficients (`width x columns`: `Re b_l`, `Im b_l` per term) of the unknowns
+    /// `columns` of the bodies marked in `mask`, which must lie beyond `r_out`.
+    pub fn local(&self, layout: &Layout, mask: &[bool], columns: &[usize]) -> Vec<f64> {
+        self.transform(layout, mask, columns, false)
+    }
+
+    fn transform(
+        &self,
+        layout: &Layout,
+        mask: &[bool],
+        columns: &[usize],
+        outgoing: bool,
+    ) -> Vec<f64> {
+        let n = columns.len();
+        let q_count = self.points;
+        let samples = self.samples(layout, mask, columns);
+        let (u_rows, v_rows) = samples.split_at(q_count * n);
+        let width = self.width();
+        let mut out = vec![0.0; width * n];
+        let inv = 1.0 / q_count as f64;
+        let mut cos_sin = vec![(0.0, 0.0); q_count];
+        for t in 0..self.terms {
+            // Multipole a_k: frequency -(k+1), w e^{i(k+1)phi}; local b_l: w e^{-i l phi}.
+            let freq = if outgoing {
+                t as f64 + 1.0
+            } else {
+                -(t as f64)
+            };
+            for (q, cs) in cos_sin.iter_mut().enumerate() {
+                let (_, phi) = self.check_point(q);
+                let theta = freq * phi;
+                *cs = (theta.cos() * inv, theta.sin() * inv);
+            }
+            let (re, im) = out[2 * t * n..(2 * t + 2) * n].split_at_mut(n);
+            for (q, &(c, s)) in cos_sin.iter().enumerate() {
+                let u = &u_rows[q * n..(q + 1) * n];
+                let v = &v_rows[q * n..(q + 1) * n];
+                // (u - i v)(c + i s) = (u c + v s) + i (u s - v c).
+                for j in 0..n {
+                    re[j] += u[j] * c + v[j] * s;
+                    im[j] += u[j] * s - v[j] * c;
+                }
+            }
+        }
+        out
+    }
+
+    /// The normal velocity along `normal` at `z` (beyond `r_out`) per real multipole
+    /// coefficient, written to `out` (length [`Frame::width`]).
+    pub fn multipole_row(&self, z: DVec2, normal: DVec2, out: &mut [f64]) {
+        let rho = div(DVec2::new(self.r_check, 0.0), z - self.centre);
+        let mut power = rho;
+        for k in 0..self.terms {
+            let g = mul(normal, power);
+            // Re(a g) = Re a Re g - Im a Im g.
+            out[2 * k] = g.x;
+            out[2 * k + 1] = -g.y;
+            power = mul(power, rho);
+        }
+    }
+
+    /// The normal velocity along `normal` at `z` (within `r_in`) per real local coefficient.
+    pub fn local_row(&self, z: DVec2, normal: DVec2, out: &mut [f64]) {
+        let t = (z - self.centre) / self.r_check;
+        let mut power = DVec2::X;
+        for l in 0..self.terms {
+            let h = mul(normal, power);
+            out[2 * l] = h.x;
+            out[2 * l + 1] = -h.y;
+            power = mul(power, t);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry;
+    use crate::panel::body::Body;
+    use crate::panel::solver::Method;
+
+    fn circle(center: DVec2, r: f64, n: usize) -> Body {
+        Body {
+            name: "c".into(),
+            sources: Vec::new(),
+            interior: center,
+            contour: geometry::circle_polygon(center, r, n, 0.2),
+        }
+    }
+
+    /// The series reproduce the kernel's own entries: a body's multipole at rows far away and
+    /// the far body's local series at the near body's rows, to the tolerance, for every method.
+    #[test]
+    fn both_series_reproduce_the_matrix_entries() {
+        for method in Method::ALL {
+            let bodies = vec![
+                circle(DVec2::new(0.1, -0.2), 0.3, 40),
+                circle(DVec2::new(1.9, 0.4), 0.4, 50),
+            ];
+            let layout = Layout::new(method, &bodies);
+            let size = layout.size();
+            let (matrix, _) = crate::panel::assembly::assemble_rows(&layout);
+            let frame = Frame::new(DVec2::new(0.1, -0.2), 0.35, 1.2).expect("frame");
+            let near = layout.body_indices(0);
+            let far = layout.body_indices(1);
+            let scale = matrix.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let width = frame.width();
+            // Body 0's columns at body 1's rows through body 0's multipole.
+            let moments = frame.multipole(&layout, &[true, false], &near);
+            let mut basis = vec![0.0; width];
+            let mut worst: f64 = 0.0;
+            for &i in &far {
+                let Some((z, n)) = layout.row_control(i) else {
+                    continue;
+                };
+                frame.multipole_row(z, n, &mut basis);
+                for (j, &c) in near.iter().enumerate() {
+                    let series: f64 = (0..width)
+                        .map(|r| basis[r] * moments[r * near.len() + j])
+                        .sum();
+                    worst = worst.max((series - matrix[i * size + c]).abs());
+                }
+            }
+            assert!(
+                worst <= 1e-12 * scale,
+                "{}: multipole off by {worst:e}",
+                method.name()
+            );
+            // Body 1's columns at body 0's rows through body 1's local series.
+            let local = frame.local(&layout, &[false, true], &far);
+            let mut worst: f64 = 0.0;
+            for &i in &near {
+                let Some((z, n)) = layout.row_control(i) else {
+                    continue;
+                };
+                frame.local_row(z, n, &mut basis);
+                for (j, &c) in far.iter().enumerate() {
+                    let series: f64 = (0..width)
+                        .map(|r| basis[r] * local[r * far.len() + j])
+                        .sum();
+                    worst = worst.max((series - matrix[i * size + c]).abs());
+                }
+            }
+            assert!(
+                worst <= 1e-12 * scale,
+                "{}: local off by {worst:e}",
+                method.name()
+            );
+        }
+    }
+
+    #[test]
+    fn radii_too_close_are_refused() {
+        assert!(Frame::new(DVec2::ZERO, 1.0, 1.05).is_none());
+        assert!(Frame::new(DVec2::ZERO, 1.0, 0.5).is_none());
+        let f = Frame::new(DVec2::ZERO, 1.0, 2.0).expect("frame");
+        assert!(0.5f64.powi(f.terms as i32) <= TOLERANCE);
+    }
+}
