@@ -17,6 +17,7 @@
 use super::assembly::{self, Layout};
 use super::body::Body;
 use super::dense::DenseLu;
+use super::direct::{self, Direct};
 use super::flow::Flow;
 use super::gmres::{self, GmresReport};
 use super::matvec::product;
@@ -25,6 +26,7 @@ use super::schur::SchurDrag;
 use super::solver::{self, FlowConditions, Method};
 use crate::error::{Error, Result};
 use glam::DVec2;
+use std::borrow::Cow;
 
 /// Relative residual `||b - A x|| / ||b||` an iterative solve must reach: a decade inside the
 /// 1e-10 to which its solution must agree with a fresh factorisation.
@@ -40,6 +42,8 @@ const RESTART: usize = 40;
 /// A factorisation costs about `size / FACTOR_PAYBACK` products: after that many iterative
 /// products on one unchanged geometry the planner factorises.
 const FACTOR_PAYBACK: usize = 25;
+/// An `f64` factorisation costs about `size / MIXED_PAYBACK` refined solves on a mixed one.
+const MIXED_PAYBACK: usize = 75;
 
 /// How a plan's strengths were found.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -105,7 +109,10 @@ struct State {
     matrix: Vec<f64>,
     vortex: Vec<f64>,
     /// Factorisation of the current geometry, when there is one.
-    direct: Option<DenseLu>,
+    direct: Option<Direct>,
+    /// Right-hand sides solved by refinement on a mixed-precision factorisation of this
+    /// geometry (after enough an `f64` factorisation pays for itself).
+    mixed_solves: usize,
     /// Per-body block factorisations (empty until an iterative solve needs them).
     blocks: Vec<Block>,
     /// The last solution (the warm start of the next solve).
@@ -160,6 +167,7 @@ impl State {
             matrix,
             vortex,
             direct: None,
+            mixed_solves: 0,
             blocks: Vec::new(),
             solution: Vec::new(),
             products_on_geometry: 0,
@@ -202,12 +210,15 @@ impl State {
         (x, report)
     }
 
-    /// Factorise the current matrix (kept) and solve `rhs` with it.
-    fn factorise(&mut self, rhs: &mut [f64]) -> Result<()> {
-        let (lu, _) = solver::factor_checked(self.matrix.clone(), self.layout.size())?;
-        lu.solve(rhs);
-        self.direct = Some(lu);
-        Ok(())
+    /// Factorise the current matrix (kept) and solve `rhs` with it; returns why the
+    /// mixed-precision factorisation was not used, if it was not.
+    fn factorise(&mut self, rhs: &mut [f64]) -> Result<Option<&'static str>> {
+        let factored = direct::factor(Cow::Borrowed(&self.matrix), self.layout.size(), true)?;
+        let (x, refined) = factored.direct.solve(&self.matrix, rhs)?;
+        rhs.copy_from_slice(&x);
+        self.direct = Some(factored.direct);
+        self.mixed_solves = 0;
+        Ok(factored.fallback.or(refined))
     }
 
     /// (Re)build the body blocks, keeping those whose body only moved rigidly.
@@ -354,10 +365,8 @@ impl Planner {
                 Error::InvalidArgument("no panel system for the current bodies".into())
             })?;
         let rhs = solver::right_hand_side(&state.layout, &state.bodies, &state.vortex, conditions)?;
-        let x = if let Some(lu) = &state.direct {
-            let mut x = rhs;
-            lu.solve(&mut x);
-            x
+        let x = if let Some(direct) = &state.direct {
+            direct.solve(&state.matrix, &rhs)?.0
         } else if let Some(x) = state.schur_solve(&rhs) {
             x
         } else {
@@ -385,8 +394,23 @@ impl Planner {
             path: SolvePath::Reused,
             ..PlanStats::default()
         };
-        if let Some(lu) = &state.direct {
-            lu.solve(&mut rhs);
+        // Refinement costs a few products a solve: once enough solves on this geometry would
+        // pay for it, factorise in f64.
+        let mixed = state.direct.as_ref().is_some_and(Direct::is_mixed);
+        if mixed && state.mixed_solves * MIXED_PAYBACK > state.layout.size() {
+            let size = state.layout.size();
+            let factored = direct::factor(Cow::Borrowed(&state.matrix), size, false)?;
+            state.direct = Some(factored.direct);
+            self.factorizations += 1;
+            stats.path = SolvePath::Factorised;
+        }
+        if let Some(direct) = &state.direct {
+            if direct.is_mixed() {
+                state.mixed_solves += 1;
+            }
+            let (x, refined) = direct.solve(&state.matrix, &rhs)?;
+            rhs = x;
+            stats.fallback = refined;
         } else if let Some(x) = state.schur_solve(&rhs) {
             rhs = x;
             stats.path = SolvePath::Schur;
@@ -399,7 +423,7 @@ impl Planner {
                 stats.products = report.iterations;
                 stats.relative_residual = report.relative_residual;
             } else {
-                state.factorise(&mut rhs)?;
+                stats.fallback = state.factorise(&mut rhs)?;
                 self.factorizations += 1;
                 stats.path = SolvePath::Factorised;
             }
@@ -418,25 +442,25 @@ impl Planner {
         self.state = None;
         let size = layout.size();
         let (matrix, vortex) = assembly::assemble_rows(&layout);
-        // The matrix is kept (for later incremental re-plans) only in the range they run in.
+        // The matrix is kept (for later incremental re-plans and the mixed-precision
+        // refinement) only in the range they run in.
         let keep = (INCREMENTAL_MIN_SIZE..=INCREMENTAL_MAX_SIZE).contains(&size);
-        let (kept, lu) = if keep {
-            let (lu, _) = solver::factor_checked(matrix.clone(), size)?;
-            (matrix, lu)
+        let (kept, factored) = if keep {
+            let factored = direct::factor(Cow::Borrowed(&matrix), size, true)?;
+            (matrix, factored)
         } else {
-            let (lu, _) = solver::factor_checked(matrix, size)?;
-            (Vec::new(), lu)
+            (Vec::new(), direct::factor(Cow::Owned(matrix), size, false)?)
         };
         self.factorizations += 1;
         let mut state = State::new(layout, bodies, kept, vortex);
-        let mut x =
-            solver::right_hand_side(&state.layout, &state.bodies, &state.vortex, conditions)?;
-        lu.solve(&mut x);
-        state.direct = Some(lu);
+        let rhs = solver::right_hand_side(&state.layout, &state.bodies, &state.vortex, conditions)?;
+        let (x, refined) = factored.direct.solve(&state.matrix, &rhs)?;
+        state.direct = Some(factored.direct);
         state.solution.clone_from(&x);
         self.last = PlanStats {
             path: SolvePath::Factorised,
             entries_filled: size * size,
+            fallback: factored.fallback.or(refined),
             ..PlanStats::default()
         };
         let flow = solver::flow_from_strengths(state.method, &state.bodies, &x, conditions);
@@ -572,7 +596,7 @@ impl Planner {
         } else {
             // The iteration missed the bound (strong coupling or a near-singular system):
             // factorise; an ill-conditioned system is refused here with its condition number.
-            state.factorise(&mut rhs)?;
+            stats.fallback = state.factorise(&mut rhs)?.or(stats.fallback);
             self.factorizations += 1;
             stats.path = SolvePath::Factorised;
         }

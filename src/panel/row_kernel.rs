@@ -27,6 +27,8 @@ pub(super) struct BodyGeometry {
     ty: Vec<f64>,
     /// Panel length.
     pub(super) len: Vec<f64>,
+    /// `1 / (2 pi len)` of each panel (the linear-vortex ramp's scale, divided once).
+    inv_len: Vec<f64>,
     /// Lumped vortex positions (quarter chord), lumped-vortex only.
     px: Vec<f64>,
     py: Vec<f64>,
@@ -44,6 +46,7 @@ impl BodyGeometry {
             tx: Vec::with_capacity(m),
             ty: Vec::with_capacity(m),
             len: Vec::with_capacity(m),
+            inv_len: Vec::with_capacity(m),
             px: Vec::new(),
             py: Vec::new(),
             interior: body.interior,
@@ -60,6 +63,7 @@ impl BodyGeometry {
             g.tx.push(e.x / len);
             g.ty.push(e.y / len);
             g.len.push(len);
+            g.inv_len.push(1.0 / (TAU * len));
             if method == Method::LumpedVortex {
                 let p = a.lerp(b, 0.25);
                 g.px.push(p.x);
@@ -180,7 +184,7 @@ fn segment_kernel(
         theta[k] = fastmath::atan2(-dy, -dx);
     }
     let (first, second) = (&mut first[..m], &mut second[..m]);
-    let (tx, ty, len) = (&g.tx[..m], &g.ty[..m], &g.len[..m]);
+    let (tx, ty, len, inv_len) = (&g.tx[..m], &g.ty[..m], &g.len[..m], &g.inv_len[..m]);
     let (ln0, ln1) = (&ln_r2[..m], &ln_r2[1..v]);
     let (th0, th1) = (&theta[..m], &theta[1..v]);
     let (wx, wy) = (&wx[..m], &wy[..m]);
@@ -203,7 +207,7 @@ fn segment_kernel(
             let xi = wx[k] * tx[k] + wy[k] * ty[k];
             let eta = tx[k] * wy[k] - ty[k] * wx[k];
             let j0 = 0.5 * (ln0[k] - ln1[k]);
-            let inv = 1.0 / (TAU * len[k]);
+            let inv = inv_len[k];
             let ub = -(xi * beta - eta * j0) * inv;
             let vb = (xi * j0 - len[k] + eta * beta) * inv;
             let ua = -beta * (1.0 / TAU) - ub;
@@ -278,7 +282,7 @@ fn panel_pair(
     let xi = wx * tx + wy * ty;
     let eta = tx * wy - ty * wx;
     let j0 = 0.5 * (ln0 - ln1);
-    let inv = 1.0 / (TAU * len);
+    let inv = g.inv_len[p];
     let ub = -(xi * beta - eta * j0) * inv;
     let vb = (xi * j0 - len + eta * beta) * inv;
     let ua = -beta * (1.0 / TAU) - ub;

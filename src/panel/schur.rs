@@ -234,11 +234,6 @@ impl SchurDrag {
         self.step.is_some() && bodies == self.statics.as_slice()
     }
 
-    /// Moving unknowns.
-    pub(crate) fn moving_unknowns(&self) -> usize {
-        self.m_idx.len()
-    }
-
     /// Prepare the step for the moving bodies' geometry in `bodies`, with their couplings read
     /// from the row-major `matrix` (already refilled for that geometry).
     pub(crate) fn step(

@@ -3,13 +3,14 @@
 
 use super::assembly::{self, Layout};
 use super::body::Body;
-use super::dense::{self, DenseLu};
+use super::direct::{self, Direct};
 use super::flow::{Element, Flow, Sink};
 use super::motion::{RigidMotion, motion_of};
 use crate::error::{Error, Result};
 use faer::Mat;
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
+use std::borrow::Cow;
 
 /// Which singularity distribution represents the bodies.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
@@ -77,7 +78,9 @@ pub struct FlowConditions {
 pub struct PanelSystem {
     bodies: Vec<Body>,
     layout: Layout,
-    lu: DenseLu,
+    lu: Direct,
+    /// The row-major matrix, kept for the mixed-precision factorisation's refinement.
+    matrix: Vec<f64>,
     /// Source-vortex only: row-major `panels x bodies`, the normal velocity at each control
     /// point of a unit vortex sheet on each body.
     vortex: Vec<f64>,
@@ -100,24 +103,6 @@ pub fn assemble(method: Method, bodies: &[Body]) -> Mat<f64> {
     let n = layout.size();
     let (rows, _) = assembly::assemble_rows(&layout);
     Mat::from_fn(n, n, |i, j| rows[i * n + j])
-}
-
-/// Factorise a row-major matrix and refuse it when singular or ill-conditioned.
-pub(crate) fn factor_checked(rows: Vec<f64>, n: usize) -> Result<(DenseLu, f64)> {
-    let norm = dense::norm1_rows(&rows, n);
-    let lu = DenseLu::factor_rows(rows, n);
-    let condition = if n == 0 {
-        1.0
-    } else {
-        norm * lu.inverse_norm1_estimate()
-    };
-    if !(condition.is_finite() && condition < MAX_CONDITION) {
-        return Err(Error::IllConditioned {
-            unknowns: n,
-            condition,
-        });
-    }
-    Ok((lu, condition))
 }
 
 /// The right-hand side of the boundary conditions under `conditions`.
@@ -264,13 +249,26 @@ impl PanelSystem {
     pub fn new(method: Method, bodies: Vec<Body>) -> Result<Self> {
         let layout = Layout::new(method, &bodies);
         let (rows, vortex) = assembly::assemble_rows(&layout);
-        let (lu, condition) = factor_checked(rows, layout.size())?;
+        let size = layout.size();
+        // From MIXED_MIN_SIZE the f32 factorisation keeps the matrix for its refinement.
+        let (factored, matrix) = if size >= direct::MIXED_MIN_SIZE {
+            let f = direct::factor(Cow::Borrowed(&rows), size, true)?;
+            let keep = if f.direct.is_mixed() {
+                rows
+            } else {
+                Vec::new()
+            };
+            (f, keep)
+        } else {
+            (direct::factor(Cow::Owned(rows), size, false)?, Vec::new())
+        };
         Ok(PanelSystem {
             bodies,
             layout,
-            lu,
+            lu: factored.direct,
+            matrix,
             vortex,
-            condition,
+            condition: factored.condition,
         })
     }
 
@@ -289,10 +287,11 @@ impl PanelSystem {
         self.layout.panels()
     }
 
-    /// Solve for the singularity strengths under `conditions` (O(n^2): the factorisation is reused).
+    /// Solve for the singularity strengths under `conditions` (O(n^2): the factorisation is
+    /// reused; a mixed-precision one is refined in `f64`).
     pub fn solve(&self, conditions: &FlowConditions) -> Result<Flow> {
-        let mut x = right_hand_side(&self.layout, &self.bodies, &self.vortex, conditions)?;
-        self.lu.solve(&mut x);
+        let rhs = right_hand_side(&self.layout, &self.bodies, &self.vortex, conditions)?;
+        let (x, _) = self.lu.solve(&self.matrix, &rhs)?;
         flow_from_strengths(self.method(), &self.bodies, &x, conditions)
     }
 
