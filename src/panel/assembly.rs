@@ -22,6 +22,13 @@ use glam::DVec2;
 
 pub use super::row_kernel::Scratch;
 
+/// Reusable buffers of [`Layout::column`].
+#[derive(Debug, Default)]
+pub struct ColumnScratch {
+    controls: super::row_kernel::Controls,
+    special: Vec<usize>,
+}
+
 /// What a row of the matrix states.
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum RowKind {
@@ -299,6 +306,50 @@ impl Layout {
         }
     }
 
+    /// Column `j` at the rows `rows`, written to `out`: the values [`Layout::entry`] gives, many
+    /// rows at a time (vectorised; the rows on the column's own panels and circulation rows one
+    /// by one).
+    pub fn column(&self, j: usize, rows: &[usize], out: &mut [f64], scratch: &mut ColumnScratch) {
+        let (b, k) = self.column_owner(j);
+        let controls = &mut scratch.controls;
+        controls.clear();
+        scratch.special.clear();
+        for (r, &i) in rows.iter().enumerate() {
+            match self.rows[i] {
+                RowKind::Panel {
+                    body,
+                    local,
+                    control,
+                    normal,
+                } => {
+                    let m = self.counts[b];
+                    if body == b && k < m && (local == k || (local + 1) % m == k) {
+                        scratch.special.push(r);
+                    }
+                    controls.push(control, normal);
+                }
+                RowKind::Circulation { .. } => {
+                    scratch.special.push(r);
+                    // Placeholder geometry: the entry is set one by one below.
+                    controls.push(DVec2::new(1e3, 1e3), DVec2::X);
+                }
+            }
+        }
+        let g = &self.geometry[b];
+        if k == self.counts[b] {
+            for (r, o) in out.iter_mut().enumerate() {
+                let c = DVec2::new(controls.cx[r], controls.cy[r]);
+                let n = DVec2::new(controls.nx[r], controls.ny[r]);
+                *o = elements::point_source(c, g.interior, 1.0).0.dot(n);
+            }
+        } else {
+            row_kernel::column(self.method, g, k, controls, out);
+        }
+        for &r in &scratch.special {
+            out[r] = self.entry(rows[r], j);
+        }
+    }
+
     /// Control point and outward normal of row `i` (`None` for a circulation row).
     pub fn row_control(&self, i: usize) -> Option<(DVec2, DVec2)> {
         match self.rows[i] {
@@ -422,6 +473,20 @@ mod tests {
             let layout = Layout::new(method, &bodies);
             let n = layout.size();
             let (matrix, _) = assemble_rows(&layout);
+            let rows: Vec<usize> = (0..n).collect();
+            let mut column = vec![0.0; n];
+            let mut scratch = ColumnScratch::default();
+            for j in 0..n {
+                layout.column(j, &rows, &mut column, &mut scratch);
+                for i in 0..n {
+                    assert_eq!(
+                        column[i].to_bits(),
+                        matrix[i * n + j].to_bits(),
+                        "{}: column ({i}, {j})",
+                        method.name()
+                    );
+                }
+            }
             for i in 0..n {
                 for j in 0..n {
                     assert_eq!(

@@ -106,6 +106,30 @@ impl DenseLu {
         self.solve_impl(b, columns, true);
     }
 
+    /// Overwrite the right-hand sides `b` (any strides) with `A^-1 b`.
+    pub fn solve_mat(&self, b: MatMut<'_, f64>) {
+        let n = self.n;
+        if n == 0 || b.ncols() == 0 {
+            return;
+        }
+        let (lu, perm) = self.parts();
+        let par = Par::Seq;
+        let mut buffer = MemBuffer::new(solve::solve_transpose_in_place_scratch::<usize, f64>(
+            n,
+            b.ncols(),
+            par,
+        ));
+        solve::solve_transpose_in_place_with_conj(
+            lu,
+            lu,
+            perm,
+            Conj::No,
+            b,
+            par,
+            MemStack::new(&mut buffer),
+        );
+    }
+
     fn solve_impl(&self, b: &mut [f64], columns: usize, of_a: bool) {
         let n = self.n;
         if n == 0 || columns == 0 {

@@ -336,3 +336,148 @@ pub(super) fn entry(
         }
     }
 }
+
+/// Control points and normals of many rows, structure of arrays (for [`column`]).
+#[derive(Debug, Default)]
+pub struct Controls {
+    /// Control-point x, y.
+    pub cx: Vec<f64>,
+    pub cy: Vec<f64>,
+    /// Unit normal x, y.
+    pub nx: Vec<f64>,
+    pub ny: Vec<f64>,
+    ln: [Vec<f64>; 3],
+    theta: [Vec<f64>; 3],
+    wx: [Vec<f64>; 3],
+    wy: [Vec<f64>; 3],
+}
+
+impl Controls {
+    /// Empty the rows.
+    pub fn clear(&mut self) {
+        self.cx.clear();
+        self.cy.clear();
+        self.nx.clear();
+        self.ny.clear();
+    }
+
+    /// Add a row at `control` with `normal`.
+    pub fn push(&mut self, control: DVec2, normal: DVec2) {
+        self.cx.push(control.x);
+        self.cy.push(control.y);
+        self.nx.push(normal.x);
+        self.ny.push(normal.y);
+    }
+}
+
+/// One column: the coefficient of panel unknown `k` of body `g` at every row of `rows`, as
+/// [`entry`] computes it with `own = None` (the caller fixes a row on the panel itself). Loops
+/// over the rows, so it vectorises like [`segment`].
+pub(super) fn column(
+    method: Method,
+    g: &BodyGeometry,
+    k: usize,
+    rows: &mut Controls,
+    out: &mut [f64],
+) {
+    fastmath::vectorized(
+        #[inline(always)]
+        || column_kernel(method, g, k, rows, out),
+    )
+}
+
+#[allow(clippy::needless_range_loop)]
+#[inline(always)]
+fn column_kernel(method: Method, g: &BodyGeometry, k: usize, rows: &mut Controls, out: &mut [f64]) {
+    let n = out.len();
+    let m = g.len.len();
+    let (cx, cy, nx, ny) = (&rows.cx[..n], &rows.cy[..n], &rows.nx[..n], &rows.ny[..n]);
+    if method == Method::LumpedVortex {
+        let (px, py) = (g.px[k], g.py[k]);
+        for r in 0..n {
+            let dx = cx[r] - px;
+            let dy = cy[r] - py;
+            let r2 = dx * dx + dy * dy;
+            let scale = if r2 < elements::CORE_RADIUS2 {
+                0.0
+            } else {
+                1.0 / (TAU * r2)
+            };
+            out[r] = (-dy * nx[r] + dx * ny[r]) * scale;
+        }
+        return;
+    }
+    // Vertices: the panel before k (linear vortex), k and k + 1.
+    let before = (k + m - 1) % m;
+    let verts = [before, k, k + 1];
+    for (slot, &v) in verts.iter().enumerate() {
+        let (vx, vy) = (g.vx[v], g.vy[v]);
+        for buf in [
+            &mut rows.ln[slot],
+            &mut rows.theta[slot],
+            &mut rows.wx[slot],
+            &mut rows.wy[slot],
+        ] {
+            if buf.len() < n {
+                buf.resize(n, 0.0);
+            }
+        }
+        let (ln, th) = (&mut rows.ln[slot][..n], &mut rows.theta[slot][..n]);
+        let (wx, wy) = (&mut rows.wx[slot][..n], &mut rows.wy[slot][..n]);
+        for r in 0..n {
+            let dx = cx[r] - vx;
+            let dy = cy[r] - vy;
+            wx[r] = dx;
+            wy[r] = dy;
+            ln[r] = fastmath::ln((dx * dx + dy * dy).max(elements::CORE_RADIUS2));
+            th[r] = fastmath::atan2(-dy, -dx);
+        }
+    }
+    // Panel k from vertex k to k + 1: its first coefficient (source-vortex: its only one).
+    let (tx, ty, len, inv) = (g.tx[k], g.ty[k], g.len[k], g.inv_len[k]);
+    {
+        let (ln0, ln1) = (&rows.ln[1][..n], &rows.ln[2][..n]);
+        let (th0, th1) = (&rows.theta[1][..n], &rows.theta[2][..n]);
+        let (wx, wy) = (&rows.wx[1][..n], &rows.wy[1][..n]);
+        if method == Method::SourceVortex {
+            for r in 0..n {
+                let beta = angle_between(th0[r], th1[r]);
+                let nt = nx[r] * tx + ny[r] * ty;
+                let np = -nx[r] * ty + ny[r] * tx;
+                let u_s = (ln0[r] - ln1[r]) * (1.0 / (4.0 * PI));
+                let v_s = beta * (1.0 / TAU);
+                out[r] = u_s * nt + v_s * np;
+            }
+            return;
+        }
+        for r in 0..n {
+            let beta = angle_between(th0[r], th1[r]);
+            let nt = nx[r] * tx + ny[r] * ty;
+            let np = -nx[r] * ty + ny[r] * tx;
+            let xi = wx[r] * tx + wy[r] * ty;
+            let eta = tx * wy[r] - ty * wx[r];
+            let j0 = 0.5 * (ln0[r] - ln1[r]);
+            let ub = -(xi * beta - eta * j0) * inv;
+            let vb = (xi * j0 - len + eta * beta) * inv;
+            let ua = -beta * (1.0 / TAU) - ub;
+            let va = j0 * (1.0 / TAU) - vb;
+            out[r] = ua * nt + va * np;
+        }
+    }
+    // Panel k - 1 from vertex k - 1 to k: its second coefficient.
+    let (tx, ty, len, inv) = (g.tx[before], g.ty[before], g.len[before], g.inv_len[before]);
+    let (ln0, ln1) = (&rows.ln[0][..n], &rows.ln[1][..n]);
+    let (th0, th1) = (&rows.theta[0][..n], &rows.theta[1][..n]);
+    let (wx, wy) = (&rows.wx[0][..n], &rows.wy[0][..n]);
+    for r in 0..n {
+        let beta = angle_between(th0[r], th1[r]);
+        let nt = nx[r] * tx + ny[r] * ty;
+        let np = -nx[r] * ty + ny[r] * tx;
+        let xi = wx[r] * tx + wy[r] * ty;
+        let eta = tx * wy[r] - ty * wx[r];
+        let j0 = 0.5 * (ln0[r] - ln1[r]);
+        let ub = -(xi * beta - eta * j0) * inv;
+        let vb = (xi * j0 - len + eta * beta) * inv;
+        out[r] += ub * nt + vb * np;
+    }
+}
