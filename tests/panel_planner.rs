@@ -363,3 +363,48 @@ fn a_second_move_of_the_same_body_starts_a_drag_without_an_announcement() {
         .unwrap();
     assert_eq!(planner.last.path, SolvePath::Incremental);
 }
+
+/// A grove of pillars above the dense planner's size: the hierarchical path and drags on it
+/// agree with fresh dense solves (the compressed path's agreement test).
+#[test]
+fn a_large_grove_plans_hierarchically_and_drags_on_the_compressed_factorisation() {
+    let mut bodies: Vec<Body> = (0..78)
+        .map(|k| {
+            let (i, j) = ((k % 9) as f64, (k / 9) as f64);
+            let c = DVec2::new(
+                0.9 * i + 0.12 * (j * 1.7).sin(),
+                0.8 * j + 0.1 * (i * 2.3).cos(),
+            );
+            circle(&format!("p{k}"), c, 0.2 + 0.03 * (k % 3) as f64, 40)
+        })
+        .collect();
+    let method = Method::LinearVortex;
+    let size: usize = bodies.iter().map(|b| b.contour.len() + 1).sum();
+    assert!(
+        size > panelnav::panel::planner::INCREMENTAL_MAX_SIZE,
+        "{size}"
+    );
+    let mut rng = Rng::new(8);
+    let mut planner = Planner::new();
+    let cond = conditions(&bodies, &mut rng);
+    let (flow, _) = planner.plan(method, &bodies, &cond).unwrap();
+    assert_eq!(planner.last.path, SolvePath::Hierarchical);
+    let dense = |bodies: &[Body], cond: &FlowConditions| {
+        PanelSystem::new(method, bodies.to_vec())
+            .unwrap()
+            .solve(cond)
+            .unwrap()
+    };
+    let d = difference(&flow, &dense(&bodies, &cond));
+    assert!(d <= 1e-9, "hierarchical plan {d:e} from the dense solve");
+    // Pillar 40 is dragged: its static block is solved through the factorisation above.
+    assert!(planner.prepare_motion(&[40]));
+    for step in 0..2 {
+        translate(&mut bodies[40], DVec2::new(0.03, 0.02 * step as f64));
+        let cond = conditions(&bodies, &mut rng);
+        let (flow, _) = planner.plan(method, &bodies, &cond).unwrap();
+        assert_eq!(planner.last.path, SolvePath::Schur, "{:?}", planner.last);
+        let d = difference(&flow, &dense(&bodies, &cond));
+        assert!(d <= 1e-9, "drag step {step}: {d:e} from the dense solve");
+    }
+}

@@ -429,6 +429,20 @@ pub fn fill_rows(
     }
 }
 
+/// The source-vortex columns alone (`size x bodies`, row-major): the normal velocity of each
+/// body's unit vortex sheet at every control point (the right-hand side's circulation terms),
+/// for a solver that assembles no matrix. Costs a full pass of the kernels.
+pub fn vortex_columns(layout: &Layout) -> Vec<f64> {
+    let (size, nb) = (layout.size, layout.bodies());
+    let mut vortex = vec![0.0; size * nb];
+    let mut row = vec![0.0; size];
+    let mut scratch = Scratch::default();
+    for (i, v) in vortex.chunks_mut(nb.max(1)).enumerate() {
+        layout.fill_row(i, &mut row, v, None, &mut scratch);
+    }
+    vortex
+}
+
 /// The full row-major matrix of `layout` and its source-vortex columns (empty for the other
 /// methods).
 pub fn assemble_rows(layout: &Layout) -> (Vec<f64>, Vec<f64>) {

@@ -54,6 +54,8 @@ pub struct HodlrStats {
     pub stored: usize,
     /// Tree depth.
     pub depth: usize,
+    /// Kernel entries evaluated (dense leaves and the compressed blocks' samples).
+    pub entries: usize,
     /// Off-diagonal blocks whose approximation missed the tolerance (then the solve is not to
     /// be trusted; the planner factorises densely instead).
     pub unconverged: usize,
@@ -117,6 +119,7 @@ fn build(layout: &Layout, order: &[usize], c: &Cluster, stats: &mut HodlrStats) 
     let Some(kids) = &c.children else {
         let block = dense_block(layout, ids, ids);
         stats.stored += block.len();
+        stats.entries += block.len();
         return Node::Leaf {
             lu: DenseLu::factor_rows(block, ids.len()),
         };
@@ -143,6 +146,7 @@ fn build(layout: &Layout, order: &[usize], c: &Cluster, stats: &mut HodlrStats) 
     );
     stats.stored += ls.stored + rs.stored;
     stats.unconverged += ls.unconverged + rs.unconverged;
+    stats.entries += ls.entries + rs.entries + a12.entries + a21.entries;
     stats.unconverged += usize::from(!a12.converged) + usize::from(!a21.converged);
     stats.max_rank = stats.max_rank.max(ls.max_rank).max(rs.max_rank);
     stats.max_rank = stats.max_rank.max(a12.rank()).max(a21.rank());

@@ -32,6 +32,8 @@ pub struct LowRank {
     /// Whether the approximation met the tolerance (else it stopped at [`MAX_RANK`] crosses
     /// or at the block's size short of it).
     pub converged: bool,
+    /// Kernel entries evaluated for it.
+    pub entries: usize,
 }
 
 impl LowRank {
@@ -131,6 +133,7 @@ pub fn aca(layout: &Layout, rows: &[usize], cols: &[usize], tol: f64) -> LowRank
     let mut col = vec![0.0; m];
     let mut next = Some(0usize);
     let mut converged = false;
+    let mut entries = 0;
     // Rows checked after convergence, spread over the block.
     let mut probes = (1..=8).map(|k| (k * m) / 9);
     // The residual of a large block carries rounding of about eps sqrt(m n) relative to its
@@ -140,6 +143,7 @@ pub fn aca(layout: &Layout, rows: &[usize], cols: &[usize], tol: f64) -> LowRank
         let Some(i) = next.take() else { break };
         used_row[i] = true;
         sampler.row(i, &mut row);
+        entries += n;
         let ui: Vec<f64> = (0..rank).map(|l| us[l * m + i]).collect();
         subtract_product(&vs, n, &ui, &mut row);
         let (j, pivot) = row
@@ -173,6 +177,7 @@ pub fn aca(layout: &Layout, rows: &[usize], cols: &[usize], tol: f64) -> LowRank
         let scale = 1.0 / row[j];
         row.iter_mut().for_each(|x| *x *= scale);
         sampler.column(j, &mut col);
+        entries += m;
         let vj: Vec<f64> = (0..rank).map(|l| vs[l * n + j]).collect();
         subtract_product(&us, m, &vj, &mut col);
         // The approximation's Frobenius norm, its crosses taken as orthogonal (they nearly
@@ -193,6 +198,7 @@ pub fn aca(layout: &Layout, rows: &[usize], cols: &[usize], tol: f64) -> LowRank
     }
     let mut out = recompress(us, vs, m, n, rank, tol);
     out.converged = converged || rank == m.min(n);
+    out.entries = entries;
     out
 }
 
@@ -277,6 +283,7 @@ fn recompress(us: Vec<f64>, vs: Vec<f64>, m: usize, n: usize, k: usize, tol: f64
             u: Mat::zeros(m, 0),
             v: Mat::zeros(n, 0),
             converged: true,
+            entries: 0,
         };
     }
     let mut qu = Mat::from_fn(m, k, |i, j| us[j * m + i]);
@@ -300,6 +307,7 @@ fn recompress(us: Vec<f64>, vs: Vec<f64>, m: usize, n: usize, k: usize, tol: f64
             u: Mat::from_fn(m, k, |i, j| us[j * m + i]),
             v: Mat::from_fn(n, k, |i, j| vs[j * n + i]),
             converged: true,
+            entries: 0,
         };
     };
     let keep = s.iter().take_while(|&&x| x > tol * s[0]).count().max(1);
@@ -312,6 +320,7 @@ fn recompress(us: Vec<f64>, vs: Vec<f64>, m: usize, n: usize, k: usize, tol: f64
         u,
         v,
         converged: true,
+        entries: 0,
     }
 }
 

@@ -32,6 +32,7 @@ pub mod row_kernel;
 pub mod schur;
 pub mod solver;
 pub mod stagnation;
+pub mod static_block;
 pub mod streamline;
 pub mod topology;
 

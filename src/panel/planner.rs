@@ -20,6 +20,7 @@ use super::dense::DenseLu;
 use super::direct::{self, Direct};
 use super::flow::Flow;
 use super::gmres::{self, GmresReport};
+use super::hodlr::Hodlr;
 use super::matvec::product;
 use super::motion::rigid_match;
 use super::schur::SchurDrag;
@@ -33,7 +34,8 @@ use std::borrow::Cow;
 pub const RESIDUAL_BOUND: f64 = 1e-11;
 /// Below this many unknowns a full factorisation is cheap enough to always use.
 pub const INCREMENTAL_MIN_SIZE: usize = 300;
-/// Above this many unknowns the planner keeps no assembled matrix (memory) and factorises.
+/// Above this many unknowns the planner keeps no assembled matrix (memory): it factorises
+/// hierarchically ([`hodlr`](super::hodlr)) and drags on that factorisation.
 pub const INCREMENTAL_MAX_SIZE: usize = 3000;
 /// Matrix-vector products one iterative solve may spend before falling back.
 const MAX_PRODUCTS: usize = 80;
@@ -60,6 +62,9 @@ pub enum SolvePath {
     /// The Schur complement of the moving bodies on the static block's factorisation
     /// ([`schur`](super::schur)).
     Schur,
+    /// The compressed hierarchical factorisation ([`hodlr`](super::hodlr)), above
+    /// [`INCREMENTAL_MAX_SIZE`] unknowns.
+    Hierarchical,
 }
 
 impl SolvePath {
@@ -71,6 +76,7 @@ impl SolvePath {
             SolvePath::Factorised => "factorised",
             SolvePath::Incremental => "incremental",
             SolvePath::Schur => "schur",
+            SolvePath::Hierarchical => "hierarchical",
         }
     }
 }
@@ -123,6 +129,8 @@ struct State {
     schur: Option<SchurDrag>,
     /// The bodies the last re-plan moved (a second re-plan moving the same ones starts a drag).
     last_moved: Vec<usize>,
+    /// Above [`INCREMENTAL_MAX_SIZE`]: the hierarchical factorisation of this geometry.
+    hier: Option<Hodlr>,
 }
 
 /// Plans flows for a changing geometry, re-using factorisations where they still hold.
@@ -173,6 +181,7 @@ impl State {
             products_on_geometry: 0,
             schur: None,
             last_moved: Vec::new(),
+            hier: None,
         }
     }
 
@@ -277,7 +286,13 @@ impl Planner {
         let Some(state) = self.state.as_mut() else {
             return false;
         };
-        if moving.iter().any(|&b| b >= state.bodies.len()) || state.matrix.is_empty() {
+        if moving.iter().any(|&b| b >= state.bodies.len()) {
+            return false;
+        }
+        if state.layout.size() > INCREMENTAL_MAX_SIZE {
+            return Self::prepare_large(state, &moving, &mut self.static_factorizations, true);
+        }
+        if state.matrix.is_empty() {
             return false;
         }
         if state
@@ -302,6 +317,161 @@ impl Planner {
         ));
         self.static_factorizations += 1;
         true
+    }
+
+    /// [`Planner::prepare_motion`] above [`INCREMENTAL_MAX_SIZE`]: a drag on the hierarchical
+    /// factorisation of the current geometry, or on the base of the drag in progress with the
+    /// moving set grown (no new factorisation either way), stepped once on the current
+    /// geometry so that it solves it.
+    fn prepare_large(state: &mut State, moving: &[usize], count: &mut usize, step: bool) -> bool {
+        if state
+            .schur
+            .as_ref()
+            .is_some_and(|d| moving.iter().all(|b| d.moving().contains(b)))
+        {
+            return true;
+        }
+        let (base, mut set) = match (state.hier.take(), state.schur.take()) {
+            (Some(h), _) => (Some(h), Vec::new()),
+            (None, Some(d)) => {
+                let set = d.moving().to_vec();
+                (d.into_base(), set)
+            }
+            (None, None) => (None, Vec::new()),
+        };
+        let Some(base) = base else {
+            return false;
+        };
+        set.extend_from_slice(moving);
+        set.sort_unstable();
+        set.dedup();
+        let unknowns: usize = set
+            .iter()
+            .map(|&b| state.layout.body_indices(b).len())
+            .sum();
+        if unknowns * 3 > state.layout.size() {
+            state.hier = Some(base);
+            return false;
+        }
+        let mut drag = SchurDrag::hierarchical(&state.layout, &state.bodies, &set, base);
+        *count += 1;
+        if !step {
+            state.schur = Some(drag);
+            return true;
+        }
+        match drag.step_computed(&state.layout, &state.bodies, &mut state.vortex) {
+            Ok(()) => {
+                state.schur = Some(drag);
+                true
+            }
+            Err(_) => {
+                state.hier = drag.into_base();
+                false
+            }
+        }
+    }
+
+    /// A re-plan above [`INCREMENTAL_MAX_SIZE`]: on the Schur path when only bodies of a drag
+    /// moved (or a drag starts), else a new hierarchical factorisation (dense in place if its
+    /// compression misses the tolerance).
+    fn plan_large(
+        &mut self,
+        layout: Layout,
+        bodies: &[Body],
+        conditions: &FlowConditions,
+    ) -> Result<Flow> {
+        let mut old = self.state.take();
+        let moved: Vec<usize> = match &old {
+            Some(o) if o.method == layout.method() && o.layout.counts() == layout.counts() => (0
+                ..bodies.len())
+                .filter(|&b| o.bodies[b] != bodies[b])
+                .collect(),
+            _ => Vec::new(),
+        };
+        let mut fallback = None;
+        if let Some(o) = old.as_mut().filter(|_| !moved.is_empty()) {
+            let covered = o
+                .schur
+                .as_ref()
+                .is_some_and(|d| d.covers(bodies) && moved.iter().all(|b| d.moving().contains(b)));
+            if !covered && self.starts_drag(&moved, &o.last_moved, &layout) {
+                // A new drag on the current factorisation, or on the base of the last drag
+                // with its moving set grown by these bodies.
+                Self::prepare_large(o, &moved, &mut self.static_factorizations, false);
+            }
+            let usable = o
+                .schur
+                .as_ref()
+                .is_some_and(|d| d.covers(bodies) && moved.iter().all(|b| d.moving().contains(b)));
+            if let (true, Some(mut drag)) = (usable, o.schur.take()) {
+                let mut vortex = std::mem::take(&mut o.vortex);
+                let solved = drag
+                    .step_computed(&layout, bodies, &mut vortex)
+                    .and_then(|()| {
+                        solver::right_hand_side(&layout, bodies, &vortex, conditions)
+                            .map_err(|_| super::schur::Refusal::NonFinite)
+                            .and_then(|rhs| drag.solve(&rhs))
+                    });
+                match solved {
+                    Ok((x, report)) => {
+                        let entries = drag.moving_unknowns() * layout.size() * 2;
+                        let mut state = State::new(layout, bodies, Vec::new(), vortex);
+                        state.schur = Some(drag);
+                        state.last_moved = moved;
+                        state.solution.clone_from(&x);
+                        self.schur += 1;
+                        self.last = PlanStats {
+                            path: SolvePath::Schur,
+                            products: report.sweeps,
+                            relative_residual: report.relative_residual,
+                            entries_filled: entries,
+                            blocks_factorised: 0,
+                            fallback: None,
+                        };
+                        let flow = solver::flow_from_strengths(
+                            state.method,
+                            &state.bodies,
+                            &x,
+                            conditions,
+                        );
+                        self.state = Some(state);
+                        return flow;
+                    }
+                    Err(refusal) => fallback = Some(refusal.name()),
+                }
+            }
+        }
+        let last_moved = moved;
+        drop(old);
+        let hodlr = Hodlr::new(&layout, bodies);
+        if hodlr.stats.unconverged > 0 {
+            drop(hodlr);
+            let flow = self.plan_direct(layout, bodies, conditions)?;
+            self.last.fallback = Some("compressed blocks missed the tolerance");
+            return Ok(flow);
+        }
+        let vortex = if layout.method() == Method::SourceVortex {
+            assembly::vortex_columns(&layout)
+        } else {
+            Vec::new()
+        };
+        let mut state = State::new(layout, bodies, Vec::new(), vortex);
+        let mut x =
+            solver::right_hand_side(&state.layout, &state.bodies, &state.vortex, conditions)?;
+        hodlr.solve(&mut x);
+        self.factorizations += 1;
+        self.last = PlanStats {
+            path: SolvePath::Hierarchical,
+            entries_filled: hodlr.stats.entries,
+            fallback,
+            ..PlanStats::default()
+        };
+        state.hier = Some(hodlr);
+        state.last_moved = last_moved;
+        state.solution.clone_from(&x);
+        let flow = solver::flow_from_strengths(state.method, &state.bodies, &x, conditions);
+        self.state = Some(state);
+        flow
     }
 
     /// The announced motion is over ([`Planner::prepare_motion`]); a drag's factorisation is
@@ -345,7 +515,9 @@ impl Planner {
         let size = layout.size();
         let incremental = (INCREMENTAL_MIN_SIZE..=INCREMENTAL_MAX_SIZE).contains(&size)
             && self.state.as_ref().is_some_and(|s| s.method == method);
-        let flow = if incremental {
+        let flow = if size > INCREMENTAL_MAX_SIZE {
+            self.plan_large(layout, bodies, conditions)?
+        } else if incremental {
             self.plan_incremental(layout, bodies, conditions)?
         } else {
             self.plan_direct(layout, bodies, conditions)?
@@ -367,6 +539,10 @@ impl Planner {
         let rhs = solver::right_hand_side(&state.layout, &state.bodies, &state.vortex, conditions)?;
         let x = if let Some(direct) = &state.direct {
             direct.solve(&state.matrix, &rhs)?.0
+        } else if let Some(h) = &state.hier {
+            let mut x = rhs;
+            h.solve(&mut x);
+            x
         } else if let Some(x) = state.schur_solve(&rhs) {
             x
         } else {
@@ -411,9 +587,16 @@ impl Planner {
             let (x, refined) = direct.solve(&state.matrix, &rhs)?;
             rhs = x;
             stats.fallback = refined;
+        } else if let Some(h) = &state.hier {
+            h.solve(&mut rhs);
+            stats.path = SolvePath::Hierarchical;
         } else if let Some(x) = state.schur_solve(&rhs) {
             rhs = x;
             stats.path = SolvePath::Schur;
+        } else if state.matrix.is_empty() {
+            return Err(Error::InvalidArgument(
+                "no factorisation of the current geometry".into(),
+            ));
         } else {
             let (x, report) = state.iterate(&rhs, &state.solution);
             state.products_on_geometry += report.iterations;

@@ -25,7 +25,9 @@ use super::assembly::{Layout, Scratch};
 use super::body::Body;
 use super::dense::DenseLu;
 use super::expansion::Frame;
+use super::hodlr::Hodlr;
 use super::planner::RESIDUAL_BOUND;
+use super::static_block::StaticSolver;
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatMut, MatRef, Par};
 use glam::DVec2;
@@ -70,26 +72,6 @@ pub struct SchurReport {
     pub sweeps: usize,
     /// Final relative residual `||b - A x|| / ||b||`.
     pub relative_residual: f64,
-}
-
-/// The factorised static block.
-pub(crate) enum StaticSolver {
-    /// Dense LU of `A_FF`.
-    Dense(DenseLu),
-}
-
-impl StaticSolver {
-    fn solve(&self, b: &mut [f64]) {
-        match self {
-            StaticSolver::Dense(lu) => lu.solve(b),
-        }
-    }
-
-    fn solve_columns(&self, b: &mut [f64], columns: usize) {
-        match self {
-            StaticSolver::Dense(lu) => lu.solve_columns(b, columns),
-        }
-    }
 }
 
 /// A frame and what depends on it.
@@ -165,7 +147,7 @@ impl SchurDrag {
         matrix: &[f64],
     ) -> Self {
         let size = layout.size();
-        let (m_idx, f_idx, f_pos, mask) = Self::split(layout, moving);
+        let (_, f_idx, _, _) = Self::split(layout, moving);
         let nf = f_idx.len();
         let mut block = Vec::with_capacity(nf * nf);
         for &i in &f_idx {
@@ -173,6 +155,30 @@ impl SchurDrag {
             block.extend(f_idx.iter().map(|&j| row[j]));
         }
         let solver = StaticSolver::Dense(DenseLu::factor_rows(block, nf));
+        Self::with_solver(layout, bodies, moving, solver)
+    }
+
+    /// Start a drag of the bodies `moving` on the geometry of `layout` and `bodies`, whose
+    /// whole system `full` factorises hierarchically (the static block is solved through it,
+    /// [`StaticSolver::hierarchical`]).
+    pub(crate) fn hierarchical(
+        layout: &Layout,
+        bodies: &[Body],
+        moving: &[usize],
+        full: Hodlr,
+    ) -> Self {
+        let (m_idx, f_idx, _, _) = Self::split(layout, moving);
+        let solver = StaticSolver::hierarchical(full, m_idx, f_idx);
+        Self::with_solver(layout, bodies, moving, solver)
+    }
+
+    fn with_solver(
+        layout: &Layout,
+        bodies: &[Body],
+        moving: &[usize],
+        solver: StaticSolver,
+    ) -> Self {
+        let (m_idx, f_idx, f_pos, mask) = Self::split(layout, moving);
         SchurDrag {
             moving: moving.to_vec(),
             mask,
@@ -208,6 +214,11 @@ impl SchurDrag {
         (m_idx, f_idx, f_pos, mask)
     }
 
+    /// The whole system's factorisation a hierarchical drag works through (the drag ends).
+    pub(crate) fn into_base(self) -> Option<Hodlr> {
+        self.solver.take_base()
+    }
+
     /// The moving bodies.
     pub(crate) fn moving(&self) -> &[usize] {
         &self.moving
@@ -227,6 +238,11 @@ impl SchurDrag {
                         new == old
                     }
                 })
+    }
+
+    /// Unknowns of the moving bodies.
+    pub(crate) fn moving_unknowns(&self) -> usize {
+        self.m_idx.len()
     }
 
     /// Whether the prepared step is for exactly `bodies`.
@@ -259,7 +275,6 @@ impl SchurDrag {
     /// Prepare the step, computing the moving bodies' couplings with the row kernels (for a
     /// solver that keeps no matrix). Also refreshes the moving bodies' entries of the row-major
     /// source-vortex `vortex` (`size x bodies`; empty for the other methods).
-    #[allow(dead_code)]
     pub(crate) fn step_computed(
         &mut self,
         layout: &Layout,

@@ -1,0 +1,117 @@
+//! The static block of a drag, factorised: the solves `A_FF^-1 b` the Schur path
+//! ([`schur`](super::schur)) makes, densely or through the whole system's hierarchical
+//! factorisation.
+//!
+//! Above the dense sizes the whole system `A` of the geometry the drag starts from is already
+//! factorised ([`Hodlr`]). Its static block's inverse follows from it without a new
+//! factorisation: with `B = A^-1`, `A_FF^-1 = B_FF - B_Fm B_mm^-1 B_mF`. So `A_FF^-1 u` is one
+//! solve with `A` on `[u; 0]` and a correction through the moving columns of `A^-1` (`G = A^-1
+//! E_m`, one solve per moving unknown when the drag starts) and the small LU of `G_m`.
+
+use super::dense::DenseLu;
+use super::hodlr::Hodlr;
+
+/// The factorised static block.
+pub(crate) enum StaticSolver {
+    /// Dense LU of `A_FF`.
+    Dense(DenseLu),
+    /// Through the whole system's hierarchical factorisation.
+    Hierarchical {
+        /// `A` of the drag's first geometry, factorised.
+        full: Box<Hodlr>,
+        /// Layout indices of the moving and the static unknowns.
+        m_idx: Vec<usize>,
+        f_idx: Vec<usize>,
+        /// `G = A^-1 E_m`, column-major `N x n_m` in layout order.
+        g: Vec<f64>,
+        /// LU of `G_m` (the moving rows of `G`).
+        h: DenseLu,
+    },
+}
+
+impl StaticSolver {
+    /// The whole system's factorisation a hierarchical solver works through (taken out).
+    pub(crate) fn take_base(self) -> Option<Hodlr> {
+        match self {
+            StaticSolver::Hierarchical { full, .. } => Some(*full),
+            StaticSolver::Dense(_) => None,
+        }
+    }
+
+    /// The static block's solver from `full`, the factorised whole system.
+    pub(crate) fn hierarchical(full: Hodlr, m_idx: Vec<usize>, f_idx: Vec<usize>) -> Self {
+        let n = full.size();
+        let nm = m_idx.len();
+        let mut g = vec![0.0; n * nm];
+        for (c, &i) in m_idx.iter().enumerate() {
+            g[c * n + i] = 1.0;
+        }
+        full.solve_columns(&mut g, nm);
+        let mut h_rows = Vec::with_capacity(nm * nm);
+        for &i in &m_idx {
+            h_rows.extend((0..nm).map(|c| g[c * n + i]));
+        }
+        StaticSolver::Hierarchical {
+            full: Box::new(full),
+            m_idx,
+            f_idx,
+            g,
+            h: DenseLu::factor_rows(h_rows, nm),
+        }
+    }
+
+    /// Overwrite `b` (static unknowns, in their order) with `A_FF^-1 b`.
+    pub(crate) fn solve(&self, b: &mut [f64]) {
+        self.solve_columns(b, 1);
+    }
+
+    /// Overwrite the `columns` static right-hand sides in `b` (column-major) with `A_FF^-1 b`.
+    pub(crate) fn solve_columns(&self, b: &mut [f64], columns: usize) {
+        match self {
+            StaticSolver::Dense(lu) => {
+                if columns == 1 {
+                    lu.solve(b);
+                } else {
+                    lu.solve_columns(b, columns);
+                }
+            }
+            StaticSolver::Hierarchical {
+                full,
+                m_idx,
+                f_idx,
+                g,
+                h,
+            } => {
+                let n = full.size();
+                let (nf, nm) = (f_idx.len(), m_idx.len());
+                let mut p = vec![0.0; n * columns];
+                for c in 0..columns {
+                    for (q, &i) in f_idx.iter().enumerate() {
+                        p[c * n + i] = b[c * nf + q];
+                    }
+                }
+                full.solve_columns(&mut p, columns);
+                // t = G_m^-1 p_m; b = p_F - G_F t.
+                let mut t = vec![0.0; nm * columns];
+                for c in 0..columns {
+                    for (q, &i) in m_idx.iter().enumerate() {
+                        t[c * nm + q] = p[c * n + i];
+                    }
+                }
+                if columns == 1 {
+                    h.solve(&mut t);
+                } else {
+                    h.solve_columns(&mut t, columns);
+                }
+                for c in 0..columns {
+                    let tc = &t[c * nm..(c + 1) * nm];
+                    for (q, &i) in f_idx.iter().enumerate() {
+                        let correction: f64 =
+                            tc.iter().enumerate().map(|(k, tk)| g[k * n + i] * tk).sum();
+                        b[c * nf + q] = p[c * n + i] - correction;
+                    }
+                }
+            }
+        }
+    }
+}
