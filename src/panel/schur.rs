@@ -31,6 +31,7 @@ use super::static_block::StaticSolver;
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatMut, MatRef, Par};
 use glam::DVec2;
+use std::sync::Mutex;
 
 /// How far the frame's inner disc reaches beyond the moving bodies, relative to their radius
 /// (at least two panel lengths): the drag distance before the frame is re-centred.
@@ -123,6 +124,8 @@ pub(crate) struct SchurDrag {
     step: Option<Step>,
     /// Frames built so far (the first included).
     pub(crate) frames: usize,
+    /// The last static right-hand side and its solve `A_FF^-1 b_F`.
+    static_cache: Mutex<Option<(Vec<f64>, Vec<f64>)>>,
 }
 
 /// `y = A x` for a row-major `rows x x.len()` block.
@@ -190,6 +193,7 @@ impl SchurDrag {
             expansion: None,
             step: None,
             frames: 0,
+            static_cache: Mutex::new(None),
         }
     }
 
@@ -577,6 +581,21 @@ impl SchurDrag {
         })
     }
 
+    /// `A_FF^-1 b_f` when `b_f` is the static right-hand side solved last.
+    fn cached_static(&self, b_f: &[f64]) -> Option<Vec<f64>> {
+        let cache = self.static_cache.lock().ok()?;
+        cache
+            .as_ref()
+            .filter(|(b, _)| b.as_slice() == b_f)
+            .map(|(_, y)| y.clone())
+    }
+
+    fn keep_static(&self, b_f: &[f64], y: &[f64]) {
+        if let Ok(mut cache) = self.static_cache.lock() {
+            *cache = Some((b_f.to_vec(), y.to_vec()));
+        }
+    }
+
     /// Solve the current geometry for the right-hand side `rhs` (layout order).
     pub(crate) fn solve(&self, rhs: &[f64]) -> Result<(Vec<f64>, SchurReport), Refusal> {
         let (Some(step), Some(e)) = (&self.step, &self.expansion) else {
@@ -603,9 +622,22 @@ impl SchurDrag {
         let mut g = vec![0.0; nm];
         while report.sweeps < MAX_SWEEPS {
             report.sweeps += 1;
-            // y = A_FF^-1 r_F, laid out over all unknowns (zero at the moving ones).
-            let mut y = r_f.clone();
-            self.solver.solve(&mut y);
+            // y = A_FF^-1 r_F, laid out over all unknowns (zero at the moving ones). The static
+            // rows' right-hand side rarely changes during a drag: the first sweep's solve is
+            // kept for the next step.
+            let first = report.sweeps == 1;
+            let cached = if first { self.cached_static(&r_f) } else { None };
+            let mut y = match cached {
+                Some(y) => y,
+                None => {
+                    let mut y = r_f.clone();
+                    self.solver.solve(&mut y);
+                    if first {
+                        self.keep_static(&r_f, &y);
+                    }
+                    y
+                }
+            };
             full.iter_mut().for_each(|v| *v = 0.0);
             for (p, &i) in self.f_idx.iter().enumerate() {
                 full[i] = y[p];
