@@ -16,6 +16,7 @@ pub const PRESETS: &[(&str, &str)] = &[
     ("moving-gate", include_str!("presets/moving-gate.json")),
     ("swarm-7", include_str!("presets/swarm-7.json")),
     ("cylinder", include_str!("presets/cylinder.json")),
+    ("forest", include_str!("presets/forest.json")),
 ];
 
 /// Names of all presets.
