@@ -61,11 +61,14 @@ impl Session {
         self.pick(p).map(DragTarget::Obstacle)
     }
 
-    /// Start a drag at `p`; returns whether something was picked.
+    /// Start a drag at `p`; returns whether something was picked. An obstacle's drag is
+    /// announced to the planner, which factorises the other bodies' block now, so the steps
+    /// that follow re-plan at the cost of the dragged obstacle alone.
     pub fn begin_drag(&mut self, p: DVec2) -> bool {
         let what = self.pick_drag(p);
         if let Some(DragTarget::Obstacle(k)) = what {
             self.selected = Some(k);
+            self.sim.prepare_obstacle_drag(k);
         }
         self.drag = what.map(|what| Drag {
             what,
@@ -112,6 +115,9 @@ impl Session {
 
     /// End the drag.
     pub fn end_drag(&mut self) {
+        if matches!(self.drag.as_ref().map(|d| d.what), Some(DragTarget::Obstacle(_))) {
+            self.sim.end_obstacle_drag();
+        }
         self.drag = None;
     }
 }

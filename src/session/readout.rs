@@ -24,6 +24,13 @@ pub struct Readout {
     pub last_solve_ms: f64,
     /// Mean re-plan time (ms).
     pub mean_solve_ms: f64,
+    /// How the planner solved the last re-plan: `schur` (a drag step on the static bodies'
+    /// factorisation), `incremental`, `factorised`, `hierarchical`.
+    pub last_replan_path: &'static str,
+    /// Time of the last re-plan (ms), the same re-plan as `last_replan_path`.
+    pub last_replan_ms: f64,
+    /// Why the last re-plan did not take its fastest path (`null` when it did).
+    pub last_replan_fallback: Option<&'static str>,
     /// Simulation steps per displayed frame.
     pub steps_per_frame: u32,
     /// Robots in the run.
@@ -44,6 +51,9 @@ impl Readout {
             panels: sim.bodies().iter().map(|b| b.panel_count()).sum(),
             last_solve_ms: sim.events.last().map_or(0.0, |e| e.solve_ms),
             mean_solve_ms: sim.timing(0.0).mean_replan_ms,
+            last_replan_path: sim.last_replan().path.name(),
+            last_replan_ms: sim.events.last().map_or(0.0, |e| e.solve_ms),
+            last_replan_fallback: sim.last_replan().fallback,
             steps_per_frame: session.steps_per_frame,
             robots: sim.robots().len(),
             selected: session.selected,

@@ -38,6 +38,18 @@ impl Simulation {
         Ok(())
     }
 
+    /// Obstacle `k` is about to be dragged (a pointer went down on it): the re-planner prepares
+    /// the move, so each drag step re-plans at the cost of that obstacle alone. Returns whether
+    /// a drag was prepared (not for small systems, nor without a known map).
+    pub fn prepare_obstacle_drag(&mut self, k: usize) -> bool {
+        self.replanner.prepare_obstacle_motion(k)
+    }
+
+    /// The drag of [`Simulation::prepare_obstacle_drag`] ended.
+    pub fn end_obstacle_drag(&mut self) {
+        self.replanner.end_obstacle_motion();
+    }
+
     /// Replace obstacle `k` (see [`Simulation::edit_world`]).
     pub fn set_obstacle(&mut self, k: usize, obstacle: scenario::ObstacleSpec) -> Result<()> {
         self.edit_world(|sc, _| {

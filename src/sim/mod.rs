@@ -239,6 +239,11 @@ impl Simulation {
         self.replanner.planner()
     }
 
+    /// What the planner did at the last re-plan (path, products, fallback).
+    pub fn last_replan(&self) -> panel::PlanStats {
+        self.replanner.last_replan()
+    }
+
     /// Each follower's goal this step (`None` for the leader): its formation slot, or its
     /// place in line behind the leader where the slot is blocked.
     pub fn goals(&self) -> &[Option<Goal>] {

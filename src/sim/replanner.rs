@@ -8,7 +8,7 @@ use super::scenario::Scenario;
 use super::world::{GUARD_RANGE_M, World};
 use crate::error::Result;
 use crate::geometry::Shape;
-use crate::panel::{self, Body, Flow, FlowConditions, Planner, RigidMotion, Sink};
+use crate::panel::{self, Body, Flow, FlowConditions, PlanStats, Planner, RigidMotion, Sink};
 use crate::rng::Rng;
 use crate::sensor::laser::{self, Hit, LaserSpec, Scan};
 use crate::sensor::perception::Perception;
@@ -61,6 +61,8 @@ pub struct Replanner {
     rhs_solves: u32,
     max_panels: usize,
     clock: Option<Clock>,
+    /// What the planner did at the last re-plan (a geometry change).
+    last_replan: PlanStats,
 }
 
 impl Replanner {
@@ -91,6 +93,7 @@ impl Replanner {
             rhs_solves: 0,
             max_panels: 0,
             clock,
+            last_replan: PlanStats::default(),
         }
     }
 
@@ -348,6 +351,7 @@ impl Replanner {
         let panels: usize = self.bodies.iter().map(Body::panel_count).sum();
         self.max_panels = self.max_panels.max(panels);
         let event = if refactored || reason.is_some() {
+            self.last_replan = self.planner.last;
             Some(ReplanEvent {
                 time_s,
                 reason: reason.unwrap_or(ReplanReason::ShapeChanged),
@@ -411,6 +415,29 @@ impl Replanner {
     /// The incremental planner and its counters.
     pub fn planner(&self) -> &Planner {
         &self.planner
+    }
+
+    /// What the planner did at the last re-plan: its path, products and fallback.
+    pub fn last_replan(&self) -> PlanStats {
+        self.last_replan
+    }
+
+    /// Obstacle `k` is about to be dragged: the planner prepares the move of the bodies it
+    /// stands for (with a known map; sensed contours are sensed anew after an edit), so each
+    /// step of the drag costs only their couplings. Returns whether a drag was prepared.
+    pub fn prepare_obstacle_motion(&mut self, k: usize) -> bool {
+        if self.body_sources != BodySources::Obstacles {
+            return false;
+        }
+        let moving: Vec<usize> = (0..self.bodies.len())
+            .filter(|&b| self.bodies[b].sources.contains(&k))
+            .collect();
+        !moving.is_empty() && self.planner.prepare_motion(&moving)
+    }
+
+    /// The drag announced by [`Replanner::prepare_obstacle_motion`] ended.
+    pub fn end_obstacle_motion(&mut self) {
+        self.planner.end_motion();
     }
 
     /// Right-hand-side-only re-solves so far.

@@ -319,27 +319,46 @@ try {
   const value = await page.inputValue(panelLength);
   check(value !== "1e-300", `the field shows the panel length in use again (${value})`);
 
-  // Drag re-plans in dense known-map scenes (measured and reported, not asserted): the
-  // "Last solve" read-out after each step of a drag of obstacle 0.
+  // Drag re-plans in dense known-map scenes (measured and reported, not asserted): the run
+  // paused, obstacle 0 dragged in separate steps (the pointer goes down, then moves a few pixels
+  // at a time, each move waited for), and after each step status() names the re-plan that step
+  // caused: its solve time and the planner's path (schur: the drag's own path).
   await page.evaluate(() => window.panelnav.set_param("sensor.known_map", "true"));
+  const status = async () => JSON.parse(await page.evaluate(() => window.panelnav.status()));
   for (const panelLength of ["0.0063", "0.0043"]) {
     await page.evaluate((l) => window.panelnav.set_param("flow.panel_length", l), panelLength);
     await page.waitForTimeout(1500);
+    await page.evaluate(() => window.panelnav.set_paused(true));
     const p = await page.evaluate(() => window.panelnav.obstacleScreenPosition(0));
     if (!p) continue;
     const sx = box.x + p[0], sy = box.y + p[1];
     await page.mouse.move(sx, sy);
     await page.mouse.down();
     const steps = [];
-    for (let s = 1; s <= 8; s++) {
+    const paths = {};
+    for (let s = 1; s <= 12; s++) {
+      const before = (await status()).replans;
       await page.mouse.move(sx + 3 * s, sy + 2 * s);
-      await page.waitForTimeout(60);
-      steps.push(parseFloat(await page.textContent("#solvems")));
+      let now = await status();
+      for (let i = 0; i < 40 && now.replans === before; i++) {
+        await page.waitForTimeout(25);
+        now = await status();
+      }
+      if (now.replans === before) continue;
+      steps.push(now.last_replan_ms);
+      paths[now.last_replan_path] = (paths[now.last_replan_path] || 0) + 1;
     }
     await page.mouse.up();
+    const now = await status();
+    await page.evaluate(() => window.panelnav.set_paused(false));
+    if (steps.length === 0) {
+      console.log(`info [${mode}] drag re-plan, ${now.panels} panels: no step re-planned`);
+      continue;
+    }
     steps.sort((a, b) => a - b);
     const median = steps[Math.floor(steps.length / 2)];
-    console.log(`info [${mode}] drag re-plan, ${await page.textContent("#panels")} panels: median ${median.toFixed(1)} ms, worst ${steps[steps.length - 1].toFixed(1)} ms over ${steps.length} steps; frame ${await page.textContent("#framems")}`);
+    const kinds = Object.entries(paths).map(([k, v]) => `${k} ${v}`).join(", ");
+    console.log(`info [${mode}] drag re-plan, ${now.panels} panels: median ${median.toFixed(1)} ms, worst ${steps[steps.length - 1].toFixed(1)} ms over ${steps.length} steps (${kinds}); frame ${await page.textContent("#framems")}`);
   }
   await page.evaluate(() => window.panelnav.load_preset("paper-fig4"));
   await page.waitForTimeout(2000);
