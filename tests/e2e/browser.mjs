@@ -14,6 +14,7 @@ import { checkLessons } from "./lessons.mjs";
 import { checkLayout } from "./layout.mjs";
 import { checkRecording } from "./recording.mjs";
 import { checkView } from "./view.mjs";
+import { frames, until } from "./wait.mjs";
 
 const [url, mode, executablePath] = process.argv.slice(2);
 if (!url || !["webgpu", "webgl2"].includes(mode) || !executablePath) {
@@ -93,8 +94,9 @@ mkdirSync(outDir, { recursive: true });
 
 const browser = await chromium.launch({ executablePath, headless: true, args });
 const errors = [];
+let page = null;
 try {
-  const page = await browser.newPage({ viewport: { width: 1100, height: 800 } });
+  page = await browser.newPage({ viewport: { width: 1100, height: 800 } });
   page.on("console", (m) => { if (m.type() === "error") errors.push(m.text()); });
   page.on("pageerror", (e) => errors.push(String(e)));
   const t0 = Date.now();
@@ -112,13 +114,15 @@ try {
   console.log(`info [${mode}] first frame after ${firstFrameMs} ms`);
 
   const canvas = await page.$("#view");
-  await page.waitForTimeout(1500);
+  // Some simulated time and enough frames for the particles to have spread.
+  await until(page, () => parseFloat(document.getElementById("simtime")?.textContent) > 0.5, null, 60_000);
+  await frames(page, 10);
   const shotA = await canvas.screenshot();
   writeFileSync(new URL(`${mode}-a.png`, outDir), shotA);
   const a = decodePng(shotA);
   const s = stats(a);
   check(s.std > 10, `canvas is not blank (luma std ${s.std.toFixed(1)})`);
-  await page.waitForTimeout(2500);
+  await frames(page, 30);
   const b = decodePng(await canvas.screenshot());
   const moved = changedFraction(a, b);
   check(moved > 0.0005, `picture changes over time (${(moved * 100).toFixed(2)} % of pixels)`);
@@ -130,15 +134,16 @@ try {
   const legend = await page.textContent("#speed-ticks");
   check(/\d/.test(legend), `the speed legend has a range (${legend})`);
   await page.evaluate(() => window.panelnav.set_paused(true));
-  await page.waitForTimeout(300);
+  await frames(page, 3);
   const p0 = decodePng(await canvas.screenshot());
-  await page.waitForTimeout(700);
+  await frames(page, 20);
   const particleMotion = changedFraction(p0, decodePng(await canvas.screenshot()));
   check(particleMotion > 0.002, `particles animate while paused (${(particleMotion * 100).toFixed(2)} % of pixels)`);
   await page.evaluate(() => window.panelnav.set_layer("particles", false));
-  await page.waitForTimeout(300);
+  // The particle trails fade over a few frames.
+  await frames(page, 20);
   const q0 = decodePng(await canvas.screenshot());
-  await page.waitForTimeout(700);
+  await frames(page, 12);
   const still = changedFraction(q0, decodePng(await canvas.screenshot()));
   check(still < particleMotion / 4, `without particles a paused picture stands still (${(still * 100).toFixed(3)} % of pixels)`);
   await page.evaluate(() => { window.panelnav.set_layer("particles", true); window.panelnav.set_paused(false); });
@@ -158,7 +163,9 @@ try {
     await page.waitForTimeout(60);
   }
   await page.mouse.up();
-  await page.waitForTimeout(800);
+  // The drag's re-plans show in the read-out the next frame writes.
+  await until(page, (n) => Number(document.getElementById("replans")?.textContent) > n, replansBefore);
+  await frames(page, 2);
   const replansAfter = Number(await page.textContent("#replans"));
   check(replansAfter > replansBefore, `dragging obstacle 0 re-plans (${replansBefore} -> ${replansAfter})`);
   const pathAfter = Array.from(await page.evaluate(() => window.panelnav.predicted_path()));
@@ -171,12 +178,14 @@ try {
   // Changing a parameter changes the simulation: the desired side on the plot follows.
   await page.fill('[data-path="formation.distances[2][2]"]', "0.4");
   await page.dispatchEvent('[data-path="formation.distances[2][2]"]', "change");
-  await page.waitForTimeout(300);
+  await frames(page, 2);
   const plotted = await page.evaluate(() => JSON.parse(window.panelnav.plot_data()).series.map((s) => s.desired));
   check(plotted[2] === 0.4, `editing D12 changes the plotted desired side (${plotted})`);
 
-  // The URL restores the edited scene (the drag above and the D12 edit).
-  await page.waitForTimeout(400);
+  // The URL restores the edited scene (the drag above and the D12 edit): the page writes the
+  // address a moment after the last edit.
+  await until(page, () => location.hash.startsWith("#s=")
+    && decodeURIComponent(location.hash.slice(3)) === window.panelnav.scenario_json(false));
   const sharedUrl = await page.evaluate(() => location.href);
   const edited = await page.evaluate(() => JSON.parse(window.panelnav.scenario_json(false)));
   const page2 = await browser.newPage({ viewport: { width: 1100, height: 800 } });
@@ -208,21 +217,23 @@ try {
   // rebuilds the robots.
   await page.selectOption("#preset", "crossing");
   await page.evaluate(() => window.panelnav.set_steps_per_frame(10));
-  await page.waitForTimeout(300);
+  await frames(page, 2);
   const crossing = await page.evaluate(() => window.panelnav.scenario_json(false));
   check(crossing.includes('"motion"'), "the crossing scene's JSON keeps its obstacle's motion");
   const m0 = Array.from(await page.evaluate(() => window.panelnav.obstacleScreenPosition(0)));
-  await page.waitForTimeout(1000);
-  const m1 = Array.from(await page.evaluate(() => window.panelnav.obstacleScreenPosition(0)));
-  const shift = Math.hypot(m1[0] - m0[0], m1[1] - m0[1]);
-  check(shift > 0.5, `the moving obstacle moves on screen (${shift.toFixed(1)} px in 1 s)`);
-  await page.waitForTimeout(400);
+  const shift = await until(page, ([x, y]) => {
+    const [x1, y1] = Array.from(window.panelnav.obstacleScreenPosition(0));
+    const d = Math.hypot(x1 - x, y1 - y);
+    return d > 0.5 ? d : 0;
+  }, m0);
+  check(shift > 0.5, `the moving obstacle moves on screen (${shift.toFixed(1)} px)`);
+  await until(page, () => decodeURIComponent(location.hash).includes('"motion"'));
   const hashed = await page.evaluate(() => decodeURIComponent(location.hash));
   check(hashed.includes('"motion"'), "the address keeps the motion");
 
   await page.selectOption("#preset", "paper-fig4");
   await page.evaluate(() => window.panelnav.set_steps_per_frame(2));
-  await page.waitForTimeout(300);
+  await frames(page, 2);
   // The fling is dispatched in the page, the last move and the release in one task: on a slow
   // software renderer a round trip per mouse event would make every fling look like a rest.
   await page.evaluate(async () => {
@@ -238,14 +249,17 @@ try {
     fire("pointermove", 40);
     fire("pointerup", 40);
   });
-  await page.waitForTimeout(400);
+  await until(page, () => JSON.parse(window.panelnav.scenario_json(false)).obstacles[1].motion != null, null, 10_000);
   const flung = await page.evaluate(() => JSON.parse(window.panelnav.scenario_json(false)).obstacles[1].motion ?? null);
   check(flung?.velocity?.[0] < 0, `a Shift-fling to the left gives obstacle 1 a velocity (${JSON.stringify(flung)})`);
-  const flungHash = await page.evaluate(() => decodeURIComponent(location.hash));
+  const flungHash = await until(page, () => {
+    const h = decodeURIComponent(location.hash);
+    return h.includes('"velocity"') ? h : "";
+  }, null, 10_000);
   check(flungHash.includes('"velocity"'), "the address keeps the flung motion");
 
   await page.evaluate(() => window.panelnav.select_obstacle(0));
-  await page.waitForTimeout(500);
+  await frames(page, 2);
   await page.fill("#motion-vx", "0.01");
   await page.fill("#motion-vy", "0");
   await page.fill("#motion-spin", "0.1");
@@ -262,14 +276,17 @@ try {
 
   await page.fill("#formation-size", "5");
   await page.dispatchEvent("#formation-size", "change");
-  await page.waitForTimeout(300);
+  await frames(page, 2);
   const five = await page.evaluate(() => [JSON.parse(window.panelnav.status()).robots, JSON.parse(window.panelnav.scenario_json(false)).robots.length]);
   check(five[0] === 5 && five[1] === 5, `the formation-size control gives 5 robots (${five})`);
   await page.evaluate(() => window.panelnav.load_preset("paper-fig4"));
-  await page.waitForTimeout(300);
+  await frames(page, 2);
 
-  // Soak: repeated random drags; GPU buffers and the JS heap stay bounded.
+  // Soak: repeated random drags; GPU buffers and the JS heap stay bounded. It runs for
+  // `soakMs` and at least SOAK_DRAGS drags (a loaded software renderer may take seconds a
+  // drag), up to four times `soakMs`.
   const soakMs = Number(process.env.PANELNAV_SOAK_MS ?? 60000);
+  const SOAK_DRAGS = 12;
   const heap = () => page.evaluate(() => performance.memory?.usedJSHeapSize ?? 0);
   const gpuBytes = () => page.evaluate(() => window.panelnav.gpu_bytes());
   const heap0 = await heap(), gpu0 = await gpuBytes();
@@ -277,7 +294,7 @@ try {
   let drags = 0;
   let seed = 12345;
   const rand = () => ((seed = (seed * 1103515245 + 12345) % 2147483648) / 2147483648);
-  while (Date.now() - tSoak < soakMs) {
+  while ((Date.now() - tSoak < soakMs || drags < SOAK_DRAGS) && Date.now() - tSoak < 4 * soakMs) {
     const k = Math.floor(rand() * 2);
     const p = await page.evaluate((k) => window.panelnav.obstacleScreenPosition(k), k);
     if (!p) break;
@@ -290,7 +307,7 @@ try {
   }
   const heap1 = await heap(), gpu1 = await gpuBytes();
   console.log(`info [${mode}] soak: ${drags} drags in ${((Date.now() - tSoak) / 1000).toFixed(0)} s, JS heap ${(heap0 / 1e6).toFixed(1)} -> ${(heap1 / 1e6).toFixed(1)} MB, GPU buffers ${gpu0} -> ${gpu1} B`);
-  check(drags > 5, `the soak made drags (${drags})`);
+  check(drags >= SOAK_DRAGS, `the soak made ${SOAK_DRAGS} drags or more (${drags})`);
   check(gpu1 <= Math.max(gpu0 * 2, gpu0 + (1 << 20)), `GPU buffers stay bounded (${gpu0} -> ${gpu1} B)`);
   check(heap1 < heap0 + 32e6, `JS heap stays bounded (${(heap0 / 1e6).toFixed(1)} -> ${(heap1 / 1e6).toFixed(1)} MB)`);
   const banner2 = await page.$eval("#error", (e) => (e.hidden ? "" : e.textContent));
@@ -301,18 +318,15 @@ try {
   const panelLength = '[data-path="flow.panel_length"]';
   await page.fill(panelLength, "1e-300");
   await page.dispatchEvent(panelLength, "change");
-  await page.waitForTimeout(300);
+  await until(page, () => document.getElementById("dragnote")?.textContent, null, 10_000);
   const refusal = await page.textContent("#dragnote");
   check(refusal.includes("panel_length"), `a panel length of 1e-300 is refused with a reason (${refusal})`);
   const simTime = async () => parseFloat(await page.textContent("#simtime"));
   const tRefused = await simTime();
   // Going on, not frozen: the run may also finish meanwhile, wait 2.5 s and restart, so the
   // time is polled for a change for longer than that pause.
-  let tLater = tRefused;
-  for (let i = 0; i < 24 && tLater === tRefused; i++) {
-    await page.waitForTimeout(250);
-    tLater = await simTime();
-  }
+  await until(page, (t) => parseFloat(document.getElementById("simtime")?.textContent) !== t, tRefused, 60_000);
+  const tLater = await simTime();
   check(tLater !== tRefused, `the simulation goes on after the refusal (${tRefused} -> ${tLater} s)`);
   const calls = await page.evaluate(() => { window.panelnav.set_paused(false); return JSON.parse(window.panelnav.status()).status; });
   check(calls !== undefined, `later calls answer (status: ${calls})`);
@@ -341,8 +355,13 @@ try {
     const median = steps[Math.floor(steps.length / 2)];
     console.log(`info [${mode}] drag re-plan, ${await page.textContent("#panels")} panels: median ${median.toFixed(1)} ms, worst ${steps[steps.length - 1].toFixed(1)} ms over ${steps.length} steps; frame ${await page.textContent("#framems")}`);
   }
-  await page.evaluate(() => window.panelnav.load_preset("paper-fig4"));
-  await page.waitForTimeout(2000);
+  await page.evaluate(() => { window.panelnav.load_preset("paper-fig4"); window.panelnav.set_paused(false); });
+  // Each dense drag above redrew the field for every pixel against every panel: on a software
+  // renderer on a loaded machine that queues up to a minute of GPU work, and no animation
+  // frame runs until it has drained. Wait for frames to flow again (page.evaluate waits as
+  // long as that takes), then for some simulated time.
+  await frames(page, 3);
+  await until(page, () => parseFloat(document.getElementById("simtime")?.textContent) > 1, null, 120_000);
   await checkTopology(page, { mode, check, decodePng, changedFraction, canvas });
 
   await checkView(page, { check, decodePng, changedFraction, mode });
@@ -355,6 +374,18 @@ try {
   const ctx = { browser, url, mode, check, decodePng, stats, outDir, errors };
   await checkRecording(page, ctx);
   await checkLayout(page, ctx);
+} catch (err) {
+  // A check that threw (a time-out, most often): say where the page stood, for the log.
+  failures.push(String(err?.message ?? err).split("\n")[0]);
+  console.error(`FAIL [${mode}] ${err?.stack ?? err}`);
+  if (page) {
+    const state = await page.evaluate(() => ({
+      status: window.panelnav?.status?.(), error: document.getElementById("error")?.textContent,
+      note: document.getElementById("dragnote")?.textContent, frame: document.getElementById("framems")?.textContent,
+    })).catch((e) => `page did not answer: ${e}`);
+    console.error(`info [${mode}] page state at the failure: ${JSON.stringify(state)}`);
+    await page.screenshot({ path: new URL(`${mode}-failure.png`, outDir).pathname }).catch(() => {});
+  }
 } finally {
   await browser.close();
 }

@@ -4,6 +4,7 @@
 // aspect, the colour legend is a small strip that covers neither the arena nor a robot and
 // collapses, the controls follow below, nothing scrolls sideways, and the canvas is not blank.
 import { writeFileSync } from "node:fs";
+import { frames, until } from "./wait.mjs";
 
 const PHONE = { width: 390, height: 844 };
 
@@ -49,8 +50,12 @@ export async function checkLayout(page, ctx) {
   const phone = page;
   await phone.setViewportSize(PHONE);
   try {
-    // The backing store follows the new size on the next frames.
-    await phone.waitForTimeout(1000);
+    // The layout and the backing store follow the new size on the next frames.
+    await until(phone, (w) => {
+      const r = window.panelnav.layout_report();
+      return r.phone && Math.abs(r.canvas.width - w) <= 1;
+    }, PHONE.width);
+    await frames(phone, 3);
     const r = await phone.evaluate(() => window.panelnav.layout_report());
     const scene = await phone.evaluate(() => JSON.parse(window.panelnav.scenario_json(false)).name);
     console.log(`info [${ctx.mode}] phone layout (${scene}): canvas ${fmt(r.canvas)}, legend ${fmt(r.legend)}, scroll width ${r.scroll_width}, arena aspect ${r.arena_aspect.toFixed(3)}`);

@@ -3,17 +3,6 @@
 // falls when N doubles; the plotted curves of three methods fall with N).
 import { writeFileSync } from "node:fs";
 
-// Poll `f` in the page until it returns a truthy value or `ms` pass; returns the last value.
-async function until(page, f, arg, ms) {
-  const t0 = Date.now();
-  let v = await page.evaluate(f, arg);
-  while (!v && Date.now() - t0 < ms) {
-    await page.waitForTimeout(200);
-    v = await page.evaluate(f, arg);
-  }
-  return v;
-}
-
 export async function checkLessons(page, ctx) {
   const { check, mode, outDir } = ctx;
   const t0 = Date.now();
@@ -22,7 +11,9 @@ export async function checkLessons(page, ctx) {
     window.panelnav.load_preset("u-trap");
     window.panelnav.set_ghost(true);
   });
-  await page.waitForTimeout(300);
+  // The read-out is written by the next frame, and the ghost's path grows as frames step it.
+  await page.waitForFunction(() => document.getElementById("ghost-status")?.textContent.startsWith("APF: ")
+    && window.panelnav.ghost_path().length > 2, null, { timeout: 60_000, polling: "raf" }).catch(() => {});
   const shown = await page.textContent("#ghost-status");
   check(shown.startsWith("APF: "), `the ghost read-out is shown (${shown})`);
   const path0 = (await page.evaluate(() => window.panelnav.ghost_path())).length / 2;
