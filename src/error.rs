@@ -1,9 +1,15 @@
 //! The one error type of the library: every failure says what went wrong and where.
+//!
+//! Two kinds: what the caller can fix (a scenario value, named by its JSON path; an edit of a
+//! running world, named by the edit; an argument; geometry the panel method cannot take; a
+//! file that cannot be read or written), and what only a fix of the library can
+//! ([`Error::Internal`], a broken invariant). [`Error::is_internal`] tells them apart.
 
 use thiserror::Error;
 
 /// Everything the panelnav library can refuse or fail at.
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum Error {
     /// A scenario file or string could not be read as a scenario; `path` is the JSON path.
     #[error("scenario: {path}: {message}")]
@@ -13,6 +19,17 @@ pub enum Error {
         /// What is wrong with it.
         message: String,
     },
+    /// An edit of a running world was refused; the world is as it was.
+    #[error("{edit}: {message}")]
+    Edit {
+        /// The edit, e.g. `move obstacle 2`.
+        edit: String,
+        /// Why it was refused, e.g. `obstacle 2 would overlap robot 0`.
+        message: String,
+    },
+    /// A command-line or API argument is out of range or names nothing known.
+    #[error("{0}")]
+    InvalidArgument(String),
     /// An obstacle's geometry cannot be turned into a valid closed contour.
     #[error("{body}: {message}")]
     Geometry {
@@ -50,12 +67,21 @@ pub enum Error {
         /// Which quantity.
         what: String,
     },
+    /// A file could not be read or written.
+    #[error("{path}: {message}")]
+    Io {
+        /// The file.
+        path: String,
+        /// What went wrong.
+        message: String,
+    },
     /// A GPU adapter, device or surface could not be obtained or used.
+    #[cfg(feature = "render")]
     #[error("GPU: {0}")]
     Gpu(String),
-    /// A command-line or API argument is out of range.
-    #[error("{0}")]
-    InvalidArgument(String),
+    /// An internal invariant broke: a bug in panelnav, not in its input.
+    #[error("internal error (please report): {0}")]
+    Internal(String),
 }
 
 /// Library result type.
@@ -76,5 +102,28 @@ impl Error {
             path: path.into(),
             message: message.into(),
         }
+    }
+
+    /// A refused edit.
+    pub fn edit(edit: impl Into<String>, message: impl Into<String>) -> Self {
+        Error::Edit {
+            edit: edit.into(),
+            message: message.into(),
+        }
+    }
+
+    /// An I/O error on the file at `path`.
+    pub fn io(path: impl std::fmt::Display, message: impl std::fmt::Display) -> Self {
+        Error::Io {
+            path: path.to_string(),
+            message: message.to_string(),
+        }
+    }
+
+    /// Whether this is a broken invariant of the library (a bug) rather than something the
+    /// caller asked for, gave or has (a refused scenario, edit or argument, geometry or a system
+    /// the panel method cannot take, a file, a GPU).
+    pub fn is_internal(&self) -> bool {
+        matches!(self, Error::Internal(_) | Error::NonFinite { .. })
     }
 }

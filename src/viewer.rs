@@ -86,7 +86,7 @@ impl Gpu {
             "panelnav: {} - t = {:.1} s, {} re-plans, {}{}{}",
             session.sim.scenario().name,
             session.sim.time_s(),
-            session.sim.events.len(),
+            session.sim.events().len(),
             session.status_text(),
             session
                 .ghost()

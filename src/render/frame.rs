@@ -67,7 +67,7 @@ impl<'a> Frame<'a> {
                 .iter()
                 .map(|&(i, j, _)| (i, j))
                 .collect(),
-            trails: &sim.trails,
+            trails: sim.trails(),
             target: sc.target.0,
             predicted,
             parts: FieldParts::SUM,

@@ -364,7 +364,7 @@ pub async fn render_simulation(
     path: Option<FieldPath>,
 ) -> Result<Image> {
     let gpu = HeadlessGpu::new().await?;
-    let predicted = crate::sim::predicted::predicted_path(sim);
+    let predicted = sim.predicted_path();
     let frame = Frame::from_simulation(sim, &predicted);
     gpu.render(&frame, width, height, layers, path.unwrap_or(gpu.best_path))
 }
@@ -380,7 +380,7 @@ pub async fn render_simulation_parts(
     parts: crate::session::superposition::FieldParts,
 ) -> Result<Image> {
     let gpu = HeadlessGpu::new().await?;
-    let predicted = crate::sim::predicted::predicted_path(sim);
+    let predicted = sim.predicted_path();
     let arena = &sim.scenario().arena;
     let topology = layers
         .contains(Layer::Stagnation)

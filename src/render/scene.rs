@@ -12,4 +12,3 @@ pub use super::overlay::{OverlayVertex, overlay};
 pub use super::pack::pack_elements;
 pub use crate::geometry::triangulate::triangulate;
 pub use crate::session::layers::{Layer, Layers};
-pub use crate::sim::predicted::predicted_path;

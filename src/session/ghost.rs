@@ -1,5 +1,5 @@
 //! The planner comparison: an APF "ghost" leader ([`PlannerKind::Apf`], the classic artificial
-//! potential field of [`crate::sim::apf`]) driven on the same scene as the session's flow
+//! potential field of [`crate::sim::plan::apf`]) driven on the same scene as the session's flow
 //! leader, stepped in lockstep with it.
 //!
 //! The ghost is a leader-only [`Simulation`] of the session's scenario: the APF is a planner
@@ -61,9 +61,8 @@ fn leader_only(scenario: &Scenario) -> Scenario {
 impl Ghost {
     /// An APF ghost on `scenario` (its leader only).
     pub fn new(scenario: &Scenario) -> Result<Ghost> {
-        let mut sim = Simulation::new(leader_only(scenario), PlannerKind::Apf)?;
         // The ghost draws its path from the trail; it keeps no per-step log.
-        sim.record = false;
+        let sim = Simulation::new(leader_only(scenario), PlannerKind::Apf)?;
         Ok(Ghost {
             sim,
             detached: None,
@@ -82,7 +81,7 @@ impl Ghost {
 
     /// The ghost leader's path so far (m), one point per step.
     pub fn path(&self) -> &[DVec2] {
-        self.sim.trails.first().map_or(&[], Vec::as_slice)
+        self.sim.trails().first().map_or(&[], Vec::as_slice)
     }
 
     /// The ghost leader's position and heading now.

@@ -15,7 +15,7 @@ pub mod topology;
 
 use crate::error::{Error, Result};
 use crate::sim::scenario::Scenario;
-use crate::sim::{Clock, PlannerKind, Simulation, Status};
+use crate::sim::{Clock, Options, Simulation, Status};
 pub use action::{Action, Modifiers, Outcome};
 use drag::Drag;
 pub use drag::{DragTarget, PICK_SLACK_M};
@@ -80,12 +80,9 @@ impl Session {
     }
 
     fn simulation(scenario: Scenario, clock: Option<Clock>) -> Result<Simulation> {
-        let mut sim = match clock {
-            Some(c) => Simulation::new_timed(scenario, PlannerKind::Flow, c)?,
-            None => Simulation::new(scenario, PlannerKind::Flow)?,
-        };
-        sim.record = true;
-        Ok(sim)
+        let mut options = Options::default().with_record(true);
+        options.clock = clock;
+        Simulation::new(scenario, options)
     }
 
     /// Replace the scenario (a preset, an import, an edited parameter) and restart. On error the
@@ -93,7 +90,6 @@ impl Session {
     pub fn load(&mut self, scenario: Scenario) -> Result<()> {
         let sim = Self::simulation(scenario.clone(), self.clock)?;
         self.sim = sim;
-        self.sim.record = true;
         self.initial = scenario;
         self.flow_version = usize::MAX;
         self.finished_at = None;
@@ -170,7 +166,7 @@ impl Session {
         let changed = solves != self.flow_version;
         if changed {
             self.flow_version = solves;
-            self.predicted = crate::sim::predicted::predicted_path(&self.sim);
+            self.predicted = self.sim.predicted_path();
         }
         changed
     }
@@ -285,7 +281,7 @@ pub fn trajectories_csv(sim: &Simulation) -> String {
         out.push_str(&format!(",x{i},y{i},theta{i},v{i},w{i}"));
     }
     out.push('\n');
-    for rec in &sim.log {
+    for rec in sim.log() {
         out.push_str(&format!("{:.3}", rec.time_s));
         for (p, c) in rec.poses.iter().zip(&rec.commands) {
             out.push_str(&format!(
@@ -307,12 +303,12 @@ mod tests {
     fn dragging_an_obstacle_replans() {
         let mut s = Session::new(presets::preset("paper-fig4").unwrap(), None).unwrap();
         s.tick(0.0).unwrap();
-        let before = s.sim.events.len();
+        let before = s.sim.events().len();
         let c = s.obstacle_center(1).unwrap();
         assert!(s.begin_drag(c));
         s.drag_to(c + DVec2::new(-0.2, 0.1)).unwrap();
         s.end_drag();
-        assert!(s.sim.events.len() > before);
+        assert!(s.sim.events().len() > before);
         assert!((s.obstacle_center(1).unwrap() - c - DVec2::new(-0.2, 0.1)).length() < 1e-12);
     }
 

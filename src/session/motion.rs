@@ -11,7 +11,7 @@
 use super::{DragTarget, Session};
 use crate::error::{Error, Result};
 use crate::geometry::P2;
-use crate::sim::motion::{MAX_OBSTACLE_SPEED_MPS, MotionSpec};
+use crate::sim::scenario::{MAX_OBSTACLE_SPEED_MPS, MotionSpec};
 use crate::sim::wedge;
 use glam::DVec2;
 

@@ -40,9 +40,9 @@ impl Readout {
             status: session.status_text(),
             paused: session.paused,
             sim_time_s: sim.time_s(),
-            replans: sim.events.len(),
+            replans: sim.events().len(),
             panels: sim.bodies().iter().map(|b| b.panel_count()).sum(),
-            last_solve_ms: sim.events.last().map_or(0.0, |e| e.solve_ms),
+            last_solve_ms: sim.events().last().map_or(0.0, |e| e.solve_ms),
             mean_solve_ms: sim.timing(0.0).mean_replan_ms,
             steps_per_frame: session.steps_per_frame,
             robots: sim.robots().len(),
@@ -92,7 +92,7 @@ impl PlotData {
 
     /// The recorded run of `sim`, thinned to at most [`PlotData::MAX_SAMPLES`] samples.
     pub fn of(sim: &Simulation) -> PlotData {
-        let log = &sim.log;
+        let log = sim.log();
         let stride = log.len().div_ceil(Self::MAX_SAMPLES).max(1);
         let samples = || log.iter().step_by(stride);
         let series = sim
@@ -174,7 +174,7 @@ mod tests {
         for k in 0..30 {
             s.tick(k as f64).unwrap();
         }
-        assert!(s.sim.log.len() > PlotData::MAX_SAMPLES);
+        assert!(s.sim.log().len() > PlotData::MAX_SAMPLES);
         assert!(PlotData::of(&s.sim).t.len() <= PlotData::MAX_SAMPLES);
 
         #[derive(Serialize)]

@@ -5,7 +5,7 @@ use super::App;
 use super::dom::js_err;
 use crate::panel::accuracy::CURVE_PANELS;
 use crate::session::readout;
-use crate::sim::accuracy::{cylinder_case, scene_panels};
+use crate::sim::cylinder_case::{cylinder_case, scene_panels};
 use serde::Serialize;
 use wasm_bindgen::prelude::*;
 

@@ -236,5 +236,4 @@ fn bench_ghost_times_the_flow_and_the_ghost_step() {
 }
 
 /// `render --parts` and the `stagnation` layer.
-#[path = "cli/parts.rs"]
 mod parts;

@@ -367,5 +367,4 @@ fn rendered_frame_is_not_blank_and_shows_the_obstacle() {
 }
 
 /// The superposition view on the GPU against the CPU flow, part by part.
-#[path = "gpu/superposition.rs"]
 mod superposition;

@@ -6,16 +6,18 @@ use glam::DVec2;
 use panelnav::panel;
 use panelnav::render::FieldPath;
 use panelnav::render::scene::Layers;
-use panelnav::sim::{PlannerKind, Simulation, Status, scenario::Scenario};
+use panelnav::{Options, PlannerKind, Scenario, Simulation, Status};
 use std::io::IsTerminal;
 use std::path::Path;
 
 /// `panelnav sim`.
 pub fn sim(scenario: Scenario, kind: PlannerKind, json: bool, out: Option<&Path>) -> Result<()> {
     let t0 = wall_ms();
-    let mut sim =
-        Simulation::new_timed(scenario, kind, wall_ms).context("setting up the simulation")?;
-    sim.record = out.is_some();
+    let options = Options::default()
+        .with_planner(kind)
+        .with_clock(wall_ms)
+        .with_record(out.is_some());
+    let mut sim = Simulation::new(scenario, options).context("setting up the simulation")?;
     let progress = std::io::stderr().is_terminal();
     let max_time = sim.scenario().sim.max_time;
     let mut steps = 0u64;
@@ -47,7 +49,7 @@ pub fn sim(scenario: Scenario, kind: PlannerKind, json: bool, out: Option<&Path>
             dist += &format!(",d{i}{j}_m,desired{i}{j}_m");
         }
         dist.push_str(",clearance_m\n");
-        for rec in &sim.log {
+        for rec in sim.log() {
             dist += &format!("{:.3}", rec.time_s);
             for (d, (_, _, want)) in rec.distances_m.iter().zip(pairs) {
                 dist += &format!(",{d:.6},{want}");
@@ -63,10 +65,10 @@ pub fn sim(scenario: Scenario, kind: PlannerKind, json: bool, out: Option<&Path>
             dir.join("summary.json"),
             serde_json::to_string_pretty(&summary)?,
         )?;
-        panelnav::plot::paths_png(&dir.join("paths.png"), &sim, 8).context("plotting the paths")?;
+        crate::plot::paths_png(&dir.join("paths.png"), &sim, 8).context("plotting the paths")?;
         let mut written = "trajectories.csv, distances.csv, summary.json, paths.png".to_string();
         if !pairs.is_empty() {
-            panelnav::plot::distances_png(&dir.join("distances.png"), &sim)
+            crate::plot::distances_png(&dir.join("distances.png"), &sim)
                 .context("plotting the distances")?;
             written.push_str(", distances.png");
         }

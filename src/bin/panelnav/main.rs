@@ -1,17 +1,16 @@
-//! `panelnav`: the command-line front end (thin: the logic lives in the library).
+//! `panelnav`: the command-line front end (thin: the logic lives in the library, which it
+//! uses like any other program would).
 
 use anyhow::{Context, Result, bail};
 use clap::{Parser, Subcommand};
 use glam::DVec2;
-use panelnav::sim::{PlannerKind, presets, scenario::Scenario};
+use panelnav::Scenario;
+use panelnav::sim::{PlannerKind, presets};
 use std::path::PathBuf;
 
-mod bench_accuracy;
-mod bench_ghost;
-mod bench_nav;
-mod bench_render;
-mod bench_solve;
+mod bench;
 mod cli;
+mod plot;
 
 #[derive(Parser)]
 #[command(
@@ -120,7 +119,7 @@ enum Cmd {
         /// Frame size WxH (render).
         #[arg(long, default_value = "1280x720")]
         size: String,
-        /// One JSON object per line instead of a table (solve).
+        /// One JSON object per line instead of a table (solve, nav, accuracy).
         #[arg(long)]
         json: bool,
     },
@@ -128,16 +127,7 @@ enum Cmd {
 
 /// Load a scenario from a file path or a preset name.
 pub fn load_scenario(arg: &str) -> Result<Scenario> {
-    if presets::names().contains(&arg) {
-        return Ok(presets::preset(arg)?);
-    }
-    let text = std::fs::read_to_string(arg).with_context(|| {
-        format!(
-            "'{arg}' is neither a preset ({}) nor a readable file",
-            presets::names().join(", ")
-        )
-    })?;
-    Scenario::from_json(&text).with_context(|| format!("in {arg}"))
+    Scenario::load(arg).with_context(|| format!("loading {arg}"))
 }
 
 fn parse_pair(s: &str) -> Result<DVec2> {
@@ -228,21 +218,21 @@ fn main() -> Result<()> {
             size,
             json,
         } => match what.as_str() {
-            "solve" => bench_solve::run(json)?,
+            "solve" => bench::solve::run(json)?,
             "nav" => {
                 let scenes = match (hard, dynamic) {
-                    (true, _) => bench_nav::Scenes::Hard,
-                    (_, true) => bench_nav::Scenes::Dynamic,
-                    _ => bench_nav::Scenes::Easy,
+                    (true, _) => bench::nav::Scenes::Hard,
+                    (_, true) => bench::nav::Scenes::Dynamic,
+                    _ => bench::nav::Scenes::Easy,
                 };
-                bench_nav::run(count, seed, scenes)?
+                bench::nav::run(count, seed, scenes, json)?
             }
             "render" => {
                 let (w, h) = cli::parse_image_size(&size)?;
-                bench_render::run(w, h)?
+                bench::render::run(w, h)?
             }
-            "accuracy" => bench_accuracy::run(json)?,
-            "ghost" => bench_ghost::run()?,
+            "accuracy" => bench::accuracy::run(json)?,
+            "ghost" => bench::ghost::run()?,
             other => bail!("unknown benchmark '{other}' (solve, nav, render, accuracy or ghost)"),
         },
     }

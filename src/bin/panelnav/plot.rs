@@ -1,8 +1,8 @@
 //! PNG plots in the style of the paper's Fig. 4: (a) robot paths with the formation drawn at a
 //! few instants, (b) inter-agent distances against time with the desired values.
 
-use crate::error::{Error, Result};
-use crate::sim::Simulation;
+use anyhow::{Result, anyhow};
+use panelnav::Simulation;
 use plotters::prelude::*;
 use std::path::Path;
 use std::sync::OnceLock;
@@ -24,11 +24,11 @@ fn fonts() -> Result<()> {
             .is_ok()
     });
     ok.then_some(())
-        .ok_or_else(|| Error::InvalidArgument("could not load the plot font".into()))
+        .ok_or_else(|| anyhow!("could not load the plot font"))
 }
 
-fn plot_err<E: std::fmt::Display>(e: E) -> Error {
-    Error::InvalidArgument(format!("plotting: {e}"))
+fn plot_err<E: std::fmt::Display>(e: E) -> anyhow::Error {
+    anyhow!("plotting: {e}")
 }
 
 /// Fig. 4(a): paths, obstacles, target and the formation at `snapshots` instants.
@@ -64,7 +64,7 @@ pub fn paths_png(path: &Path, sim: &Simulation, snapshots: usize) -> Result<()> 
             )))
             .map_err(plot_err)?;
     }
-    let log = &sim.log;
+    let log = sim.log();
     if !log.is_empty() {
         let step = (log.len() / snapshots.max(1)).max(1);
         for rec in log.iter().step_by(step) {
@@ -120,7 +120,7 @@ pub fn paths_png(path: &Path, sim: &Simulation, snapshots: usize) -> Result<()> 
 pub fn distances_png(path: &Path, sim: &Simulation) -> Result<()> {
     fonts()?;
     let sc = sim.scenario();
-    let log = &sim.log;
+    let log = sim.log();
     let t_end = log.last().map_or(1.0, |r| r.time_s).max(1e-3);
     let d_max = log
         .iter()

@@ -1,10 +1,15 @@
 //! The followers' goal points, step by step: each follower's formation slot, or its place in
 //! line behind the leader where the slot is blocked, with the goal point's velocity.
 
-use super::followers::{self, Goal, Slots};
-use super::world::{GUARD_RANGE_M, World};
+use super::goal::Goal;
+use super::slots::Slots;
 use crate::panel::Body;
+use crate::sensor::guard::GUARD_RANGE_M;
+use crate::sim::world::World;
 use glam::DVec2;
+
+/// A follower within this distance of its goal point has arrived (m).
+pub const ARRIVAL_TOLERANCE_M: f64 = 0.10;
 
 /// Every follower's goal this step and how fast it moves.
 #[derive(Clone, Debug)]
@@ -50,9 +55,11 @@ impl FollowerGoals {
 
     /// Update every follower's goal for the leader's pose and `leader_trail`, around the
     /// planning `bodies`, at `time_s`; `turn` turns the formation frame over one step first.
+    /// `positions` are the robots' positions in `world`.
     pub fn update(
         &mut self,
         world: &World,
+        positions: &[DVec2],
         leader_trail: &[DVec2],
         bodies: &[Body],
         time_s: f64,
@@ -64,7 +71,7 @@ impl FollowerGoals {
             FrameTurn::Hold => {}
             FrameTurn::LeaderHeading => self.slots.turn_toward(leader.theta, dt),
             FrameTurn::TowardFollowers => {
-                if let Some(theta) = self.slots.heading_toward(&world.positions()) {
+                if let Some(theta) = self.slots.heading_toward(positions) {
                     self.slots.turn_toward(theta, dt);
                 }
             }
@@ -94,7 +101,7 @@ impl FollowerGoals {
     /// [`TRADE_EVERY_S`]). The robots are alike, so the formation's shape is unchanged;
     /// without this two followers that arrive on each other's side block each other.
     /// Returns whether any slot changed hands.
-    pub fn trade_slots(&mut self, world: &World, time_s: f64) -> bool {
+    pub fn trade_slots(&mut self, world: &World, positions: &[DVec2], time_s: f64) -> bool {
         if self
             .last_trade_s
             .is_some_and(|t| time_s - t < TRADE_EVERY_S - 1e-9)
@@ -103,7 +110,6 @@ impl FollowerGoals {
         }
         self.last_trade_s = Some(time_s);
         let leader = world.robots[0];
-        let positions = world.positions();
         let n = positions.len();
         let mut traded = false;
         // Each swap lowers the total distance by at least TRADE_GAIN_M, so this ends.
@@ -150,22 +156,21 @@ impl FollowerGoals {
             .fold(0.0, f64::max)
     }
 
-    /// Followers at `positions` within [`followers::ARRIVAL_TOLERANCE_M`] of their goals.
+    /// Followers at `positions` within [`ARRIVAL_TOLERANCE_M`] of their goals.
     pub fn followers_home(&self, positions: &[DVec2]) -> usize {
         self.goals
             .iter()
             .zip(positions)
-            .filter(|(g, p)| {
-                g.is_some_and(|g| g.point().distance(**p) <= followers::ARRIVAL_TOLERANCE_M)
-            })
+            .filter(|(g, p)| g.is_some_and(|g| g.point().distance(**p) <= ARRIVAL_TOLERANCE_M))
             .count()
     }
 
     /// Every follower at `positions` is home (see [`FollowerGoals::followers_home`]).
     pub fn all_home(&self, positions: &[DVec2]) -> bool {
-        self.goals.iter().zip(positions).all(|(g, p)| {
-            g.is_none_or(|g| g.point().distance(*p) <= followers::ARRIVAL_TOLERANCE_M)
-        })
+        self.goals
+            .iter()
+            .zip(positions)
+            .all(|(g, p)| g.is_none_or(|g| g.point().distance(*p) <= ARRIVAL_TOLERANCE_M))
     }
 }
 
@@ -189,7 +194,7 @@ mod tests {
         let mut g = FollowerGoals::new(&w);
         assert!(g.goals().iter().all(Option::is_none));
         let trail = vec![w.robots[0].position];
-        g.update(&w, &trail, &[], 0.0, FrameTurn::Hold);
+        g.update(&w, &w.positions(), &trail, &[], 0.0, FrameTurn::Hold);
         assert!(g.goals()[0].is_none());
         let before: Vec<DVec2> = (1..3)
             .map(|i| g.goals()[i].expect("goal").point())
@@ -199,7 +204,7 @@ mod tests {
         let step = w.robots[0].heading() * 0.01;
         w.robots[0].position += step;
         let trail = vec![trail[0], w.robots[0].position];
-        g.update(&w, &trail, &[], dt, FrameTurn::Hold);
+        g.update(&w, &w.positions(), &trail, &[], dt, FrameTurn::Hold);
         for (i, b) in (1..3).zip(before) {
             let now = g.goals()[i].expect("goal");
             assert!(matches!(now, Goal::Slot(_)), "{now:?}");
@@ -212,15 +217,22 @@ mod tests {
     fn home_and_gap_measure_the_followers_against_their_goals() {
         let w = open_world();
         let mut g = FollowerGoals::new(&w);
-        g.update(&w, &[w.robots[0].position], &[], 0.0, FrameTurn::Hold);
+        g.update(
+            &w,
+            &w.positions(),
+            &[w.robots[0].position],
+            &[],
+            0.0,
+            FrameTurn::Hold,
+        );
         let mut at_goals: Vec<DVec2> = (0..3)
             .map(|i| g.goals()[i].map_or(w.robots[0].position, |x| x.point()))
             .collect();
         assert_eq!(g.gap_m(&at_goals), 0.0);
         assert_eq!(g.followers_home(&at_goals), 2);
         assert!(g.all_home(&at_goals));
-        at_goals[2].x += followers::ARRIVAL_TOLERANCE_M * 2.0;
-        assert!((g.gap_m(&at_goals) - followers::ARRIVAL_TOLERANCE_M * 2.0).abs() < 1e-12);
+        at_goals[2].x += ARRIVAL_TOLERANCE_M * 2.0;
+        assert!((g.gap_m(&at_goals) - ARRIVAL_TOLERANCE_M * 2.0).abs() < 1e-12);
         assert_eq!(g.followers_home(&at_goals), 1);
         assert!(!g.all_home(&at_goals));
     }

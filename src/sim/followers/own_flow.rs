@@ -2,14 +2,14 @@
 //! on the leader's factorisation), asked for by [`OwnFlowQuery`] and answered by [`OwnFlow`].
 
 use super::crowd::{crowd_radius_m, crowd_velocity};
-use super::flow_or_slip;
-use super::replanner::Replanner;
-use super::world::World;
 use crate::error::{Error, Result};
 use crate::panel::{Flow, RigidMotion};
+use crate::sim::plan::Replanner;
+use crate::sim::plan::flow_probe::flow_or_slip;
+use crate::sim::scenario::Scenario;
 use glam::DVec2;
 
-/// What [`Replanner::own_flow`] needs to know of a follower.
+/// What [`own_flow`] needs to know of a follower.
 #[derive(Clone, Copy, Debug)]
 pub struct OwnFlowQuery<'a> {
     /// The follower's position (m).
@@ -36,39 +36,37 @@ pub struct OwnFlow {
     pub circulations: Vec<f64>,
 }
 
-impl Replanner {
-    /// A follower's own flow at its position: the current bodies with the sink at its goal
-    /// and the freestream pointing there, the circulation chosen by the scenario's policy for
-    /// a robot there (keeping the sides it used last), and the other robots as cylinders (see
-    /// [`crowd_velocity`]). One right-hand-side solve on the current factorisation.
-    pub fn own_flow(&self, world: &World, q: &OwnFlowQuery) -> Result<OwnFlow> {
-        let dir = (q.goal - q.position)
-            .try_normalize()
-            .unwrap_or(q.fallback_dir);
-        let conditions = self.conditions_at(
-            world,
-            q.position,
-            q.goal,
-            dir,
-            q.previous,
-            q.wall_motions.to_vec(),
-        );
-        let flow = match self.planner().bodies() {
-            Some(bodies) if bodies == self.bodies() => {
-                self.planner().solve_rhs(self.bodies(), &conditions)?
-            }
-            _ if self.bodies().is_empty() => Flow::free(conditions.freestream, conditions.sink),
-            _ => {
-                return Err(Error::InvalidArgument(
-                    "no panel system for the current bodies".into(),
-                ));
-            }
-        };
-        let radius_m = crowd_radius_m(world.scenario.robot_radius);
-        Ok(OwnFlow {
-            velocity: flow_or_slip(&flow, q.position)
-                + crowd_velocity(&flow, q.position, q.goal, q.others, radius_m),
-            circulations: conditions.circulations,
-        })
-    }
+/// A follower's own flow at its position: `plan`'s current bodies with the sink at its goal
+/// and the freestream pointing there, the circulation chosen by the scenario's policy for a
+/// robot there (keeping the sides it used last), and the other robots as cylinders (see
+/// [`crowd_velocity`]). One right-hand-side solve on the plan's current factorisation.
+pub fn own_flow(plan: &Replanner, sc: &Scenario, q: &OwnFlowQuery) -> Result<OwnFlow> {
+    let dir = (q.goal - q.position)
+        .try_normalize()
+        .unwrap_or(q.fallback_dir);
+    let conditions = plan.conditions_at(
+        sc,
+        q.position,
+        q.goal,
+        dir,
+        q.previous,
+        q.wall_motions.to_vec(),
+    );
+    let flow = match plan.planner().bodies() {
+        Some(bodies) if bodies == plan.bodies() => {
+            plan.planner().solve_rhs(plan.bodies(), &conditions)?
+        }
+        _ if plan.bodies().is_empty() => Flow::free(conditions.freestream, conditions.sink),
+        _ => {
+            return Err(Error::Internal(
+                "no panel system for the current bodies".into(),
+            ));
+        }
+    };
+    let radius_m = crowd_radius_m(sc.robot_radius);
+    Ok(OwnFlow {
+        velocity: flow_or_slip(&flow, q.position)
+            + crowd_velocity(&flow, q.position, q.goal, q.others, radius_m),
+        circulations: conditions.circulations,
+    })
 }

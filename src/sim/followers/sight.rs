@@ -1,12 +1,39 @@
-//! How far a follower's line of sight to the leader runs inside bodies, measured exactly, so
-//! the weight of its own flow can rise smoothly as a body comes between them. A switch at the
-//! blocking length alone (see [`followers::sight_blocked`]) flips a follower that rides the
-//! edge of a body between two commands every step, and it chatters on the spot.
+//! A follower's sight of the leader: whether a body lies between them ([`sight_blocked`]),
+//! and how far the line of sight runs inside bodies, measured exactly, so the weight of its
+//! own flow can rise smoothly as a body comes between them ([`sight_weight`]). A switch at the
+//! blocking length alone flips a follower that rides the edge of a body between two commands
+//! every step, and it chatters on the spot.
 
-use super::followers::{self, BLOCKED_INSIDE_M};
+use super::law::flow_weight;
 use crate::geometry;
 use crate::panel::Body;
 use glam::DVec2;
+
+/// A line that runs inside bodies for longer than this is blocked (m): it may graze the
+/// corner of an (inflated) body, where the formation squeezes past, but not cross a wall.
+pub const BLOCKED_INSIDE_M: f64 = 0.15;
+
+/// Whether a body lies between `a` and `b`: the segment runs more than [`BLOCKED_INSIDE_M`]
+/// inside bodies (sampled every 2 cm).
+pub fn sight_blocked(a: DVec2, b: DVec2, bodies: &[Body]) -> bool {
+    let length = a.distance(b);
+    let samples = ((length / 0.02).ceil() as usize).clamp(1, 1000);
+    let step = length / samples as f64;
+    let mut inside_m = 0.0;
+    for k in 0..samples {
+        let q = a.lerp(b, (k as f64 + 0.5) / samples as f64);
+        if bodies
+            .iter()
+            .any(|body| geometry::contains(&body.contour, q))
+        {
+            inside_m += step;
+            if inside_m > BLOCKED_INSIDE_M {
+                return true;
+            }
+        }
+    }
+    false
+}
 
 /// The own-flow weight from sight starts to rise this much before the line is blocked (m).
 pub const SIGHT_BLEND_M: f64 = 0.05;
@@ -52,13 +79,13 @@ fn segment_crossing(a: DVec2, b: DVec2, c: DVec2, d: DVec2) -> Option<f64> {
 }
 
 /// Weight of a follower's own flow owed to its sight of the leader: 1 when a body blocks it
-/// ([`followers::sight_blocked`]), rising smoothly from 0 over the last [`SIGHT_BLEND_M`]
+/// ([`sight_blocked`]), rising smoothly from 0 over the last [`SIGHT_BLEND_M`]
 /// before that as the line of sight runs deeper inside bodies.
 pub fn sight_weight(follower: DVec2, leader: DVec2, bodies: &[Body]) -> f64 {
-    if followers::sight_blocked(follower, leader, bodies) {
+    if sight_blocked(follower, leader, bodies) {
         return 1.0;
     }
-    followers::flow_weight(
+    flow_weight(
         inside_length(follower, leader, bodies),
         BLOCKED_INSIDE_M - SIGHT_BLEND_M,
         BLOCKED_INSIDE_M,

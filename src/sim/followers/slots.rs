@@ -1,59 +1,18 @@
-//! Followers: where each one should be (its formation slot, or a place in line behind the
-//! leader where the slot is blocked), and the slot-flow law that takes it there around
-//! obstacles.
-//!
-//! The paper's follower law (eq. 20) is the leader's flow plus the gradient of the formation
-//! potential. When the leader is on the far side of a wall that gradient pulls the follower
-//! into the wall: the local minimum the flow planner exists to avoid comes back. The slot-flow
-//! law gives every follower a potential flow of its own, around the same bodies, whose sink
-//! sits at the follower's goal point; a potential flow with a sink has no local minimum in
-//! the fluid, so no wall can hold a follower. The panel factorisation is shared with the
-//! leader, so each follower costs one right-hand-side solve. Near its goal point the follower
-//! switches smoothly to tracking: the leader's velocity plus a proportional pull to the point,
-//! plus the formation-potential gradient (eq. 20's second term) while it is in formation.
+//! Formation slots: each follower's place in the leader's frame, taken from the start poses,
+//! and the line-up behind the leader that replaces a slot that is blocked.
 
+use super::goal::Goal;
+use super::sight::sight_blocked;
 use crate::geometry;
 use crate::panel::Body;
 use crate::robot::Unicycle;
 use glam::DVec2;
 
-/// A follower within this distance of its goal point has arrived (m).
-pub const ARRIVAL_TOLERANCE_M: f64 = 0.10;
-/// Beyond this distance from its goal point a follower in line rides its own flow alone (m).
-pub const FLOW_BLEND_FAR_M: f64 = 0.30;
-/// Within this distance a follower in line tracks its goal point alone (m).
-pub const FLOW_BLEND_NEAR_M: f64 = 0.10;
-/// Beyond this distance from its slot a follower in formation rides its own flow alone (m).
-/// In formation eq. (20) holds the sides but not the triangle's orientation, so the blend
-/// starts farther out than in line.
-pub const SLOT_BLEND_FAR_M: f64 = 0.50;
-/// Within this distance of its slot a follower in formation follows eq. (20) alone (m).
-pub const SLOT_BLEND_NEAR_M: f64 = 0.25;
-/// Proportional gain of the tracking law (1/s).
-pub const TRACKING_GAIN_PER_S: f64 = 0.6;
 /// A blocked slot must be free for this long before a follower leaves the line (s).
 pub const REFORM_DELAY_S: f64 = 1.0;
 /// Time constant with which the formation turns to the leader's heading (s): the slots swing
 /// slowly, so followers can track them while the leader weaves around obstacles.
 pub const FORMATION_TURN_TIME_S: f64 = 4.0;
-
-/// Where a follower is heading.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Goal {
-    /// Its formation slot: the leader's pose plus the formation offset.
-    Slot(DVec2),
-    /// A point on the leader's trail, in line behind the leader (the slot is blocked).
-    InLine(DVec2),
-}
-
-impl Goal {
-    /// The goal point (m).
-    pub fn point(self) -> DVec2 {
-        match self {
-            Goal::Slot(p) | Goal::InLine(p) => p,
-        }
-    }
-}
 
 /// Formation slots in the leader's frame, taken from the robots' start poses, and the state of
 /// the line-up that replaces them where a slot is blocked.
@@ -285,45 +244,6 @@ pub fn point_behind(trail: &[DVec2], distance_m: f64) -> DVec2 {
     here
 }
 
-/// Weight of the follower's own flow in its command at `distance_m` from its goal: 0 within
-/// `near_m`, 1 beyond `far_m`, smooth between.
-pub fn flow_weight(distance_m: f64, near_m: f64, far_m: f64) -> f64 {
-    let t = ((distance_m - near_m) / (far_m - near_m)).clamp(0.0, 1.0);
-    t * t * (3.0 - 2.0 * t)
-}
-
-/// A line that runs inside bodies for longer than this is blocked (m): it may graze the
-/// corner of an (inflated) body, where the formation squeezes past, but not cross a wall.
-pub const BLOCKED_INSIDE_M: f64 = 0.15;
-
-/// Whether a body lies between `a` and `b`: the segment runs more than [`BLOCKED_INSIDE_M`]
-/// inside bodies (sampled every 2 cm).
-pub fn sight_blocked(a: DVec2, b: DVec2, bodies: &[Body]) -> bool {
-    let length = a.distance(b);
-    let samples = ((length / 0.02).ceil() as usize).clamp(1, 1000);
-    let step = length / samples as f64;
-    let mut inside_m = 0.0;
-    for k in 0..samples {
-        let q = a.lerp(b, (k as f64 + 0.5) / samples as f64);
-        if bodies
-            .iter()
-            .any(|body| geometry::contains(&body.contour, q))
-        {
-            inside_m += step;
-            if inside_m > BLOCKED_INSIDE_M {
-                return true;
-            }
-        }
-    }
-    false
-}
-
-/// The tracking command near a goal point: the goal point's own velocity plus a
-/// proportional pull to it (m/s).
-pub fn tracking_velocity(goal_velocity: DVec2, position: DVec2, goal: DVec2) -> DVec2 {
-    goal_velocity + (goal - position) * TRACKING_GAIN_PER_S
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -466,13 +386,5 @@ mod tests {
             free_slot(DVec2::ZERO, DVec2::new(-0.3, 0.2), &[], far_wall),
             None
         );
-    }
-
-    #[test]
-    fn flow_weight_blends_smoothly() {
-        assert_eq!(flow_weight(0.0, 0.1, 0.3), 0.0);
-        assert_eq!(flow_weight(1.0, 0.1, 0.3), 1.0);
-        assert!((flow_weight(0.2, 0.1, 0.3) - 0.5).abs() < 1e-12);
-        assert!(flow_weight(0.15, 0.1, 0.3) < flow_weight(0.25, 0.1, 0.3));
     }
 }

@@ -1,7 +1,7 @@
 //! The run's running totals: contacts, clearance, formation error, leader path length and the
 //! followers' recent distance from their goals, folded in one step at a time.
 
-use super::window::TimeWindow;
+use super::time_window::TimeWindow;
 
 /// Transient excluded from the formation error (s).
 pub const FORMATION_TRANSIENT_S: f64 = 20.0;

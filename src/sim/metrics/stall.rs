@@ -1,7 +1,7 @@
 //! Stall detection: the leader counts as stalled when it covers less than
 //! [`STALL_DISTANCE_M`] in [`STALL_WINDOW_S`], sampled once a simulated second.
 
-use super::window::TimeWindow;
+use super::time_window::TimeWindow;
 use glam::DVec2;
 
 /// Window over which the leader must move to not count as stalled (s).

@@ -1,66 +1,25 @@
-//! Per-step log and run summary.
+//! What a run reports: its [`Summary`] (deterministic) and its wall-clock [`Timing`] (not).
 
-use serde::Serialize;
-
-/// Why the flow was re-solved with a new factorisation.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum ReplanReason {
-    /// First plan of the run.
-    Initial,
-    /// Perception found an obstacle it had not seen.
-    NewObstacle,
-    /// A known contour changed shape (more of it seen, or noise).
-    ShapeChanged,
-    /// A contour left perception (out of view with `current-scan` memory).
-    ObstacleLost,
-    /// The true world was edited (an obstacle dragged).
-    WorldChanged,
-}
-
-/// One re-plan with refactorisation.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct ReplanEvent {
-    /// Simulated time (s).
-    pub time_s: f64,
-    /// Why.
-    pub reason: ReplanReason,
-    /// Panels in the new system.
-    pub panels: usize,
-    /// Wall time of assemble + factor + solve (ms); 0 when no clock was supplied.
-    pub solve_ms: f64,
-}
-
-/// One step of the log.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct StepRecord {
-    /// Simulated time (s).
-    pub time_s: f64,
-    /// `[x, y, theta]` of each robot.
-    pub poses: Vec<[f64; 3]>,
-    /// `[v, w]` command of each robot.
-    pub commands: Vec<[f64; 2]>,
-    /// Current length of each formation pair (m), in `formation.distances` order.
-    pub distances_m: Vec<f64>,
-    /// Smallest gap between any robot body and any true obstacle (m).
-    pub clearance_m: f64,
-    /// A refactorising re-plan happened this step.
-    pub replanned: bool,
-}
+use crate::sim::{PlannerKind, Status};
+use serde::{Serialize, Serializer};
 
 /// Summary of a run. Deterministic: a pure function of scenario, seed and planner.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+///
+/// Its JSON (`panelnav sim --json`) has the keys `scenario, planner, seed, reached,
+/// leader_reached, robots_reached, max_follower_gap_m, stalled, end_reason, time_s, steps,
+/// collisions, min_clearance_m, robot_collisions, min_robot_separation_m,
+/// formation_rms_error_m, replans, replans_new_obstacle, rhs_solves, path_length_m,
+/// max_panels`, in that order: `reached`, `stalled` and `end_reason` spell out [`Summary::status`].
+#[derive(Clone, Debug, PartialEq)]
 pub struct Summary {
     /// Scenario name.
     pub scenario: String,
-    /// Planner used by the leader (`flow` or `apf`).
-    pub planner: String,
+    /// Planner used by the leader.
+    pub planner: PlannerKind,
     /// Seed.
     pub seed: u64,
-    /// The whole formation arrived: the leader within `goal_radius` of the target and every
-    /// follower within `followers::ARRIVAL_TOLERANCE_M` (0.1 m) of its goal point (its
-    /// formation slot, or its place in line where the slot is blocked), before `max_time`.
-    pub reached: bool,
+    /// How the run ended ([`Status::Running`] while it goes on).
+    pub status: Status,
     /// The leader reached the goal radius.
     pub leader_reached: bool,
     /// Robots at their goal at the end of the run (the leader at the target, followers at
@@ -69,17 +28,13 @@ pub struct Summary {
     /// Largest distance of any follower from its goal point over the last 10 s of the run (m;
     /// 0 without followers).
     pub max_follower_gap_m: f64,
-    /// The leader stopped short of the goal.
-    pub stalled: bool,
-    /// Why the run ended.
-    pub end_reason: String,
     /// Simulated time at the end (s).
     pub time_s: f64,
     /// Steps simulated.
     pub steps: u64,
     /// Contacts of any robot body with any true obstacle (each contact counted once).
     pub collisions: u32,
-    /// Smallest gap between any robot body and any true obstacle (m).
+    /// Smallest gap between any robot body and any true obstacle (m; -1 without obstacles).
     pub min_clearance_m: f64,
     /// Contacts between two robot bodies (each contact of a pair counted once).
     pub robot_collisions: u32,
@@ -97,6 +52,81 @@ pub struct Summary {
     pub path_length_m: f64,
     /// Largest panel count.
     pub max_panels: usize,
+}
+
+impl Summary {
+    /// The whole formation arrived: the leader within `goal_radius` of the target and every
+    /// follower within [`ARRIVAL_TOLERANCE_M`](crate::sim::followers::ARRIVAL_TOLERANCE_M)
+    /// (0.1 m) of its goal point (its formation slot, or its place in line where the slot is
+    /// blocked), before `max_time`.
+    pub fn reached(&self) -> bool {
+        self.status == Status::Reached
+    }
+
+    /// The leader stopped short of the goal.
+    pub fn stalled(&self) -> bool {
+        self.status == Status::Stalled
+    }
+
+    /// Why the run ended, in words.
+    pub fn end_reason(&self) -> &'static str {
+        self.status.end_reason()
+    }
+}
+
+/// The summary as `panelnav sim --json` prints it: the keys of old, in their order.
+#[derive(Serialize)]
+struct SummaryJson<'a> {
+    scenario: &'a str,
+    planner: &'static str,
+    seed: u64,
+    reached: bool,
+    leader_reached: bool,
+    robots_reached: u32,
+    max_follower_gap_m: f64,
+    stalled: bool,
+    end_reason: &'static str,
+    time_s: f64,
+    steps: u64,
+    collisions: u32,
+    min_clearance_m: f64,
+    robot_collisions: u32,
+    min_robot_separation_m: f64,
+    formation_rms_error_m: f64,
+    replans: u32,
+    replans_new_obstacle: u32,
+    rhs_solves: u32,
+    path_length_m: f64,
+    max_panels: usize,
+}
+
+impl Serialize for Summary {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        SummaryJson {
+            scenario: &self.scenario,
+            planner: self.planner.name(),
+            seed: self.seed,
+            reached: self.reached(),
+            leader_reached: self.leader_reached,
+            robots_reached: self.robots_reached,
+            max_follower_gap_m: self.max_follower_gap_m,
+            stalled: self.stalled(),
+            end_reason: self.end_reason(),
+            time_s: self.time_s,
+            steps: self.steps,
+            collisions: self.collisions,
+            min_clearance_m: self.min_clearance_m,
+            robot_collisions: self.robot_collisions,
+            min_robot_separation_m: self.min_robot_separation_m,
+            formation_rms_error_m: self.formation_rms_error_m,
+            replans: self.replans,
+            replans_new_obstacle: self.replans_new_obstacle,
+            rhs_solves: self.rhs_solves,
+            path_length_m: self.path_length_m,
+            max_panels: self.max_panels,
+        }
+        .serialize(serializer)
+    }
 }
 
 /// Wall-clock timing of a run (not deterministic, so kept out of [`Summary`]).

@@ -1,16 +1,17 @@
 //! The leader's predicted path: where the planned flow would carry it from where it is now.
 
-use super::Simulation;
+use crate::panel::Flow;
 use crate::panel::streamline::{TraceOptions, trace};
+use crate::sim::scenario::Scenario;
 use glam::DVec2;
 
 /// Longest predicted path (m).
 pub const PREDICTED_MAX_LENGTH_M: f64 = 6.0;
 
-/// The leader's predicted path: the streamline through its position, to the sink or
-/// [`PREDICTED_MAX_LENGTH_M`]; empty when the leader is inside a planning contour.
-pub fn predicted_path(sim: &Simulation) -> Vec<DVec2> {
-    let sc = sim.scenario();
+/// The predicted path of a leader at `leader` in `flow` in scenario `sc`: the streamline
+/// through its position, to the sink or [`PREDICTED_MAX_LENGTH_M`]; empty when the leader is
+/// inside a planning contour.
+pub fn leader_path(flow: &Flow, leader: DVec2, sc: &Scenario) -> Vec<DVec2> {
     let opts = TraceOptions {
         max_length: PREDICTED_MAX_LENGTH_M,
         max_step: 0.03,
@@ -20,26 +21,21 @@ pub fn predicted_path(sim: &Simulation) -> Vec<DVec2> {
         max_steps: 600,
         ..Default::default()
     };
-    let Some(leader) = sim.robots().first() else {
-        return Vec::new();
-    };
-    let start = leader.position;
-    if sim.flow().body_at(start).is_some() {
+    if flow.body_at(leader).is_some() {
         return Vec::new();
     }
-    trace(sim.flow(), start, &opts).points
+    trace(flow, leader, &opts).points
 }
 
 #[cfg(test)]
 mod tests {
-    use super::*;
-    use crate::sim::{PlannerKind, presets};
+    use crate::sim::{PlannerKind, Simulation, presets};
 
     #[test]
     fn the_path_starts_at_the_leader_and_heads_for_the_target() {
         let sim =
             Simulation::new(presets::preset("paper-fig4").unwrap(), PlannerKind::Flow).unwrap();
-        let path = predicted_path(&sim);
+        let path = sim.predicted_path();
         assert!(path.len() > 2);
         let leader = sim.robots()[0].position;
         assert!(path[0].distance(leader) < 1e-9);

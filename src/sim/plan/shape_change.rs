@@ -1,6 +1,6 @@
 //! Whether a new set of sensed contours differs enough from the planned ones to refactorise.
 
-use super::metrics::ReplanReason;
+use super::replan_event::ReplanReason;
 use crate::geometry::{self, Shape};
 use crate::sensor::perception;
 

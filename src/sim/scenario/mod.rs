@@ -1,9 +1,8 @@
 //! Scenario types, parser and validation. The format below (`src/sim/scenario.md`: every field
-//! with its unit, default and bounds) is kept true by `tests/scenario_format.rs`.
+//! with its unit, default and bounds) is kept true by `tests/contracts/scenario_format.rs`.
 //!
 #![doc = include_str!("../scenario.md")]
 
-pub use super::motion::{MotionSpec, PathMode};
 use crate::error::{Error, Result};
 use crate::geometry::Shape;
 pub use crate::geometry::arena::Arena;
@@ -13,10 +12,16 @@ pub use crate::sensor::spec::{Memory, SensorSpec};
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
 pub use validate::{
-    MAX_ANGLE_DEG, MAX_DELAYED_FLOWS, MAX_FOLLOWER_DELAY_S, MAX_RAYS, MAX_ROBOT_STEPS, MAX_ROBOTS,
-    MAX_SCAN_EVERY, MAX_STEPS, MIN_PANEL_LENGTH_M,
+    MAX_ANGLE_DEG, MAX_DELAYED_FLOWS, MAX_FOLLOWER_DELAY_S, MAX_OBSTACLE_CIRCULATION, MAX_RAYS,
+    MAX_ROBOT_STEPS, MAX_ROBOTS, MAX_SCAN_EVERY, MAX_STEPS, MIN_PANEL_LENGTH_M,
+    check_obstacle_circulation,
 };
 
+pub use motion_spec::{
+    MAX_ANGULAR_VELOCITY_RADPS, MAX_OBSTACLE_SPEED_MPS, MAX_WAYPOINTS, MotionSpec, PathMode,
+};
+
+mod motion_spec;
 mod validate;
 
 /// Circle obstacle.
@@ -330,6 +335,33 @@ pub struct Scenario {
 }
 
 impl Scenario {
+    /// The preset called `name_or_path` (see [`presets::names`](crate::sim::presets::names)),
+    /// else the scenario file at that path, parsed and validated.
+    ///
+    /// ```
+    /// let sc = panelnav::Scenario::load("u-trap")?;
+    /// assert_eq!(sc.name, "u-trap");
+    /// assert!(panelnav::Scenario::load("no-such-scene.json").is_err());
+    /// # Ok::<(), panelnav::Error>(())
+    /// ```
+    pub fn load(name_or_path: impl AsRef<std::path::Path>) -> Result<Self> {
+        let path = name_or_path.as_ref();
+        let names = crate::sim::presets::names();
+        if let Some(name) = path.to_str().filter(|n| names.contains(n)) {
+            return crate::sim::presets::preset(name);
+        }
+        let text = std::fs::read_to_string(path).map_err(|e| {
+            Error::io(
+                format!("'{}'", path.display()),
+                format!(
+                    "neither a preset ({}) nor a readable file ({e})",
+                    names.join(", ")
+                ),
+            )
+        })?;
+        Self::from_json(&text)
+    }
+
     /// Parse and validate a scenario from JSON text.
     pub fn from_json(text: &str) -> Result<Self> {
         let de = &mut serde_json::Deserializer::from_str(text);

@@ -58,6 +58,22 @@ fn at_most(path: &str, v: f64, max: f64, unit: &str) -> Result<()> {
     }
 }
 
+/// Largest per-obstacle circulation magnitude (`obstacles[].circulation`, m^2/s).
+pub const MAX_OBSTACLE_CIRCULATION: f64 = 10.0;
+
+/// Check obstacle `k`'s own circulation `g` (see [`MAX_OBSTACLE_CIRCULATION`]).
+pub fn check_obstacle_circulation(k: usize, g: f64) -> Result<()> {
+    if !g.is_finite() || g.abs() > MAX_OBSTACLE_CIRCULATION {
+        return Err(Error::scenario(
+            format!("obstacles[{k}].circulation"),
+            format!(
+                "must be a number from -{MAX_OBSTACLE_CIRCULATION} to {MAX_OBSTACLE_CIRCULATION} m^2/s (got {g:?})"
+            ),
+        ));
+    }
+    Ok(())
+}
+
 impl Scenario {
     /// Check values the types cannot: ranges, indices, size bounds, robots and target clear of
     /// obstacles. Every error names the JSON path of the value at fault.
@@ -264,7 +280,7 @@ impl Scenario {
                 motion.validate(&format!("obstacles[{k}]"), &self.arena)?;
             }
             if let Some(g) = self.obstacles[k].circulation {
-                crate::sim::circulation_override::validate(k, g)?;
+                check_obstacle_circulation(k, g)?;
             }
         }
         let inflation = self.inflation();

@@ -2,11 +2,11 @@
 //! inflation as the planner panels it, in the scene's freestream with the scene's circulation
 //! (see [`crate::panel::accuracy`] for what is measured).
 
-use super::scenario::Scenario;
 use crate::error::{Error, Result};
 use crate::geometry::Shape;
 use crate::panel::accuracy::CylinderCase;
 use crate::panel::{CirculationName, CirculationPolicy, body, circulation};
+use crate::sim::scenario::Scenario;
 use glam::DVec2;
 
 /// The cylinder of `sc`: its first circular obstacle, inflated; the freestream at the scene's

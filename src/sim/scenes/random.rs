@@ -4,8 +4,8 @@
 //! inflation on each side).
 
 use super::presets;
-use super::scenario::{CircleSpec, ObstacleSpec, P2, Pose, Scenario};
 use crate::rng::Rng;
+use crate::sim::scenario::{CircleSpec, ObstacleSpec, P2, Pose, Scenario};
 use glam::DVec2;
 
 /// A random solvable scenario, a pure function of `seed`.
@@ -58,7 +58,7 @@ fn wedge_base(seed: u64, robots: usize, leader: DVec2, target: DVec2) -> Scenari
     sc.name = format!("hard-{seed}");
     sc.sim.seed = seed;
     sc.sim.max_time = 500.0;
-    sc.arena = super::scenario::Arena {
+    sc.arena = crate::sim::scenario::Arena {
         min: P2(DVec2::ZERO),
         max: P2(DVec2::new(4.0, 5.0)),
     };
@@ -264,7 +264,7 @@ pub fn random_dynamic_scenario(seed: u64) -> Scenario {
     sc.name = format!("dynamic-{seed}");
     sc.obstacles.clear();
     sc.sim.max_time = 600.0;
-    sc.arena = super::scenario::Arena {
+    sc.arena = crate::sim::scenario::Arena {
         min: P2(DVec2::ZERO),
         max: P2(DVec2::new(2.4, 4.4)),
     };
@@ -285,7 +285,7 @@ pub fn random_dynamic_scenario(seed: u64) -> Scenario {
                 0.0
             };
             obstacle.motion = Some(if rng.uniform() < 0.5 {
-                super::motion::MotionSpec {
+                crate::sim::scenario::MotionSpec {
                     velocity: Some(P2(DVec2::from_angle(heading) * speed)),
                     angular_velocity: spin,
                     ..Default::default()
@@ -293,10 +293,10 @@ pub fn random_dynamic_scenario(seed: u64) -> Scenario {
             } else {
                 // There and back along a random chord of the obstacles' band.
                 let end = DVec2::new(rng.range(0.3, 2.1), c.y + rng.range(-0.3, 0.3));
-                super::motion::MotionSpec {
+                crate::sim::scenario::MotionSpec {
                     waypoints: Some(vec![P2(end)]),
                     speed: Some(speed),
-                    mode: Some(super::motion::PathMode::Bounce),
+                    mode: Some(crate::sim::scenario::PathMode::Bounce),
                     angular_velocity: spin,
                     ..Default::default()
                 }

@@ -1,8 +1,13 @@
-//! The true world: the scenario as edited and the robots' states, with what the robots' bodies
-//! touch in it (the short-range guard's contacts, the infrared ring's surface points, clearance).
+//! The true world: the scenario as edited, the robots' states and the obstacles' motion, with
+//! the clearance of a robot body in it. The robots' sensors read it ([`crate::sensor`]: the
+//! laser, the proximity ring, the guard's contacts); the planner never does: it sees what the
+//! sensing observes (or, with a known map, the truth handed to it explicitly).
 //!
-//! The planner never reads this directly; it sees the world through the laser (or the known
-//! map) and the proximity points.
+//! Here too: the obstacles' motion state ([`obstacle_motion`]) and how robots evade moving
+//! obstacles ([`evasion`]).
+
+pub mod evasion;
+pub mod obstacle_motion;
 
 use crate::error::{Error, Result};
 use crate::geometry::{self, Shape};
@@ -10,19 +15,8 @@ use crate::panel::RigidMotion;
 use crate::robot::Unicycle;
 use glam::DVec2;
 
-use super::motion::{MotionSpec, MotionState};
-use super::scenario::Scenario;
-
-/// Range of the short-range proximity (infrared) guard (m).
-pub const GUARD_RANGE_M: f64 = 0.10;
-/// Range within which a robot steps aside from an approaching moving surface (m): in full
-/// inside [`GUARD_RANGE_M`], fading to nothing here.
-pub const EVASION_RANGE_M: f64 = 0.2;
-/// A robot whose evasive pushes sum to less than this fraction of their summed speeds is
-/// squeezed between surfaces closing from opposite sides.
-pub const SQUEEZED_BELOW: f64 = 0.5;
-/// Spacing of the surface points the infrared ring reports (m).
-pub const PROXIMITY_STEP_M: f64 = 0.01;
+use super::scenario::{MotionSpec, Scenario};
+use obstacle_motion::MotionState;
 
 /// The scenario being simulated (with any edits) and the robots in it.
 #[derive(Clone, Debug)]
@@ -126,21 +120,24 @@ impl World {
         self.scenario.obstacles.iter().map(|o| o.shape()).collect()
     }
 
-    /// Check an edited world: the scenario rules hold, every robot is inside the arena and its
-    /// body clear of every obstacle.
+    /// Check an edited world: the scenario rules hold (else an [`Error::Scenario`] names the
+    /// value), every robot is inside the arena and its body clear of every obstacle (else an
+    /// [`Error::Edit`] of `world edit` says which).
     pub fn check(&self) -> Result<()> {
         self.scenario.validate()?;
         for (r, robot) in self.robots.iter().enumerate() {
             if !self.scenario.arena.contains(robot.position) {
-                return Err(Error::InvalidArgument(format!(
-                    "robot {r} would leave the arena"
-                )));
+                return Err(Error::edit(
+                    "world edit",
+                    format!("robot {r} would leave the arena"),
+                ));
             }
             for (k, o) in self.scenario.obstacles.iter().enumerate() {
                 if o.shape().signed_distance(robot.position) < self.scenario.robot_radius {
-                    return Err(Error::InvalidArgument(format!(
-                        "obstacle {k} would overlap robot {r}"
-                    )));
+                    return Err(Error::edit(
+                        "world edit",
+                        format!("obstacle {k} would overlap robot {r}"),
+                    ));
                 }
             }
         }
@@ -157,153 +154,6 @@ impl World {
             .fold(f64::INFINITY, f64::min)
     }
 
-    /// What the guard of robot `i` senses: the surfaces of [`World::contacts`] at its position
-    /// and every other robot body within [`GUARD_RANGE_M`] (`(gap, away)`), so robots never
-    /// drive into each other.
-    pub fn contacts_of(&self, i: usize) -> Vec<(f64, DVec2)> {
-        let p = self.robots[i].position;
-        let mut out = self.contacts(p);
-        let two_radii = 2.0 * self.scenario.robot_radius;
-        for (j, other) in self.robots.iter().enumerate() {
-            if j == i {
-                continue;
-            }
-            let d = p.distance(other.position);
-            let gap = d - two_radii;
-            if gap < GUARD_RANGE_M {
-                // Coincident robots push apart along a fixed, index-ordered direction.
-                let away = (p - other.position).try_normalize().unwrap_or(if i < j {
-                    -DVec2::X
-                } else {
-                    DVec2::X
-                });
-                out.push((gap, away));
-            }
-        }
-        out
-    }
-
-    /// Surfaces within the guard range of a robot body at `p`: `(clearance, away)` pairs
-    /// against the true obstacles and the arena walls (the robots' short-range sensing).
-    pub fn contacts(&self, p: DVec2) -> Vec<(f64, DVec2)> {
-        let r = self.scenario.robot_radius;
-        let mut out = Vec::new();
-        for o in &self.scenario.obstacles {
-            let (closest, dist) = o.shape().nearest_surface(p);
-            let clearance = dist - r;
-            if clearance < GUARD_RANGE_M {
-                let away = (p - closest).normalize_or_zero() * dist.signum();
-                out.push((clearance, away));
-            }
-        }
-        let (lo, hi) = self.scenario.arena.corners();
-        for (d, away) in [
-            (p.x - lo.x, DVec2::X),
-            (hi.x - p.x, -DVec2::X),
-            (p.y - lo.y, DVec2::Y),
-            (hi.y - p.y, -DVec2::Y),
-        ] {
-            if d - r < GUARD_RANGE_M {
-                out.push((d - r, away));
-            }
-        }
-        out
-    }
-
-    /// The velocity (m/s) with which a robot body at `p` must move to keep clear of the
-    /// moving obstacles that it senses approaching: for each surface within
-    /// [`EVASION_RANGE_M`] that moves toward the robot, that approach speed along the surface's
-    /// outward normal, from none at the evasion range through the full speed at
-    /// [`GUARD_RANGE_M`] to twice it at contact (zero in a still world).
-    pub fn evasion_velocity(&self, p: DVec2) -> DVec2 {
-        self.evasion_pushes(p).0
-    }
-
-    /// [`World::evasion_velocity`] and the summed speed of the pushes it adds up: pushes from
-    /// opposite sides (two movers closing a gap on the robot) cancel in the sum but not here.
-    fn evasion_pushes(&self, p: DVec2) -> (DVec2, f64) {
-        let r = self.scenario.robot_radius;
-        let mut out = DVec2::ZERO;
-        let mut pushes_mps = 0.0;
-        for (o, motion) in self.scenario.obstacles.iter().zip(&self.motions) {
-            let Some((_, state)) = motion else {
-                continue;
-            };
-            let (closest, dist) = o.shape().nearest_surface(p);
-            let clearance = dist - r;
-            if clearance >= EVASION_RANGE_M {
-                continue;
-            }
-            let away = (p - closest).normalize_or_zero() * dist.signum();
-            let approach = state
-                .rigid_motion(o.centroid())
-                .wall_velocity(closest)
-                .dot(away);
-            if approach > 0.0 {
-                // Up to the approach speed at the guard's range, twice it at contact: the gap
-                // opens again instead of holding.
-                let weight = ((EVASION_RANGE_M - clearance) / (EVASION_RANGE_M - GUARD_RANGE_M))
-                    .clamp(0.0, EVASION_RANGE_M / (EVASION_RANGE_M - GUARD_RANGE_M));
-                out += away * approach * weight;
-                pushes_mps += approach * weight;
-            }
-        }
-        (out, pushes_mps)
-    }
-
-    /// Every robot's evasive velocity (m/s): its own ([`World::evasion_velocity`]), passed on
-    /// to the robots in its way: a robot within [`GUARD_RANGE_M`] of one that evades toward it
-    /// evades as well, so a moving obstacle pushes a group aside instead of pinning one robot
-    /// against the next. A robot pinned against another surface escapes along it instead
-    /// ([`World::unpinned_evasion`]). Zero in a still world.
-    pub fn evasion_velocities(&self) -> Vec<DVec2> {
-        let pushes: Vec<(DVec2, f64)> = self
-            .robots
-            .iter()
-            .map(|r| self.evasion_pushes(r.position))
-            .collect();
-        // Squeezed: pushes from opposite sides all but cancel.
-        let squeezed: Vec<bool> = pushes
-            .iter()
-            .map(|(v, speed)| *speed > 0.0 && v.length() < SQUEEZED_BELOW * speed)
-            .collect();
-        let mut out: Vec<DVec2> = pushes.iter().map(|p| p.0).collect();
-        let two_radii = 2.0 * self.scenario.robot_radius;
-        // A push crosses at most a few robots of a formation.
-        for _ in 0..3 {
-            let before = out.clone();
-            for (i, ri) in self.robots.iter().enumerate() {
-                for (j, rj) in self.robots.iter().enumerate() {
-                    if i == j || ri.position.distance(rj.position) - two_radii >= GUARD_RANGE_M {
-                        continue;
-                    }
-                    let Some(toward_i) = (ri.position - rj.position).try_normalize() else {
-                        continue;
-                    };
-                    let push = before[j].dot(toward_i);
-                    let own = out[i].dot(toward_i);
-                    if push > own {
-                        out[i] += toward_i * (push - own);
-                    }
-                }
-            }
-        }
-        // A robot whose way out is shut slips out of the closing gap instead.
-        let max_speed = self.scenario.control.max_speed;
-        self.robots
-            .iter()
-            .zip(out)
-            .zip(squeezed)
-            .map(|((r, e), squeezed)| {
-                if squeezed {
-                    self.squeeze_escape(r.position, e, max_speed)
-                } else {
-                    self.unpinned_evasion(r.position, e, max_speed)
-                }
-            })
-            .collect()
-    }
-
     /// True when a moving obstacle covers the target or lies within the inflation of it: the
     /// robots wait for it to pass.
     pub fn target_covered_by_moving_obstacle(&self) -> bool {
@@ -314,45 +164,6 @@ impl World {
             .iter()
             .zip(&self.motions)
             .any(|(o, m)| m.is_some() && o.shape().signed_distance(target) < reach)
-    }
-
-    /// Surface points of the true obstacles within the guard's reach of any robot, every
-    /// [`PROXIMITY_STEP_M`]: what the robots' short-range (infrared) ring senses.
-    pub fn proximity_points(&self) -> Vec<DVec2> {
-        let reach = self.scenario.robot_radius + GUARD_RANGE_M;
-        let mut out = Vec::new();
-        for o in &self.scenario.obstacles {
-            let shape = o.shape();
-            let near: Vec<DVec2> = self
-                .robots
-                .iter()
-                .map(|r| r.position)
-                .filter(|&p| shape.signed_distance(p) < reach)
-                .collect();
-            if near.is_empty() {
-                continue;
-            }
-            let outline = match &shape {
-                Shape::Circle { radius, .. } => {
-                    let n = ((std::f64::consts::TAU * radius / PROXIMITY_STEP_M).ceil() as usize)
-                        .clamp(8, 4096);
-                    shape.outline(n)
-                }
-                Shape::Polygon(v) => v.clone(),
-            };
-            let m = outline.len();
-            for k in 0..m {
-                let (a, b) = (outline[k], outline[(k + 1) % m]);
-                let steps = ((a.distance(b) / PROXIMITY_STEP_M).ceil() as usize).clamp(1, 100_000);
-                for s in 0..steps {
-                    let q = a.lerp(b, s as f64 / steps as f64);
-                    if near.iter().any(|p| p.distance(q) <= reach) {
-                        out.push(q);
-                    }
-                }
-            }
-        }
-        out
     }
 }
 
@@ -381,47 +192,6 @@ mod tests {
             ..w.scenario.clone()
         });
         assert_eq!(empty.clearance(DVec2::new(1.0, 1.0)), f64::INFINITY);
-    }
-
-    #[test]
-    fn contacts_see_near_surfaces_and_walls_only() {
-        let w = world_with_circle(DVec2::new(1.2, 1.7), 0.2);
-        let r = w.scenario.robot_radius;
-        // Just right of the circle: one contact pointing +x, no wall in range.
-        let p = DVec2::new(1.2 + 0.2 + r + 0.03, 1.7);
-        let c = w.contacts(p);
-        assert_eq!(c.len(), 1, "{c:?}");
-        assert!((c[0].0 - 0.03).abs() < 1e-12 && (c[0].1 - DVec2::X).length() < 1e-12);
-        // Near the lower-left corner: both walls, pushing away from them.
-        let (lo, _) = w.scenario.arena.corners();
-        let c = w.contacts(lo + DVec2::splat(r + 0.05));
-        assert_eq!(c.len(), 2, "{c:?}");
-        assert!(
-            c.iter()
-                .any(|(d, a)| (d - 0.05).abs() < 1e-12 && *a == DVec2::X)
-        );
-        assert!(
-            c.iter()
-                .any(|(d, a)| (d - 0.05).abs() < 1e-12 && *a == DVec2::Y)
-        );
-    }
-
-    #[test]
-    fn proximity_points_lie_on_the_surface_within_reach() {
-        let mut w = world_with_circle(DVec2::new(1.2, 1.7), 0.2);
-        let reach = w.scenario.robot_radius + GUARD_RANGE_M;
-        w.robots[0].position = DVec2::new(1.2 + 0.2 + 0.1, 1.7);
-        let pts = w.proximity_points();
-        assert!(!pts.is_empty());
-        for q in &pts {
-            assert!((q.distance(DVec2::new(1.2, 1.7)) - 0.2).abs() < 1e-3, "{q}");
-            assert!(q.distance(w.robots[0].position) <= reach + 1e-12);
-        }
-        // Far from every robot: nothing.
-        for r in &mut w.robots {
-            r.position = DVec2::new(0.3, 0.3);
-        }
-        assert!(w.proximity_points().is_empty());
     }
 
     #[test]

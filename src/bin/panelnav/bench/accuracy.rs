@@ -5,7 +5,7 @@
 use crate::wall_ms;
 use anyhow::Result;
 use panelnav::panel::accuracy::CURVE_PANELS;
-use panelnav::sim::accuracy::cylinder_case;
+use panelnav::sim::cylinder_case::cylinder_case;
 use panelnav::sim::presets;
 
 /// Print the table (or, with `json`, one JSON object: the curve plus `curve_ms`).

@@ -1,11 +1,14 @@
 //! `panelnav bench nav`: the flow planner with each follower law against the APF baseline on
-//! random solvable scenarios.
+//! random solvable scenarios, with the wall time of each stage of the step.
 
 use crate::wall_ms;
 use anyhow::{Result, bail};
 use glam::DVec2;
 use panelnav::panel;
-use panelnav::sim::{PlannerKind, Simulation};
+use panelnav::sim::random::{random_dynamic_scenario, random_hard_scenario, random_scenario};
+use panelnav::sim::scenario::FollowerLaw;
+use panelnav::sim::shortest_path::shortest_path_length;
+use panelnav::sim::{Options, PlannerKind, Simulation, Stage, StageTimes, Summary};
 use rayon::prelude::*;
 
 /// Most scenarios one `bench nav` runs.
@@ -13,8 +16,9 @@ pub const MAX_COUNT: usize = 100_000;
 
 /// One planner's run in `bench nav`.
 struct NavRun {
-    summary: panelnav::sim::metrics::Summary,
+    summary: Summary,
     wall_ms: f64,
+    stages: StageTimes,
 }
 
 /// The value at fraction `q` of `values` (sorted copy, nearest rank); NaN when empty.
@@ -27,20 +31,49 @@ fn quantile(values: &[f64], q: f64) -> f64 {
     v[((q * (v.len() - 1) as f64).round() as usize).min(v.len() - 1)]
 }
 
+/// The mean of `v`; NaN when empty.
+fn mean(v: &[f64]) -> f64 {
+    if v.is_empty() {
+        f64::NAN
+    } else {
+        v.iter().sum::<f64>() / v.len() as f64
+    }
+}
+
 /// Which random scenes `bench nav` runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Scenes {
-    /// [`panelnav::sim::random::random_scenario`]: the paper's arena, 2-6 obstacles.
+    /// [`random_scenario`]: the paper's arena, 2-6 obstacles.
     Easy,
-    /// [`panelnav::sim::random::random_hard_scenario`]: traps, thin walls, spurs.
+    /// [`random_hard_scenario`]: traps, thin walls, spurs.
     Hard,
-    /// [`panelnav::sim::random::random_dynamic_scenario`]: moving obstacles, 1-7 robots.
+    /// [`random_dynamic_scenario`]: moving obstacles, 1-7 robots.
     Dynamic,
 }
 
+/// One planner configuration's figures over the scenes.
+#[derive(serde::Serialize)]
+struct Row {
+    planner: &'static str,
+    scenes: usize,
+    whole_pct: f64,
+    leader_pct: f64,
+    collisions: u32,
+    robot_collisions: u32,
+    stalls: usize,
+    path_over_shortest: f64,
+    formation_rms_p50_mm: f64,
+    formation_rms_p90_mm: f64,
+    min_clearance_min_mm: f64,
+    min_clearance_p10_mm: f64,
+    wall_ms_per_run: f64,
+    /// Mean wall time of each stage per simulated step, over every run (µs).
+    stage_us_per_step: StageTimes,
+}
+
 /// `panelnav bench nav`: random solvable scenarios; the flow planner with each follower law
-/// against the APF baseline.
-pub fn run(count: usize, seed: u64, scenes: Scenes) -> Result<()> {
+/// against the APF baseline. `json`: one JSON object per planner instead of the table.
+pub fn run(count: usize, seed: u64, scenes: Scenes, json: bool) -> Result<()> {
     if count > MAX_COUNT {
         bail!("--count {count}: at most {MAX_COUNT} scenarios");
     }
@@ -50,16 +83,13 @@ pub fn run(count: usize, seed: u64, scenes: Scenes) -> Result<()> {
             u64::MAX
         );
     }
-    use panelnav::sim::random::{random_dynamic_scenario, random_hard_scenario, random_scenario};
-    use panelnav::sim::scenario::FollowerLaw;
-    use panelnav::sim::shortest::shortest_path_length;
     let t0 = wall_ms();
     let configs = [
         ("flow", PlannerKind::Flow, FollowerLaw::SlotFlow),
         ("flow/paper", PlannerKind::Flow, FollowerLaw::Paper),
         ("apf", PlannerKind::Apf, FollowerLaw::SlotFlow),
     ];
-    let rows: Vec<(Option<f64>, Vec<NavRun>)> = (0..count as u64)
+    let results: Vec<(Option<f64>, Vec<NavRun>)> = (0..count as u64)
         .into_par_iter()
         .map(|i| -> Result<_> {
             let sc = match scenes {
@@ -79,16 +109,34 @@ pub fn run(count: usize, seed: u64, scenes: Scenes) -> Result<()> {
                     let mut sc = sc.clone();
                     sc.control.follower_law = law;
                     let t = wall_ms();
-                    let summary = Simulation::new(sc, kind)?.run()?;
+                    let options = Options::default().with_planner(kind).with_clock(wall_ms);
+                    let mut sim = Simulation::new(sc, options)?;
+                    let summary = sim.run()?;
                     Ok(NavRun {
                         summary,
                         wall_ms: wall_ms() - t,
+                        stages: sim.stage_times().clone(),
                     })
                 })
                 .collect::<Result<Vec<_>>>()?;
             Ok((shortest, runs))
         })
         .collect::<Result<_>>()?;
+    let rows: Vec<Row> = configs
+        .iter()
+        .enumerate()
+        .map(|(k, &(name, _, _))| {
+            let runs: Vec<(&NavRun, Option<f64>)> =
+                results.iter().map(|(s, r)| (&r[k], *s)).collect();
+            row(name, &runs, count)
+        })
+        .collect();
+    if json {
+        for row in &rows {
+            println!("{}", serde_json::to_string(row)?);
+        }
+        return Ok(());
+    }
     match scenes {
         Scenes::Hard => println!(
             "navigation benchmark: {count} hard random scenes from seed {seed} (4 x 5 m; concave traps, thin walls, wall spurs; 3 robots on even seeds, 5 on odd)"
@@ -113,47 +161,41 @@ pub fn run(count: usize, seed: u64, scenes: Scenes) -> Result<()> {
         "min clearance min/p10",
         "wall ms/run"
     );
-    for (k, (name, _, _)) in configs.iter().enumerate() {
-        let runs: Vec<(&NavRun, Option<f64>)> = rows.iter().map(|(s, r)| (&r[k], *s)).collect();
-        let share = |f: &dyn Fn(&NavRun) -> bool| {
-            100.0 * runs.iter().filter(|r| f(r.0)).count() as f64 / count.max(1) as f64
-        };
-        let ratios: Vec<f64> = runs
-            .iter()
-            .filter(|r| r.0.summary.leader_reached)
-            .filter_map(|r| r.1.map(|s| r.0.summary.path_length_m / s))
-            .collect();
-        let mean = |v: &[f64]| {
-            if v.is_empty() {
-                f64::NAN
-            } else {
-                v.iter().sum::<f64>() / v.len() as f64
-            }
-        };
-        let formation: Vec<f64> = runs
-            .iter()
-            .map(|r| r.0.summary.formation_rms_error_m)
-            .collect();
-        let clearance: Vec<f64> = runs.iter().map(|r| r.0.summary.min_clearance_m).collect();
+    for r in &rows {
         println!(
-            "{name:>10} {:>7.1}% {:>7.1}% {:>10} {:>10} {:>6} {:>13.3} {:>9.1}/{:>6.1} mm {:>11.1}/{:>6.1} mm {:>11.1}",
-            share(&|r| r.summary.reached),
-            share(&|r| r.summary.leader_reached),
-            runs.iter().map(|r| r.0.summary.collisions).sum::<u32>(),
-            runs.iter()
-                .map(|r| r.0.summary.robot_collisions)
-                .sum::<u32>(),
-            runs.iter().filter(|r| r.0.summary.stalled).count(),
-            mean(&ratios),
-            1e3 * quantile(&formation, 0.5),
-            1e3 * quantile(&formation, 0.9),
-            1e3 * quantile(&clearance, 0.0),
-            1e3 * quantile(&clearance, 0.1),
-            mean(&runs.iter().map(|r| r.0.wall_ms).collect::<Vec<_>>()),
+            "{:>10} {:>7.1}% {:>7.1}% {:>10} {:>10} {:>6} {:>13.3} {:>9.1}/{:>6.1} mm {:>11.1}/{:>6.1} mm {:>11.1}",
+            r.planner,
+            r.whole_pct,
+            r.leader_pct,
+            r.collisions,
+            r.robot_collisions,
+            r.stalls,
+            r.path_over_shortest,
+            r.formation_rms_p50_mm,
+            r.formation_rms_p90_mm,
+            r.min_clearance_min_mm,
+            r.min_clearance_p10_mm,
+            r.wall_ms_per_run,
         );
     }
+    println!("\nstage times, µs per simulated step (mean over every step of every run):");
+    print!("{:>10}", "planner");
+    for stage in Stage::ALL {
+        print!(" {:>9}", stage.name());
+    }
+    println!(" {:>9}", "total");
+    for r in &rows {
+        print!("{:>10}", r.planner);
+        let mut total = 0.0;
+        for stage in Stage::ALL {
+            let us = r.stage_us_per_step.per_step_us(stage);
+            total += us;
+            print!(" {us:>9.1}");
+        }
+        println!(" {total:>9.1}");
+    }
     println!(
-        "whole: the leader at the target and every follower within 0.1 m of its slot; leader: the leader alone"
+        "\nwhole: the leader at the target and every follower within 0.1 m of its slot; leader: the leader alone"
     );
     println!(
         "flow: slot-flow followers (default); flow/paper: eq. (20) followers; apf: APF leader, slot-flow followers"
@@ -166,5 +208,46 @@ pub fn run(count: usize, seed: u64, scenes: Scenes) -> Result<()> {
         (wall_ms() - t0) / 1e3,
         rayon::current_num_threads()
     );
+    println!(
+        "stages: context (positions, delayed flow, wall motions, evasions, guard contacts), intents (leader planner, follower laws with their own-flow solves), guard (guard and steering), integrate, replan (sensing and re-plan), goals, measure, status"
+    );
     Ok(())
+}
+
+/// The figures of one planner configuration `name` over its `runs` (with each scene's
+/// shortest path, where there is one) of `count` scenes.
+fn row(name: &'static str, runs: &[(&NavRun, Option<f64>)], count: usize) -> Row {
+    let share = |f: &dyn Fn(&Summary) -> bool| {
+        100.0 * runs.iter().filter(|r| f(&r.0.summary)).count() as f64 / count.max(1) as f64
+    };
+    let ratios: Vec<f64> = runs
+        .iter()
+        .filter(|r| r.0.summary.leader_reached)
+        .filter_map(|r| r.1.map(|s| r.0.summary.path_length_m / s))
+        .collect();
+    let formation: Vec<f64> = runs
+        .iter()
+        .map(|r| r.0.summary.formation_rms_error_m)
+        .collect();
+    let clearance: Vec<f64> = runs.iter().map(|r| r.0.summary.min_clearance_m).collect();
+    let mut stages = StageTimes::default();
+    for r in runs {
+        stages.add(&r.0.stages);
+    }
+    Row {
+        planner: name,
+        scenes: count,
+        whole_pct: share(&|s| s.reached()),
+        leader_pct: share(&|s| s.leader_reached),
+        collisions: runs.iter().map(|r| r.0.summary.collisions).sum(),
+        robot_collisions: runs.iter().map(|r| r.0.summary.robot_collisions).sum(),
+        stalls: runs.iter().filter(|r| r.0.summary.stalled()).count(),
+        path_over_shortest: mean(&ratios),
+        formation_rms_p50_mm: 1e3 * quantile(&formation, 0.5),
+        formation_rms_p90_mm: 1e3 * quantile(&formation, 0.9),
+        min_clearance_min_mm: 1e3 * quantile(&clearance, 0.0),
+        min_clearance_p10_mm: 1e3 * quantile(&clearance, 0.1),
+        wall_ms_per_run: mean(&runs.iter().map(|r| r.0.wall_ms).collect::<Vec<_>>()),
+        stage_us_per_step: stages,
+    }
 }
