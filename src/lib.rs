@@ -38,8 +38,8 @@
 //!
 //! With `default-features = false` the library is the core above, with no GPU, window, CLI or
 //! plotting crate. `render` adds the wgpu renderer (headless natively, the page's canvas in the
-//! browser), `window` the native window ([`viewer`](crate) with `native`), `native` the
-//! `panelnav` command line, `web` the browser entry (wasm32).
+//! browser), `window` the native window (`panelnav::viewer`), `native` the `panelnav` command
+//! line, `web` the browser entry (wasm32).
 
 #![deny(missing_docs)]
 
@@ -60,3 +60,10 @@ pub mod web;
 
 pub use error::{Error, Result};
 pub use sim::{Options, PlannerKind, Scenario, Simulation, Status, Summary};
+
+/// The Rust samples of the README and `docs/architecture.md`, run as doc tests so they stay
+/// true.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+#[doc = include_str!("../docs/architecture.md")]
+struct DocSamples;

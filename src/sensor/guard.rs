@@ -1,7 +1,7 @@
 //! The short-range proximity guard's contacts: what each robot body senses around it of the
 //! true obstacles, the arena walls and the other robots, as `(gap, away)` pairs (the gap in m,
 //! negative in contact; `away` the unit direction from the surface to the robot), which the
-//! guard and the steering law of [`crate::robot`] take.
+//! guard and the steering law (`robot::control`) take.
 
 use crate::geometry::{Arena, Shape};
 use glam::DVec2;

@@ -245,11 +245,21 @@ impl Simulation {
     // ----- Edits of the true world -----
 
     /// Apply an edit of the true world (the scenario's obstacles and target, the robots'
-    /// states; nothing else of the scenario may change) and re-plan at once. The result must satisfy the scenario
-    /// rules and keep every robot's current body clear of every obstacle; otherwise the world
-    /// is restored and the reason returned.
+    /// states; nothing else of the scenario may change) and re-plan at once. The result must
+    /// satisfy the scenario rules (else an [`Error::Scenario`] names the value) and keep every
+    /// robot's current body clear of every obstacle (else an [`Error::Edit`] says why);
+    /// otherwise the world is restored and the reason returned.
     pub fn edit_world(
         &mut self,
+        edit: impl FnOnce(&mut Scenario, &mut [Unicycle]) -> Result<()>,
+    ) -> Result<()> {
+        self.edit_named("world edit", edit)
+    }
+
+    /// [`Simulation::edit_world`], refusals naming the edit `name`.
+    fn edit_named(
+        &mut self,
+        name: &str,
         edit: impl FnOnce(&mut Scenario, &mut [Unicycle]) -> Result<()>,
     ) -> Result<()> {
         let saved = self.world.clone();
@@ -259,9 +269,9 @@ impl Simulation {
                     Ok(())
                 } else {
                     Err(Error::edit(
-                        "world edit",
+                        name,
                         "an edit of a running world may change its obstacles, its target and \
-                         its robots' positions only",
+                         its robots' states only",
                     ))
                 }
             })
@@ -281,17 +291,21 @@ impl Simulation {
                 // last good one and `last_error` says why.
                 log::warn!("re-plan of the restored world failed: {again}");
             }
-            return Err(e);
+            return Err(match e {
+                Error::Edit { message, .. } => Error::edit(name, message),
+                other => other,
+            });
         }
         Ok(())
     }
 
     /// Replace obstacle `k` (see [`Simulation::edit_world`]).
     pub fn set_obstacle(&mut self, k: usize, obstacle: scenario::ObstacleSpec) -> Result<()> {
-        self.edit_world(|sc, _| {
-            let slot = sc.obstacles.get_mut(k).ok_or_else(|| {
-                Error::edit(format!("move obstacle {k}"), format!("no obstacle {k}"))
-            })?;
+        self.edit_named(&format!("change obstacle {k}"), |sc, _| {
+            let slot = sc
+                .obstacles
+                .get_mut(k)
+                .ok_or_else(|| Error::edit("", format!("no obstacle {k}")))?;
             *slot = obstacle;
             Ok(())
         })
@@ -299,7 +313,7 @@ impl Simulation {
 
     /// Add an obstacle (see [`Simulation::edit_world`]).
     pub fn add_obstacle(&mut self, obstacle: scenario::ObstacleSpec) -> Result<()> {
-        self.edit_world(|sc, _| {
+        self.edit_named("add an obstacle", |sc, _| {
             sc.obstacles.push(obstacle);
             Ok(())
         })
@@ -307,12 +321,9 @@ impl Simulation {
 
     /// Remove obstacle `k` (see [`Simulation::edit_world`]).
     pub fn remove_obstacle(&mut self, k: usize) -> Result<()> {
-        self.edit_world(|sc, _| {
+        self.edit_named(&format!("remove obstacle {k}"), |sc, _| {
             if k >= sc.obstacles.len() {
-                return Err(Error::edit(
-                    format!("remove obstacle {k}"),
-                    format!("no obstacle {k}"),
-                ));
+                return Err(Error::edit("", format!("no obstacle {k}")));
             }
             sc.obstacles.remove(k);
             Ok(())
@@ -321,7 +332,7 @@ impl Simulation {
 
     /// Move the target (see [`Simulation::edit_world`]).
     pub fn set_target(&mut self, target: DVec2) -> Result<()> {
-        self.edit_world(|sc, _| {
+        self.edit_named("move the target", |sc, _| {
             sc.target = scenario::P2(target);
             Ok(())
         })
@@ -329,10 +340,10 @@ impl Simulation {
 
     /// Move robot `k` to `position` (see [`Simulation::edit_world`]).
     pub fn set_robot_position(&mut self, k: usize, position: DVec2) -> Result<()> {
-        self.edit_world(|_, robots| {
+        self.edit_named(&format!("move robot {k}"), |_, robots| {
             let r = robots
                 .get_mut(k)
-                .ok_or_else(|| Error::edit(format!("move robot {k}"), format!("no robot {k}")))?;
+                .ok_or_else(|| Error::edit("", format!("no robot {k}")))?;
             r.position = position;
             Ok(())
         })

@@ -6,7 +6,7 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
 
 /// Each library module's layer; a module may import modules of a lower layer only.
-const LAYERS: [(&str, u32); 14] = [
+const LAYERS: [(&str, u32); 13] = [
     ("error", 0),
     ("rng", 0),
     ("geometry", 1),
@@ -16,7 +16,6 @@ const LAYERS: [(&str, u32); 14] = [
     ("sim", 3),
     ("session", 4),
     ("render", 5),
-    ("plot", 5),
     ("viewer", 6),
     ("web", 6),
     // `Error` and `Result` are re-exported at the root.
@@ -78,7 +77,8 @@ fn lower_layers_import_nothing_above_them() {
             .and_then(|c| c.as_os_str().to_str())
             .map(|s| s.trim_end_matches(".rs").to_string())
             .unwrap_or_default();
-        // The binary's own files (main, cli, benches) sit on top of everything.
+        // The binary's own files (src/bin/: main, cli, plots, benches) sit on top of
+        // everything; they use the library as any other program does.
         let Some(own) = rank(&module) else {
             continue;
         };

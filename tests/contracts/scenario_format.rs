@@ -10,7 +10,7 @@ use panelnav::sim::scenario::{
 use serde_json::Value;
 use std::collections::BTreeSet;
 
-const DOC: &str = include_str!("../src/sim/scenario.md");
+const DOC: &str = include_str!("../../src/sim/scenario.md");
 const MINIMAL: &str = r#"{"target": [1.2, 3.0], "robots": [[1.2, 0.3, 1.57]], "obstacles": []}"#;
 
 /// One row of the field table.

@@ -1,5 +1,5 @@
 // Browser end-to-end test of the demo in headless Chromium.
-// usage: node browser.mjs URL (webgpu|webgl2) CHROMIUM_PATH
+// usage: node browser.mjs URL (webgpu|webgl2) CHROMIUM_PATH [--backend-only]
 // Checks: backend reported, canvas not blank, picture changes over time, dragging an obstacle
 // re-plans and changes the picture, moving obstacles move and keep their motion in the JSON and
 // the address, a Shift-fling and the motion controls give an obstacle a motion, the formation-size
@@ -15,11 +15,15 @@ import { checkLayout } from "./layout.mjs";
 import { checkRecording } from "./recording.mjs";
 import { checkView } from "./view.mjs";
 
-const [url, mode, executablePath] = process.argv.slice(2);
-if (!url || !["webgpu", "webgl2"].includes(mode) || !executablePath) {
-  console.error("usage: node browser.mjs URL (webgpu|webgl2) CHROMIUM_PATH");
+const [url, mode, executablePath, scope] = process.argv.slice(2);
+if (!url || !["webgpu", "webgl2"].includes(mode) || !executablePath || ![undefined, "--backend-only"].includes(scope)) {
+  console.error("usage: node browser.mjs URL (webgpu|webgl2) CHROMIUM_PATH [--backend-only]");
   process.exit(2);
 }
+// The checks no backend can change (parameters, the address, imports, motions and formation
+// edits, bad input, the lessons' simulations, the layout) run once: `--backend-only` skips
+// them (`cargo xtask test` passes it for the WebGPU run; the WebGL2 run has every check).
+const shared = scope !== "--backend-only";
 const expected = mode === "webgpu" ? "WebGPU" : "WebGL2";
 const args = [
   "--no-sandbox", "--disable-background-networking", "--disable-component-update", "--disable-sync",
@@ -168,105 +172,107 @@ try {
   writeFileSync(new URL(`${mode}-dragged.png`, outDir), after);
   const dragChange = changedFraction(before, decodePng(after));
   check(dragChange > 0.01, `the drag changes the picture (${(dragChange * 100).toFixed(1)} % of pixels)`);
-  // Changing a parameter changes the simulation: the desired side on the plot follows.
-  await page.fill('[data-path="formation.distances[2][2]"]', "0.4");
-  await page.dispatchEvent('[data-path="formation.distances[2][2]"]', "change");
-  await page.waitForTimeout(300);
-  const plotted = await page.evaluate(() => JSON.parse(window.panelnav.plot_data()).series.map((s) => s.desired));
-  check(plotted[2] === 0.4, `editing D12 changes the plotted desired side (${plotted})`);
+  if (shared) {
+    // Changing a parameter changes the simulation: the desired side on the plot follows.
+    await page.fill('[data-path="formation.distances[2][2]"]', "0.4");
+    await page.dispatchEvent('[data-path="formation.distances[2][2]"]', "change");
+    await page.waitForTimeout(300);
+    const plotted = await page.evaluate(() => JSON.parse(window.panelnav.plot_data()).series.map((s) => s.desired));
+    check(plotted[2] === 0.4, `editing D12 changes the plotted desired side (${plotted})`);
 
-  // The URL restores the edited scene (the drag above and the D12 edit).
-  await page.waitForTimeout(400);
-  const sharedUrl = await page.evaluate(() => location.href);
-  const edited = await page.evaluate(() => JSON.parse(window.panelnav.scenario_json(false)));
-  const page2 = await browser.newPage({ viewport: { width: 1100, height: 800 } });
-  page2.on("console", (m) => { if (m.type() === "error") errors.push(`(reload) ${m.text()}`); });
-  await page2.goto(sharedUrl);
-  await page2.waitForFunction(() => window.panelnav !== undefined, null, { timeout: 90_000 });
-  const restored = await page2.evaluate(() => JSON.parse(window.panelnav.scenario_json(false)));
-  const banner3 = await page2.$eval("#error", (e) => (e.hidden ? "" : e.textContent));
-  if (banner3) console.log(`info [${mode}] reload banner: ${banner3}; url length ${sharedUrl.length}`);
-  check(JSON.stringify(restored.obstacles) === JSON.stringify(edited.obstacles) && restored.formation.distances[2][2] === 0.4,
-    `the URL round-trip restores the edited scene${JSON.stringify(restored.obstacles) === JSON.stringify(edited.obstacles) ? "" : `: ${JSON.stringify(restored.obstacles[0])} vs ${JSON.stringify(edited.obstacles[0])}`} (D12 ${restored.formation.distances[2][2]})`);
-  await page2.close();
+    // The URL restores the edited scene (the drag above and the D12 edit).
+    await page.waitForTimeout(400);
+    const sharedUrl = await page.evaluate(() => location.href);
+    const edited = await page.evaluate(() => JSON.parse(window.panelnav.scenario_json(false)));
+    const page2 = await browser.newPage({ viewport: { width: 1100, height: 800 } });
+    page2.on("console", (m) => { if (m.type() === "error") errors.push(`(reload) ${m.text()}`); });
+    await page2.goto(sharedUrl);
+    await page2.waitForFunction(() => window.panelnav !== undefined, null, { timeout: 90_000 });
+    const restored = await page2.evaluate(() => JSON.parse(window.panelnav.scenario_json(false)));
+    const banner3 = await page2.$eval("#error", (e) => (e.hidden ? "" : e.textContent));
+    if (banner3) console.log(`info [${mode}] reload banner: ${banner3}; url length ${sharedUrl.length}`);
+    check(JSON.stringify(restored.obstacles) === JSON.stringify(edited.obstacles) && restored.formation.distances[2][2] === 0.4,
+      `the URL round-trip restores the edited scene${JSON.stringify(restored.obstacles) === JSON.stringify(edited.obstacles) ? "" : `: ${JSON.stringify(restored.obstacles[0])} vs ${JSON.stringify(edited.obstacles[0])}`} (D12 ${restored.formation.distances[2][2]})`);
+    await page2.close();
 
-  // A malformed import shows what is wrong and keeps the scene.
-  const beforeImport = await page.evaluate(() => window.panelnav.scenario_json(false));
-  await page.evaluate(() => { document.getElementById("dragnote").textContent = ""; });
-  await page.setInputFiles("#import", { name: "bad.json", mimeType: "application/json",
-    buffer: Buffer.from('{"target": [1, 3], "robots": [[1, 0.3, 0]], "obstacles": [{"polygon": [[0, 0], [1]]}]}') });
-  // The import reads the file asynchronously: wait for its verdict rather than a fixed delay.
-  await page.waitForFunction(() => document.getElementById("dragnote")?.textContent, null, { timeout: 10_000 })
-    .catch(() => {});
-  const importNote = await page.textContent("#dragnote");
-  const afterImport = await page.evaluate(() => window.panelnav.scenario_json(false));
-  check(importNote.includes("obstacles[0].polygon[1]"), `a malformed import names the bad value (${importNote})`);
-  check(afterImport === beforeImport, "a malformed import keeps the current scene");
+    // A malformed import shows what is wrong and keeps the scene.
+    const beforeImport = await page.evaluate(() => window.panelnav.scenario_json(false));
+    await page.evaluate(() => { document.getElementById("dragnote").textContent = ""; });
+    await page.setInputFiles("#import", { name: "bad.json", mimeType: "application/json",
+      buffer: Buffer.from('{"target": [1, 3], "robots": [[1, 0.3, 0]], "obstacles": [{"polygon": [[0, 0], [1]]}]}') });
+    // The import reads the file asynchronously: wait for its verdict rather than a fixed delay.
+    await page.waitForFunction(() => document.getElementById("dragnote")?.textContent, null, { timeout: 10_000 })
+      .catch(() => {});
+    const importNote = await page.textContent("#dragnote");
+    const afterImport = await page.evaluate(() => window.panelnav.scenario_json(false));
+    check(importNote.includes("obstacles[0].polygon[1]"), `a malformed import names the bad value (${importNote})`);
+    check(afterImport === beforeImport, "a malformed import keeps the current scene");
 
-  // The dynamic world: a moving obstacle moves on screen and its motion is saved; a Shift-fling
-  // gives a still obstacle a motion; the motion controls set one; the formation-size control
-  // rebuilds the robots.
-  await page.selectOption("#preset", "crossing");
-  await page.evaluate(() => window.panelnav.set_steps_per_frame(10));
-  await page.waitForTimeout(300);
-  const crossing = await page.evaluate(() => window.panelnav.scenario_json(false));
-  check(crossing.includes('"motion"'), "the crossing scene's JSON keeps its obstacle's motion");
-  const m0 = Array.from(await page.evaluate(() => window.panelnav.obstacleScreenPosition(0)));
-  await page.waitForTimeout(1000);
-  const m1 = Array.from(await page.evaluate(() => window.panelnav.obstacleScreenPosition(0)));
-  const shift = Math.hypot(m1[0] - m0[0], m1[1] - m0[1]);
-  check(shift > 0.5, `the moving obstacle moves on screen (${shift.toFixed(1)} px in 1 s)`);
-  await page.waitForTimeout(400);
-  const hashed = await page.evaluate(() => decodeURIComponent(location.hash));
-  check(hashed.includes('"motion"'), "the address keeps the motion");
+    // The dynamic world: a moving obstacle moves on screen and its motion is saved; a Shift-fling
+    // gives a still obstacle a motion; the motion controls set one; the formation-size control
+    // rebuilds the robots.
+    await page.selectOption("#preset", "crossing");
+    await page.evaluate(() => window.panelnav.set_steps_per_frame(10));
+    await page.waitForTimeout(300);
+    const crossing = await page.evaluate(() => window.panelnav.scenario_json(false));
+    check(crossing.includes('"motion"'), "the crossing scene's JSON keeps its obstacle's motion");
+    const m0 = Array.from(await page.evaluate(() => window.panelnav.obstacleScreenPosition(0)));
+    await page.waitForTimeout(1000);
+    const m1 = Array.from(await page.evaluate(() => window.panelnav.obstacleScreenPosition(0)));
+    const shift = Math.hypot(m1[0] - m0[0], m1[1] - m0[1]);
+    check(shift > 0.5, `the moving obstacle moves on screen (${shift.toFixed(1)} px in 1 s)`);
+    await page.waitForTimeout(400);
+    const hashed = await page.evaluate(() => decodeURIComponent(location.hash));
+    check(hashed.includes('"motion"'), "the address keeps the motion");
 
-  await page.selectOption("#preset", "paper-fig4");
-  await page.evaluate(() => window.panelnav.set_steps_per_frame(2));
-  await page.waitForTimeout(300);
-  // The fling is dispatched in the page, the last move and the release in one task: on a slow
-  // software renderer a round trip per mouse event would make every fling look like a rest.
-  await page.evaluate(async () => {
-    const cv = document.getElementById("view"), r = cv.getBoundingClientRect();
-    const [x, y] = Array.from(window.panelnav.obstacleScreenPosition(1));
-    const fire = (type, dx) => cv.dispatchEvent(new PointerEvent(type, {
-      bubbles: true, cancelable: true, pointerId: 1, isPrimary: true, shiftKey: true, buttons: type === "pointerup" ? 0 : 1,
-      clientX: r.left + x - dx, clientY: r.top + y,
-    }));
-    fire("pointerdown", 0);
-    for (let k = 1; k <= 3; k++) { await new Promise((ok) => setTimeout(ok, 25)); fire("pointermove", 10 * k); }
-    await new Promise((ok) => setTimeout(ok, 25));
-    fire("pointermove", 40);
-    fire("pointerup", 40);
-  });
-  await page.waitForTimeout(400);
-  const flung = await page.evaluate(() => JSON.parse(window.panelnav.scenario_json(false)).obstacles[1].motion ?? null);
-  check(flung?.velocity?.[0] < 0, `a Shift-fling to the left gives obstacle 1 a velocity (${JSON.stringify(flung)})`);
-  const flungHash = await page.evaluate(() => decodeURIComponent(location.hash));
-  check(flungHash.includes('"velocity"'), "the address keeps the flung motion");
+    await page.selectOption("#preset", "paper-fig4");
+    await page.evaluate(() => window.panelnav.set_steps_per_frame(2));
+    await page.waitForTimeout(300);
+    // The fling is dispatched in the page, the last move and the release in one task: on a slow
+    // software renderer a round trip per mouse event would make every fling look like a rest.
+    await page.evaluate(async () => {
+      const cv = document.getElementById("view"), r = cv.getBoundingClientRect();
+      const [x, y] = Array.from(window.panelnav.obstacleScreenPosition(1));
+      const fire = (type, dx) => cv.dispatchEvent(new PointerEvent(type, {
+        bubbles: true, cancelable: true, pointerId: 1, isPrimary: true, shiftKey: true, buttons: type === "pointerup" ? 0 : 1,
+        clientX: r.left + x - dx, clientY: r.top + y,
+      }));
+      fire("pointerdown", 0);
+      for (let k = 1; k <= 3; k++) { await new Promise((ok) => setTimeout(ok, 25)); fire("pointermove", 10 * k); }
+      await new Promise((ok) => setTimeout(ok, 25));
+      fire("pointermove", 40);
+      fire("pointerup", 40);
+    });
+    await page.waitForTimeout(400);
+    const flung = await page.evaluate(() => JSON.parse(window.panelnav.scenario_json(false)).obstacles[1].motion ?? null);
+    check(flung?.velocity?.[0] < 0, `a Shift-fling to the left gives obstacle 1 a velocity (${JSON.stringify(flung)})`);
+    const flungHash = await page.evaluate(() => decodeURIComponent(location.hash));
+    check(flungHash.includes('"velocity"'), "the address keeps the flung motion");
 
-  await page.evaluate(() => window.panelnav.select_obstacle(0));
-  await page.waitForTimeout(500);
-  await page.fill("#motion-vx", "0.01");
-  await page.fill("#motion-vy", "0");
-  await page.fill("#motion-spin", "0.1");
-  await page.click("#motion-set");
-  const set = await page.evaluate(() => JSON.parse(window.panelnav.scenario_json(false)).obstacles[0].motion ?? null);
-  check(set?.velocity?.[0] === 0.01 && set?.angular_velocity === 0.1, `the motion controls set obstacle 0's motion (${JSON.stringify(set)})`);
-  await page.fill("#motion-vx", "5");
-  await page.click("#motion-set");
-  const tooFast = await page.textContent("#dragnote");
-  check(tooFast.includes("velocity"), `a motion too fast is refused with a reason (${tooFast})`);
-  await page.click("#motion-stop");
-  const stopped = await page.evaluate(() => JSON.parse(window.panelnav.scenario_json(false)).obstacles[0].motion ?? null);
-  check(stopped === null, `Stop removes obstacle 0's motion (${JSON.stringify(stopped)})`);
+    await page.evaluate(() => window.panelnav.select_obstacle(0));
+    await page.waitForTimeout(500);
+    await page.fill("#motion-vx", "0.01");
+    await page.fill("#motion-vy", "0");
+    await page.fill("#motion-spin", "0.1");
+    await page.click("#motion-set");
+    const set = await page.evaluate(() => JSON.parse(window.panelnav.scenario_json(false)).obstacles[0].motion ?? null);
+    check(set?.velocity?.[0] === 0.01 && set?.angular_velocity === 0.1, `the motion controls set obstacle 0's motion (${JSON.stringify(set)})`);
+    await page.fill("#motion-vx", "5");
+    await page.click("#motion-set");
+    const tooFast = await page.textContent("#dragnote");
+    check(tooFast.includes("velocity"), `a motion too fast is refused with a reason (${tooFast})`);
+    await page.click("#motion-stop");
+    const stopped = await page.evaluate(() => JSON.parse(window.panelnav.scenario_json(false)).obstacles[0].motion ?? null);
+    check(stopped === null, `Stop removes obstacle 0's motion (${JSON.stringify(stopped)})`);
 
-  await page.fill("#formation-size", "5");
-  await page.dispatchEvent("#formation-size", "change");
-  await page.waitForTimeout(300);
-  const five = await page.evaluate(() => [JSON.parse(window.panelnav.status()).robots, JSON.parse(window.panelnav.scenario_json(false)).robots.length]);
-  check(five[0] === 5 && five[1] === 5, `the formation-size control gives 5 robots (${five})`);
-  await page.evaluate(() => window.panelnav.load_preset("paper-fig4"));
-  await page.waitForTimeout(300);
+    await page.fill("#formation-size", "5");
+    await page.dispatchEvent("#formation-size", "change");
+    await page.waitForTimeout(300);
+    const five = await page.evaluate(() => [JSON.parse(window.panelnav.status()).robots, JSON.parse(window.panelnav.scenario_json(false)).robots.length]);
+    check(five[0] === 5 && five[1] === 5, `the formation-size control gives 5 robots (${five})`);
+    await page.evaluate(() => window.panelnav.load_preset("paper-fig4"));
+    await page.waitForTimeout(300);
+  }
 
   // Soak: repeated random drags; GPU buffers and the JS heap stay bounded.
   const soakMs = Number(process.env.PANELNAV_SOAK_MS ?? 60000);
@@ -296,50 +302,52 @@ try {
   const banner2 = await page.$eval("#error", (e) => (e.hidden ? "" : e.textContent));
   check(!banner2, `no error banner after the soak${banner2 ? `: ${banner2}` : ""}`);
 
-  // Bad input never wedges the page: a panel length of 1e-300 typed into its field is refused
-  // (or, should it crash, recovered from), the refusal is shown, and the simulation goes on.
-  const panelLength = '[data-path="flow.panel_length"]';
-  await page.fill(panelLength, "1e-300");
-  await page.dispatchEvent(panelLength, "change");
-  await page.waitForTimeout(300);
-  const refusal = await page.textContent("#dragnote");
-  check(refusal.includes("panel_length"), `a panel length of 1e-300 is refused with a reason (${refusal})`);
-  const simTime = async () => parseFloat(await page.textContent("#simtime"));
-  const tRefused = await simTime();
-  // Going on, not frozen: the run may also finish meanwhile, wait 2.5 s and restart, so the
-  // time is polled for a change for longer than that pause.
-  let tLater = tRefused;
-  for (let i = 0; i < 24 && tLater === tRefused; i++) {
-    await page.waitForTimeout(250);
-    tLater = await simTime();
-  }
-  check(tLater !== tRefused, `the simulation goes on after the refusal (${tRefused} -> ${tLater} s)`);
-  const calls = await page.evaluate(() => { window.panelnav.set_paused(false); return JSON.parse(window.panelnav.status()).status; });
-  check(calls !== undefined, `later calls answer (status: ${calls})`);
-  const value = await page.inputValue(panelLength);
-  check(value !== "1e-300", `the field shows the panel length in use again (${value})`);
-
-  // Drag re-plans in dense known-map scenes (measured and reported, not asserted): the
-  // "Last solve" read-out after each step of a drag of obstacle 0.
-  await page.evaluate(() => window.panelnav.set_param("sensor.known_map", "true"));
-  for (const panelLength of ["0.0063", "0.0043"]) {
-    await page.evaluate((l) => window.panelnav.set_param("flow.panel_length", l), panelLength);
-    await page.waitForTimeout(1500);
-    const p = await page.evaluate(() => window.panelnav.obstacleScreenPosition(0));
-    if (!p) continue;
-    const sx = box.x + p[0], sy = box.y + p[1];
-    await page.mouse.move(sx, sy);
-    await page.mouse.down();
-    const steps = [];
-    for (let s = 1; s <= 8; s++) {
-      await page.mouse.move(sx + 3 * s, sy + 2 * s);
-      await page.waitForTimeout(60);
-      steps.push(parseFloat(await page.textContent("#solvems")));
+  if (shared) {
+    // Bad input never wedges the page: a panel length of 1e-300 typed into its field is refused
+    // (or, should it crash, recovered from), the refusal is shown, and the simulation goes on.
+    const panelLength = '[data-path="flow.panel_length"]';
+    await page.fill(panelLength, "1e-300");
+    await page.dispatchEvent(panelLength, "change");
+    await page.waitForTimeout(300);
+    const refusal = await page.textContent("#dragnote");
+    check(refusal.includes("panel_length"), `a panel length of 1e-300 is refused with a reason (${refusal})`);
+    const simTime = async () => parseFloat(await page.textContent("#simtime"));
+    const tRefused = await simTime();
+    // Going on, not frozen: the run may also finish meanwhile, wait 2.5 s and restart, so the
+    // time is polled for a change for longer than that pause.
+    let tLater = tRefused;
+    for (let i = 0; i < 24 && tLater === tRefused; i++) {
+      await page.waitForTimeout(250);
+      tLater = await simTime();
     }
-    await page.mouse.up();
-    steps.sort((a, b) => a - b);
-    const median = steps[Math.floor(steps.length / 2)];
-    console.log(`info [${mode}] drag re-plan, ${await page.textContent("#panels")} panels: median ${median.toFixed(1)} ms, worst ${steps[steps.length - 1].toFixed(1)} ms over ${steps.length} steps; frame ${await page.textContent("#framems")}`);
+    check(tLater !== tRefused, `the simulation goes on after the refusal (${tRefused} -> ${tLater} s)`);
+    const calls = await page.evaluate(() => { window.panelnav.set_paused(false); return JSON.parse(window.panelnav.status()).status; });
+    check(calls !== undefined, `later calls answer (status: ${calls})`);
+    const value = await page.inputValue(panelLength);
+    check(value !== "1e-300", `the field shows the panel length in use again (${value})`);
+
+    // Drag re-plans in dense known-map scenes (measured and reported, not asserted): the
+    // "Last solve" read-out after each step of a drag of obstacle 0.
+    await page.evaluate(() => window.panelnav.set_param("sensor.known_map", "true"));
+    for (const panelLength of ["0.0063", "0.0043"]) {
+      await page.evaluate((l) => window.panelnav.set_param("flow.panel_length", l), panelLength);
+      await page.waitForTimeout(1500);
+      const p = await page.evaluate(() => window.panelnav.obstacleScreenPosition(0));
+      if (!p) continue;
+      const sx = box.x + p[0], sy = box.y + p[1];
+      await page.mouse.move(sx, sy);
+      await page.mouse.down();
+      const steps = [];
+      for (let s = 1; s <= 8; s++) {
+        await page.mouse.move(sx + 3 * s, sy + 2 * s);
+        await page.waitForTimeout(60);
+        steps.push(parseFloat(await page.textContent("#solvems")));
+      }
+      await page.mouse.up();
+      steps.sort((a, b) => a - b);
+      const median = steps[Math.floor(steps.length / 2)];
+      console.log(`info [${mode}] drag re-plan, ${await page.textContent("#panels")} panels: median ${median.toFixed(1)} ms, worst ${steps[steps.length - 1].toFixed(1)} ms over ${steps.length} steps; frame ${await page.textContent("#framems")}`);
+    }
   }
   await page.evaluate(() => window.panelnav.load_preset("paper-fig4"));
   await page.waitForTimeout(2000);
@@ -351,10 +359,10 @@ try {
   const frame = await page.textContent("#framems");
   const panels = await page.textContent("#panels");
   console.log(`info [${mode}] panels ${panels}, last re-plan ${solve}, frame ${frame}`);
-  await checkLessons(page, { check, mode, outDir });
+  if (shared) await checkLessons(page, { check, mode, outDir });
   const ctx = { browser, url, mode, check, decodePng, stats, outDir, errors };
   await checkRecording(page, ctx);
-  await checkLayout(page, ctx);
+  if (shared) await checkLayout(page, ctx);
 } finally {
   await browser.close();
 }

@@ -2,7 +2,7 @@
 //! without circulation), the ellipse at incidence (by conformal map), and the flow through the
 //! walls of polygons between control points.
 //!
-//! `cargo test --test panel_accuracy -- --nocapture` prints the accuracy table of every method.
+//! `cargo test --test panel accuracy -- --nocapture` prints the accuracy table of every method.
 
 use glam::DVec2;
 use panelnav::geometry::Shape;

@@ -1,4 +1,4 @@
-//! Helpers shared by the integration tests.
+//! Helpers shared by the panel tests: random simple polygons.
 #![allow(dead_code)]
 
 use glam::DVec2;

@@ -1,6 +1,6 @@
 //! Boundary-condition residuals, streamline invariants and robustness of the panel solver.
 
-mod common;
+use super::common;
 
 use glam::DVec2;
 use panelnav::geometry;

@@ -10,7 +10,6 @@ use panelnav::panel::Method;
 use panelnav::render::FieldPath;
 use panelnav::render::headless::{HeadlessGpu, Image, frame_view};
 use panelnav::render::scene::{Frame, Layer, Layers};
-use panelnav::sim::predicted::predicted_path;
 use panelnav::sim::{PlannerKind, Simulation, presets};
 use std::path::PathBuf;
 
@@ -119,7 +118,7 @@ fn render_with(
     path: FieldPath,
 ) -> Image {
     let sim = simulated(preset, time_s);
-    let predicted = predicted_path(&sim);
+    let predicted = sim.predicted_path();
     let frame = Frame::from_simulation(&sim, &predicted);
     gpu.render(&frame, size.0, size.1, layers, path)
         .expect("render")

@@ -14,7 +14,7 @@ fn run(sc: Scenario) -> Summary {
 }
 
 fn assert_clean_arrival(s: &Summary) {
-    assert!(s.reached, "{s:?}");
+    assert!(s.reached(), "{s:?}");
     assert_eq!(s.collisions, 0, "{s:?}");
     assert_eq!(s.robot_collisions, 0, "{s:?}");
     assert!(s.min_clearance_m > 0.0, "{s:?}");
@@ -134,7 +134,7 @@ fn random_dynamic_scenes_leaders_arrive_and_robots_never_touch() {
         .map(|seed| run(random_dynamic_scenario(seed)))
         .collect();
     let leaders = summaries.iter().filter(|s| s.leader_reached).count();
-    let whole = summaries.iter().filter(|s| s.reached).count();
+    let whole = summaries.iter().filter(|s| s.reached()).count();
     let contacts: u32 = summaries.iter().map(|s| s.collisions).sum();
     let robot_contacts: u32 = summaries.iter().map(|s| s.robot_collisions).sum();
     println!(

@@ -36,7 +36,7 @@ fn thin_wall_presses_the_paper_law_onto_the_wall_and_not_the_slot_flow() {
 
     let (slot, sim) = run(with_law(sc, FollowerLaw::SlotFlow));
     println!("slot flow: {slot:?}");
-    assert!(slot.reached && slot.leader_reached, "{slot:?}");
+    assert!(slot.reached() && slot.leader_reached, "{slot:?}");
     assert_eq!(slot.robots_reached, 3);
     assert_eq!(slot.collisions, 0);
     // The flow keeps the followers off the wall; the guard never has to.
@@ -72,7 +72,7 @@ fn five_robot_wedge_lines_up_through_a_narrow_gap_and_reforms() {
     }
     let s = sim.summary();
     println!("{s:?}; lined up: {lined_up:?}");
-    assert!(s.reached, "{s:?}");
+    assert!(s.reached(), "{s:?}");
     assert_eq!(s.robots_reached, 5);
     assert_eq!(s.collisions, 0);
     assert!(
@@ -101,10 +101,10 @@ fn fifty_hard_random_scenes_arrive_whole_without_collisions() {
         assert_eq!(s.collisions, 0, "seed {seed}: {s:?}");
         assert!(s.leader_reached, "seed {seed}: {s:?}");
         worst_clearance = worst_clearance.min(s.min_clearance_m);
-        if s.reached {
+        if s.reached() {
             whole += 1;
         } else {
-            println!("seed {seed}: {}", s.end_reason);
+            println!("seed {seed}: {}", s.end_reason());
         }
     }
     println!("whole formation arrived in {whole}/50; smallest clearance {worst_clearance:.3} m");
@@ -114,7 +114,7 @@ fn fifty_hard_random_scenes_arrive_whole_without_collisions() {
 #[test]
 fn reached_means_the_whole_formation() {
     let (s, sim) = run(presets::preset("paper-fig4").expect("preset"));
-    assert!(s.reached && s.leader_reached, "{s:?}");
+    assert!(s.reached() && s.leader_reached, "{s:?}");
     assert_eq!(s.robots_reached, 3);
     assert!(s.max_follower_gap_m < 0.2, "{s:?}");
     // The leader arrived first and waited for the followers.
@@ -122,6 +122,6 @@ fn reached_means_the_whole_formation() {
     assert!(arrived <= s.time_s + 1e-9);
     // A leader alone counts as the whole formation.
     let (alone, _) = run(presets::preset("paper-fig3").expect("preset"));
-    assert!(alone.reached && alone.leader_reached && alone.robots_reached == 1);
+    assert!(alone.reached() && alone.leader_reached && alone.robots_reached == 1);
     assert_eq!(alone.max_follower_gap_m, 0.0);
 }

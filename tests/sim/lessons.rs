@@ -2,7 +2,7 @@
 //! its lesson's errors fall with the panel count for every method.
 
 use panelnav::panel::accuracy::CURVE_PANELS;
-use panelnav::sim::accuracy::{cylinder_case, scene_panels};
+use panelnav::sim::cylinder_case::{cylinder_case, scene_panels};
 use panelnav::sim::{PlannerKind, Simulation, presets};
 
 #[test]
@@ -12,7 +12,7 @@ fn the_cylinder_preset_is_reached_without_collisions() {
         .expect("valid")
         .run()
         .expect("run");
-    assert!(s.reached && !s.stalled, "{s:?}");
+    assert!(s.reached() && !s.stalled(), "{s:?}");
     assert_eq!((s.collisions, s.robot_collisions), (0, 0), "{s:?}");
     assert!(s.min_clearance_m > 0.05, "{s:?}");
 }

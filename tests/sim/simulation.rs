@@ -6,7 +6,7 @@ use panelnav::sim::{PlannerKind, Simulation, presets};
 
 fn run(sc: Scenario, planner: PlannerKind) -> (panelnav::sim::metrics::Summary, Simulation) {
     let mut sim = Simulation::new(sc, planner).expect("valid scenario");
-    sim.record = true;
+    sim.set_record(true);
     let summary = sim.run().expect("run");
     (summary, sim)
 }
@@ -15,7 +15,7 @@ fn run(sc: Scenario, planner: PlannerKind) -> (panelnav::sim::metrics::Summary, 
 fn paper_fig4_reaches_without_collision_and_holds_the_triangle() {
     let (s, _) = run(presets::preset("paper-fig4").unwrap(), PlannerKind::Flow);
     println!("{s:?}");
-    assert!(s.reached, "{s:?}");
+    assert!(s.reached(), "{s:?}");
     assert_eq!(s.collisions, 0);
     assert!(
         s.formation_rms_error_m < 0.02,
@@ -27,7 +27,7 @@ fn paper_fig4_reaches_without_collision_and_holds_the_triangle() {
 #[test]
 fn paper_fig3_finds_the_hidden_obstacle_and_replans() {
     let (s, sim) = run(presets::preset("paper-fig3").unwrap(), PlannerKind::Flow);
-    assert!(s.reached && s.collisions == 0, "{s:?}");
+    assert!(s.reached() && s.collisions == 0, "{s:?}");
     assert!(
         s.replans_new_obstacle >= 2,
         "only {} re-plans on new obstacles",
@@ -35,15 +35,15 @@ fn paper_fig3_finds_the_hidden_obstacle_and_replans() {
     );
     // The second obstacle (the circle) is first seen after the leader has passed the box.
     let second = sim
-        .events
+        .events()
         .iter()
-        .filter(|e| e.reason == panelnav::sim::metrics::ReplanReason::NewObstacle)
+        .filter(|e| e.reason == panelnav::sim::ReplanReason::NewObstacle)
         .map(|e| e.time_s)
         .next();
     assert!(
         second.is_some_and(|t| t > 5.0),
         "new-obstacle re-plan times: {:?}",
-        sim.events
+        sim.events()
     );
 }
 
@@ -56,10 +56,14 @@ fn formation_alone_converges_to_the_requested_sides() {
     sc.robots[2].position.y += 0.05;
     sc.sim.max_time = 40.0;
     let mut sim = Simulation::new(sc.clone(), PlannerKind::Flow).unwrap();
-    sim.record = true;
+    sim.set_record(true);
     let _ = sim.run().unwrap();
     // Sides after 30 s, before the sink at the target squeezes the formation.
-    let rec = sim.log.iter().find(|r| r.time_s >= 30.0).expect("ran 30 s");
+    let rec = sim
+        .log()
+        .iter()
+        .find(|r| r.time_s >= 30.0)
+        .expect("ran 30 s");
     for (d, (_, _, want)) in rec.distances_m.iter().zip(&sc.formation.distances) {
         assert!(
             (d - want).abs() < 0.005,
@@ -72,10 +76,10 @@ fn formation_alone_converges_to_the_requested_sides() {
 #[test]
 fn u_trap_flow_escapes_where_the_potential_field_gets_stuck() {
     let (flow, _) = run(presets::preset("u-trap").unwrap(), PlannerKind::Flow);
-    assert!(flow.reached && flow.collisions == 0, "flow: {flow:?}");
+    assert!(flow.reached() && flow.collisions == 0, "flow: {flow:?}");
     let (apf, _) = run(presets::preset("u-trap").unwrap(), PlannerKind::Apf);
     assert!(
-        !apf.reached && apf.stalled,
+        !apf.reached() && apf.stalled(),
         "APF baseline was expected to stall: {apf:?}"
     );
 }
@@ -86,10 +90,10 @@ fn fifty_random_scenarios_succeed_without_collisions() {
     for seed in 0..50 {
         let (s, _) = run(random_scenario(seed), PlannerKind::Flow);
         assert_eq!(s.collisions, 0, "seed {seed}: {s:?}");
-        if s.reached {
+        if s.reached() {
             reached += 1;
         } else {
-            println!("seed {seed} not reached: {}", s.end_reason);
+            println!("seed {seed} not reached: {}", s.end_reason());
         }
     }
     println!("flow planner reached {reached}/50");
@@ -146,7 +150,7 @@ fn unreachable_target_ends_cleanly_not_reached() {
         .collect();
     sc.sim.max_time = 120.0;
     let (s, _) = run(sc, PlannerKind::Flow);
-    assert!(!s.reached, "{s:?}");
+    assert!(!s.reached(), "{s:?}");
     assert_eq!(s.collisions, 0, "{s:?}");
 }
 

@@ -23,16 +23,19 @@ pub(crate) fn chromium() -> Option<String> {
     .map(|p| p.to_string())
 }
 
-/// Run the e2e test against the site at `url` in `mode` (webgpu or webgl2) with `browser`.
-pub(crate) fn e2e(url: &str, mode: &str, browser: &str) -> Result<()> {
+/// Run the e2e test against the site at `url` in `mode` (webgpu or webgl2) with `browser`;
+/// `backend_only` skips the checks no backend can change (another run has them).
+pub(crate) fn e2e(url: &str, mode: &str, browser: &str, backend_only: bool) -> Result<()> {
     let dir = root().join("tests").join("e2e");
     if !dir.join("node_modules").join("playwright-core").exists() {
         run(Command::new("npm")
             .args(["ci", "--no-audit", "--no-fund"])
             .current_dir(&dir))?;
     }
-    run(Command::new("node")
-        .arg("browser.mjs")
-        .args([url, mode, browser])
-        .current_dir(&dir))
+    let mut node = Command::new("node");
+    node.arg("browser.mjs").args([url, mode, browser]);
+    if backend_only {
+        node.arg("--backend-only");
+    }
+    run(node.current_dir(&dir))
 }

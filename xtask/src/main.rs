@@ -6,6 +6,7 @@ mod budget;
 mod core_deps;
 mod dist;
 mod e2e;
+mod lint;
 mod serve;
 mod test;
 mod wasm_opt;

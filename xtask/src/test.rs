@@ -3,8 +3,9 @@
 use crate::core_deps::core_has_no_gpu_deps;
 use crate::dist::dist;
 use crate::e2e::{APT_BROWSER, chromium, e2e};
+use crate::lint::lint_builds;
 use crate::serve::serve_in_background;
-use crate::workspace::{WASM_TARGET, cargo, ensure_wasm_target, in_ci, run};
+use crate::workspace::{cargo, in_ci, run};
 use anyhow::{Result, bail};
 use std::process::Command;
 use std::time::Instant;
@@ -31,27 +32,22 @@ pub(crate) fn test() -> Result<()> {
     step("rustfmt", &mut || {
         run(cargo().args(["fmt", "--all", "--check"])).map(|_| Outcome::Pass)
     });
-    step("clippy (native)", &mut || {
-        run(cargo().args([
-            "clippy",
-            "--workspace",
-            "--all-targets",
-            "--",
-            "-D",
-            "warnings",
-        ]))
-        .map(|_| Outcome::Pass)
+    // One native compile of everything, linted as it builds (see `lint`): the library and
+    // its unit tests, the binary, the test binaries, the examples, xtask.
+    step("build + clippy (native)", &mut || {
+        lint_builds()?;
+        run(cargo().args(["test", "--workspace", "--no-run"])).map(|_| Outcome::Pass)
     });
-    step("clippy (wasm32)", &mut || {
-        ensure_wasm_target()?;
+    // What a library user with default features off gets: no GPU, window, CLI or plotting
+    // crate in the tree (natively and for wasm32), and a core that builds and runs alone.
+    step("library without default features", &mut || {
+        core_has_no_gpu_deps()?;
         run(cargo().args([
-            "clippy",
-            "--lib",
-            "--target",
-            WASM_TARGET,
-            "--",
-            "-D",
-            "warnings",
+            "run",
+            "--quiet",
+            "--no-default-features",
+            "--example",
+            "run_preset",
         ]))
         .map(|_| Outcome::Pass)
     });
@@ -71,27 +67,16 @@ pub(crate) fn test() -> Result<()> {
             )))
         }
     });
-    // The core's tests run once, built without the renderer, the window or the web entry;
-    // the full build then runs what needs those features (targets with `required-features`
-    // and the library's own unit tests).
-    step("core without GPU deps", &mut || {
-        core_has_no_gpu_deps()?;
-        run(cargo().args(["test", "--workspace", "--no-default-features"])).map(|_| Outcome::Pass)
-    });
-    step("cargo test (render, cli)", &mut || {
-        run(cargo().args([
-            "test",
-            "--lib",
-            "--bins",
-            "--test",
-            "render_snapshots",
-            "--test",
-            "cli",
-        ]))
-        .map(|_| Outcome::Pass)
+    // Every test on the build above: unit tests, the five test binaries (panel, sim,
+    // contracts, cli, render), xtask's, the doc tests; then the second example runs.
+    step("tests", &mut || {
+        run(cargo().args(["test", "--workspace", "--no-fail-fast"]))?;
+        run(cargo().args(["run", "--quiet", "--example", "seed_sweep", "--", "0", "2"]))
+            .map(|_| Outcome::Pass)
     });
     let mut site = None;
-    step("dist (wasm build)", &mut || {
+    // The wasm build, linted as it builds: clippy for wasm32 comes with it.
+    step("dist (wasm build + clippy wasm32)", &mut || {
         site = Some(dist()?);
         Ok(Outcome::Pass)
     });
@@ -101,9 +86,11 @@ pub(crate) fn test() -> Result<()> {
         (Some(dir), Some(browser), true) => {
             let port = serve_in_background(dir.clone(), 0)?;
             let url = format!("http://127.0.0.1:{port}/");
-            for mode in ["webgpu", "webgl2"] {
+            // What no backend can change (parameters, the address, imports, edits, the
+            // lessons' simulations, the layout) is checked once, on WebGL2.
+            for (mode, backend_only) in [("webgpu", true), ("webgl2", false)] {
                 step(&format!("browser e2e ({mode})"), &mut || {
-                    e2e(&url, mode, browser).map(|_| Outcome::Pass)
+                    e2e(&url, mode, browser, backend_only).map(|_| Outcome::Pass)
                 });
             }
         }

@@ -63,10 +63,14 @@ pub(crate) fn in_ci() -> bool {
     std::env::var("CI").is_ok_and(|v| v == "true" || v == "1")
 }
 
-/// A `cargo` command (the one running xtask, via `$CARGO`) in the workspace root.
+/// A `cargo` command (the one running xtask, via `$CARGO`) in the workspace root; its builds
+/// lint as they compile once [`crate::lint::lint_builds`] is on.
 pub(crate) fn cargo() -> Command {
     let mut c = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()));
     c.current_dir(root());
+    if let Some(env) = crate::lint::lint_env() {
+        c.envs(env);
+    }
     c
 }
 
