@@ -5,23 +5,23 @@
 //! geometry; [`PanelSystem::solve`] takes the freestream, sink and circulations and returns a
 //! [`Flow`] that evaluates velocity and stream function anywhere. [`Planner`] does the same for
 //! a changing geometry, re-using the blocks of the bodies that did not change
-//! ([`planner`]: matrix rows refilled by [`assembly`] through the kernels of [`row_kernel`],
-//! GMRES in [`gmres`] on the products of [`matvec`], LU in [`dense`]).
+//! ([`planner`]: matrix rows refilled by the assembly through the row kernels, GMRES on the
+//! dense matrix-vector products, LU in [`dense`]; those internals are `pub(crate)`).
 
 pub mod accuracy;
-pub mod assembly;
+pub(crate) mod assembly;
 pub mod body;
 pub mod circulation;
 pub mod dense;
 pub mod elements;
-pub mod fastmath;
+pub(crate) mod fastmath;
 pub mod flow;
-pub mod gmres;
-pub mod matvec;
+pub(crate) mod gmres;
+pub(crate) mod matvec;
 pub mod motion;
 pub mod parts;
 pub mod planner;
-pub mod row_kernel;
+pub(crate) mod row_kernel;
 pub mod solver;
 pub mod stagnation;
 pub mod streamline;

@@ -11,7 +11,7 @@
 //! for itself. The path is the same for every method: it works on body blocks, whatever the
 //! element type.
 //!
-//! The matrix-vector product is in [`matvec`](super::matvec), the rigid-move test that keeps a
+//! The matrix-vector product is in `matvec.rs`, the rigid-move test that keeps a
 //! body's block in [`motion`](super::motion).
 
 use super::assembly::{self, Layout};

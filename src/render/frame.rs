@@ -48,7 +48,7 @@ pub struct Frame<'a> {
 
 impl<'a> Frame<'a> {
     /// The frame for the simulation's current state. `predicted` is the leader's streamline
-    /// (see [`predicted_path`]).
+    /// (see [`Simulation::predicted_path`]).
     pub fn from_simulation(sim: &'a Simulation, predicted: &'a [DVec2]) -> Frame<'a> {
         let sc = sim.scenario();
         Frame {

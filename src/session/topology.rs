@@ -1,6 +1,6 @@
 //! The viewer's side of the flow topology: the stagnation points and dividing streamlines of
 //! the current flow ([`crate::panel::topology`]), kept for the stagnation layer, and the
-//! per-obstacle circulation that moves them ([`crate::sim::plan::circulation_override`]).
+//! per-obstacle circulation that moves them (`obstacles[].circulation`).
 //!
 //! Tracing the dividing streamlines costs a few streamline traces, so while the flow is
 //! re-solved at every scan the drawn topology follows it at most every
@@ -10,7 +10,7 @@ use super::{Layer, Session};
 use crate::error::Result;
 use crate::panel::stagnation::StagnationPoint;
 use crate::panel::topology::{self, Topology};
-use crate::sim::plan::circulation_override::CirculationReadout;
+use crate::sim::CirculationReadout;
 
 /// Least wall time between two recomputations of the drawn topology (ms).
 pub const TOPOLOGY_REFRESH_MS: f64 = 250.0;

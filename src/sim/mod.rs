@@ -1,19 +1,20 @@
 //! The deterministic simulation (paper sections III-VI), stepped at a fixed `dt`.
 //!
-//! A [`Simulation`] ([`simulation`]) is assembled from parts that each live in the module named
+//! A [`Simulation`] (`sim/simulation.rs`) is assembled from parts that each live in the module named
 //! after them:
 //! - [`world`]: the true world, the scenario as edited, the obstacles' motion and the robots'
 //!   evasion of moving obstacles;
 //! - the robots' [`Sensing`](crate::sensor::Sensing) (laser, perception, tracker), which turns
 //!   the world into an [`Observation`](crate::sensor::Observation);
-//! - [`plan`]: the [`Replanner`](plan::Replanner) that keeps the leader's flow solved for what
+//! - [`plan`]: the re-planner that keeps the leader's flow solved for what
 //!   was observed, the flow probes, the APF baseline, the predicted path;
 //! - [`followers`]: the followers' goals and slots, their laws and own flows;
 //! - [`metrics`]: the running totals, the stall rule, the log and the [`Summary`];
 //! - [`scenes`]: presets, random scene families, wedges, shortest paths.
 //!
-//! One [`Simulation::step`] runs the stages of [`step`] in order over one per-step context:
-//! intents, guard and steer, integrate, sense and re-plan, follower goals, measure, status.
+//! One [`Simulation::step`] runs its stages ([`Stage`], one file each in `sim/step/`) in order
+//! over one per-step context: intents, guard and steer, integrate, sense and re-plan, follower
+//! goals, measure, status.
 //! The scenario format is [`scenario`]'s.
 //!
 //! ```
@@ -25,19 +26,21 @@
 
 pub mod followers;
 pub mod metrics;
-pub mod options;
+mod options;
 pub mod plan;
 pub mod scenario;
 pub mod scenes;
-pub mod simulation;
-pub mod status;
-pub mod step;
+mod simulation;
+mod status;
+pub(crate) mod step;
 pub mod world;
 
-pub use followers::{FollowerGoals, FrameTurn, Goal};
+pub use followers::Goal;
 pub use metrics::{StepRecord, Summary, Timing};
 pub use options::{Clock, Options, PlannerKind};
-pub use plan::{ReplanEvent, ReplanReason, SLIP_DEPTH_M, flow_or_escape, flow_or_slip};
+pub use plan::{
+    CirculationReadout, ReplanEvent, ReplanReason, SLIP_DEPTH_M, flow_or_escape, flow_or_slip,
+};
 pub use scenario::Scenario;
 pub use scenes::{cylinder_case, presets, random, shortest_path, wedge};
 pub use simulation::Simulation;

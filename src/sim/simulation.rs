@@ -20,7 +20,7 @@ use crate::sensor::{Scan, Sensing};
 use glam::DVec2;
 
 /// A running simulation of a scenario: the true [`World`], the robots' [`Sensing`], the
-/// [`Replanner`] that keeps the leader's flow, the followers' goals and the run's metrics,
+/// re-planner that keeps the leader's flow, the followers' goals and the run's metrics,
 /// advanced one fixed step at a time by [`Simulation::step`].
 ///
 /// ```

@@ -1,13 +1,24 @@
-//! The check that the core builds without GPU, window or browser crates.
+//! The check that the core builds without GPU, window, browser, CLI or plotting crates: what a
+//! library user with `default-features = false` gets.
 
 use crate::workspace::{WASM_TARGET, cargo};
 use anyhow::{Context, Result, bail};
 
 /// Crates the core must build without (`cargo tree --no-default-features`).
-const NOT_IN_CORE: [&str; 4] = ["wgpu", "winit", "web-sys", "wasm-bindgen"];
+const NOT_IN_CORE: [&str; 9] = [
+    "wgpu",
+    "winit",
+    "web-sys",
+    "wasm-bindgen",
+    "clap",
+    "anyhow",
+    "plotters",
+    "pollster",
+    "png",
+];
 
-/// Fail when the core's dependency tree (natively and for wasm32) holds a GPU, window or
-/// browser crate.
+/// Fail when the core's dependency tree (natively and for wasm32) holds a GPU, window,
+/// browser, CLI or plotting crate.
 pub(crate) fn core_has_no_gpu_deps() -> Result<()> {
     for target in [None, Some(WASM_TARGET)] {
         let mut cmd = cargo();

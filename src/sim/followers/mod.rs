@@ -12,20 +12,19 @@
 //! switches smoothly to tracking: the leader's velocity plus a proportional pull to the point,
 //! plus the formation-potential gradient (eq. 20's second term) while it is in formation.
 //!
-//! Here: where each follower heads ([`Goal`], from its [`slots`] and kept step by step by
-//! [`FollowerGoals`]), the laws that take it there ([`law`]), its own flow ([`own_flow`]), the
-//! other robots in that flow ([`crowd`]) and its sight of the leader ([`sight`]).
+//! Here (one file each): where each follower heads ([`Goal`], from its slots and kept step by
+//! step by the follower goals), the laws that take it there, its own flow, the other robots in
+//! that flow (the crowd) and its sight of the leader.
 
-pub mod crowd;
-pub mod goal;
-pub mod goals;
-pub mod law;
-pub mod own_flow;
-pub mod sight;
-pub mod slots;
+pub(crate) mod crowd;
+mod goal;
+pub(crate) mod goals;
+pub(crate) mod law;
+pub(crate) mod own_flow;
+pub(crate) mod sight;
+pub(crate) mod slots;
 
 pub use goal::Goal;
-pub use goals::{ARRIVAL_TOLERANCE_M, FollowerGoals, FrameTurn};
+pub use goals::ARRIVAL_TOLERANCE_M;
+pub(crate) use goals::{FollowerGoals, FrameTurn};
 pub(crate) use law::{LawInput, follower_velocity};
-pub use own_flow::{OwnFlow, OwnFlowQuery, own_flow};
-pub use slots::Slots;

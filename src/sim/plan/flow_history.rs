@@ -33,13 +33,9 @@ impl FlowHistory {
     }
 
     /// How many flows are kept.
-    pub fn len(&self) -> usize {
+    #[cfg(test)]
+    fn len(&self) -> usize {
         self.flows.len()
-    }
-
-    /// Whether none is kept (before the first plan).
-    pub fn is_empty(&self) -> bool {
-        self.flows.is_empty()
     }
 }
 

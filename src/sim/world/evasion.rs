@@ -29,8 +29,10 @@ const ESCAPE_GAIN_M: f64 = 0.005;
 /// moving obstacles that it senses approaching: for each surface within [`EVASION_RANGE_M`]
 /// that moves toward the robot, that approach speed along the surface's outward normal, from
 /// none at the evasion range through the full speed at [`GUARD_RANGE_M`] to twice it at
-/// contact (zero in a still world).
-pub fn evasion_velocity(world: &World, p: DVec2) -> DVec2 {
+/// contact (zero in a still world). The step takes it from [`evasion_velocities`], which
+/// passes it on between robots.
+#[cfg(test)]
+fn evasion_velocity(world: &World, p: DVec2) -> DVec2 {
     evasion_pushes(world, p).0
 }
 

@@ -3,11 +3,11 @@
 //! laser, the proximity ring, the guard's contacts); the planner never does: it sees what the
 //! sensing observes (or, with a known map, the truth handed to it explicitly).
 //!
-//! Here too: the obstacles' motion state ([`obstacle_motion`]) and how robots evade moving
-//! obstacles ([`evasion`]).
+//! Here too (one file each): the obstacles' motion state and how robots evade moving
+//! obstacles.
 
-pub mod evasion;
-pub mod obstacle_motion;
+pub(crate) mod evasion;
+pub(crate) mod obstacle_motion;
 
 use crate::error::{Error, Result};
 use crate::geometry::{self, Shape};
