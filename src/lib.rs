@@ -59,6 +59,9 @@ pub mod viewer;
 pub mod web;
 
 pub use error::{Error, Result};
+/// The vector types of every position and velocity in the API (`DVec2`), re-exported so a user
+/// needs no matching `glam` version.
+pub use glam;
 pub use sim::{Options, PlannerKind, Scenario, Simulation, Status, Summary};
 
 /// The Rust samples of the README and `docs/architecture.md`, run as doc tests so they stay

@@ -7,6 +7,36 @@
 //! a changing geometry, re-using the blocks of the bodies that did not change
 //! ([`planner`]: matrix rows refilled by the assembly through the row kernels, GMRES on the
 //! dense matrix-vector products, LU in [`dense`]; those internals are `pub(crate)`).
+//!
+//! On its own, for any polygons and discs:
+//!
+//! ```
+//! use panelnav::geometry::Shape;
+//! use panelnav::glam::DVec2;
+//! use panelnav::panel::{FlowConditions, Method, PanelSystem, Sink, build_bodies};
+//!
+//! let square = Shape::Polygon(vec![
+//!     DVec2::new(0.0, 0.0),
+//!     DVec2::new(1.0, 0.0),
+//!     DVec2::new(1.0, 1.0),
+//!     DVec2::new(0.0, 1.0),
+//! ]);
+//! let disc = Shape::Circle { center: DVec2::new(3.0, 0.5), radius: 0.4 };
+//! // Panels of at most 5 cm, the shapes not inflated.
+//! let bodies = build_bodies(&[("square".into(), square), ("disc".into(), disc)], 0.0, 0.05)?;
+//! let system = PanelSystem::new(Method::LinearVortex, bodies)?;
+//! let flow = system.solve(&FlowConditions {
+//!     freestream: DVec2::X,
+//!     sink: Some(Sink { position: DVec2::new(5.0, 0.5), strength: 1.0 }),
+//!     circulations: vec![0.0, 0.5],
+//!     wall_motions: Vec::new(),
+//! })?;
+//! // Velocity and stream function anywhere; no flow through the walls.
+//! let (velocity, psi) = flow.eval(DVec2::new(-1.0, 0.5));
+//! assert!(velocity.x > 0.0 && psi.is_finite());
+//! assert!(system.relative_residual(&flow) < 1e-10);
+//! # Ok::<(), panelnav::Error>(())
+//! ```
 
 pub mod accuracy;
 pub(crate) mod assembly;

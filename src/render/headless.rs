@@ -28,21 +28,20 @@ pub struct Image {
 impl Image {
     /// Write as PNG.
     pub fn save_png(&self, path: &Path) -> Result<()> {
-        let file = std::fs::File::create(path)
-            .map_err(|e| Error::InvalidArgument(format!("{}: {e}", path.display())))?;
+        let file = std::fs::File::create(path).map_err(|e| Error::io(path.display(), e))?;
         let mut enc = png::Encoder::new(std::io::BufWriter::new(file), self.width, self.height);
         enc.set_color(png::ColorType::Rgba);
         enc.set_depth(png::BitDepth::Eight);
         let mut w = enc
             .write_header()
-            .map_err(|e| Error::InvalidArgument(format!("{}: {e}", path.display())))?;
+            .map_err(|e| Error::io(path.display(), e))?;
         w.write_image_data(&self.rgba)
-            .map_err(|e| Error::InvalidArgument(format!("{}: {e}", path.display())))
+            .map_err(|e| Error::io(path.display(), e))
     }
 
     /// Read an RGBA8 PNG.
     pub fn load_png(path: &Path) -> Result<Image> {
-        let err = |e: String| Error::InvalidArgument(format!("{}: {e}", path.display()));
+        let err = |e: String| Error::io(path.display(), e);
         let file = std::fs::File::open(path).map_err(|e| err(e.to_string()))?;
         let mut dec = png::Decoder::new(std::io::BufReader::new(file));
         dec.set_transformations(png::Transformations::EXPAND);

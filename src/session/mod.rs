@@ -112,7 +112,7 @@ impl Session {
     /// nothing changes.
     pub fn set_param(&mut self, path: &str, value: &str) -> Result<()> {
         let mut json = serde_json::to_value(self.current_scenario())
-            .map_err(|e| Error::InvalidArgument(format!("scenario to JSON: {e}")))?;
+            .map_err(|e| Error::Internal(format!("scenario to JSON: {e}")))?;
         let new: serde_json::Value = serde_json::from_str(value)
             .map_err(|e| Error::scenario(path, format!("not a JSON value: {e}")))?;
         let slot = json_path_mut(&mut json, path)

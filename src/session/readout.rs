@@ -131,7 +131,8 @@ pub struct LegendReadout<L: Serialize> {
 
 /// `value` as JSON text.
 pub fn to_json<T: Serialize>(value: &T) -> Result<String> {
-    serde_json::to_string(value).map_err(|e| Error::InvalidArgument(format!("to JSON: {e}")))
+    // The read-outs are plain data: a failure here is a bug, not something the page asked.
+    serde_json::to_string(value).map_err(|e| Error::Internal(format!("read-out to JSON: {e}")))
 }
 
 #[cfg(test)]

@@ -109,6 +109,24 @@ impl Simulation {
         Ok(sim)
     }
 
+    /// The flow the leader plans with at its start pose when every obstacle of `scenario` is
+    /// known (`sensor.known_map`), as `panelnav field` evaluates it: velocity and stream
+    /// function anywhere.
+    ///
+    /// ```
+    /// use panelnav::glam::DVec2;
+    /// let flow = panelnav::Simulation::planning_flow(&panelnav::Scenario::load("paper-fig4")?)?;
+    /// let (velocity, psi) = flow.eval(DVec2::new(0.3, 0.3));
+    /// assert!(velocity.length() > 0.0 && psi.is_finite());
+    /// # Ok::<(), panelnav::Error>(())
+    /// ```
+    pub fn planning_flow(scenario: &Scenario) -> Result<Flow> {
+        let mut sc = scenario.clone();
+        sc.sensor.known_map = true;
+        let sim = Simulation::new(sc, PlannerKind::Flow)?;
+        Ok(sim.flow().clone())
+    }
+
     /// Advance one fixed step through its stages (see [`Stage`]) and return the status after
     /// it. A finished run stays as it is.
     pub fn step(&mut self) -> Result<Status> {

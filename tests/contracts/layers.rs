@@ -110,3 +110,126 @@ fn the_import_reader_sees_grouped_and_plain_imports() {
     let want: BTreeSet<String> = ["geometry", "panel", "sim"].map(String::from).into();
     assert_eq!(roots, want);
 }
+
+/// The simulation's own rooms, in the order a step needs them: a part may use the parts of a
+/// lower rank only (the scenario and its scenes at the bottom, the step's stages and the
+/// `Simulation` that runs them on top).
+const SIM_RANKS: [(&str, u32); 10] = [
+    ("options", 0),
+    ("status", 0),
+    ("scenario", 0),
+    ("scenes", 0),
+    ("world", 1),
+    ("metrics", 1),
+    ("plan", 2),
+    ("followers", 3),
+    ("step", 4),
+    ("simulation", 5),
+];
+
+fn sim_rank(group: &str) -> Option<u32> {
+    SIM_RANKS.iter().find(|(n, _)| *n == group).map(|(_, r)| *r)
+}
+
+/// The names `src/sim/mod.rs` re-exports, each with the part it comes from
+/// (`pub use world::World;` maps `World` to `world`).
+fn sim_reexports(sim_mod: &str) -> BTreeMap<String, String> {
+    let mut out = BTreeMap::new();
+    let flat = sim_mod.replace('\n', " ");
+    for stmt in flat.split(';') {
+        let Some(rest) = stmt.trim().strip_prefix("pub use ") else {
+            continue;
+        };
+        let Some((group, items)) = rest.split_once("::") else {
+            continue;
+        };
+        let items = items.trim().trim_start_matches('{').trim_end_matches('}');
+        for item in items.split(',') {
+            let name = item.trim().rsplit("::").next().unwrap_or("").trim();
+            if !name.is_empty() {
+                out.insert(name.to_string(), group.trim().to_string());
+            }
+        }
+    }
+    out
+}
+
+/// The parts of `sim` a source text names: `crate::sim::PART...` and, in a file directly
+/// under `src/sim/`, `super::PART...`; a name the root re-exports counts as its part. The
+/// unit tests at the end of a file (`#[cfg(test)] mod tests`) may use any part, and comments
+/// may point anywhere.
+fn sim_parts_used(
+    text: &str,
+    direct: bool,
+    reexports: &BTreeMap<String, String>,
+) -> BTreeSet<String> {
+    let code: String = text
+        .split("#[cfg(test)]\nmod tests")
+        .next()
+        .unwrap_or("")
+        .lines()
+        .filter(|l| !l.trim_start().starts_with("//"))
+        .collect::<Vec<_>>()
+        .join("\n");
+    // Keep only the paths into `sim`, spelled `crate::` for `imported_roots`.
+    let mut only_sim = code.replace("crate::sim::", "\u{1}").replace("crate::", "");
+    if direct {
+        only_sim = only_sim.replace("super::", "\u{1}");
+    }
+    imported_roots(&only_sim.replace('\u{1}', "crate::"))
+        .into_iter()
+        .filter_map(|r| {
+            if sim_rank(&r).is_some() {
+                Some(r)
+            } else {
+                reexports.get(&r).cloned()
+            }
+        })
+        .collect()
+}
+
+#[test]
+fn the_simulation_s_parts_use_only_the_parts_below_them() {
+    let sim = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("src")
+        .join("sim");
+    let reexports =
+        sim_reexports(&std::fs::read_to_string(sim.join("mod.rs")).expect("sim/mod.rs"));
+    assert!(
+        reexports
+            .get("Simulation")
+            .is_some_and(|g| g == "simulation"),
+        "{reexports:?}"
+    );
+    let mut files = Vec::new();
+    rust_files(&sim, &mut files);
+    let mut violations: BTreeMap<String, Vec<String>> = BTreeMap::new();
+    for path in files {
+        let rel = path.strip_prefix(&sim).expect("under sim");
+        let parts: Vec<&str> = rel
+            .components()
+            .filter_map(|c| c.as_os_str().to_str())
+            .collect();
+        let group = parts[0].trim_end_matches(".rs");
+        if group == "mod" {
+            continue;
+        }
+        let own = sim_rank(group).unwrap_or_else(|| panic!("src/sim/{group} has no rank"));
+        let text = std::fs::read_to_string(&path).expect("read source");
+        for used in sim_parts_used(&text, parts.len() == 1, &reexports) {
+            if used == group {
+                continue;
+            }
+            if sim_rank(&used).is_none_or(|r| r >= own) {
+                violations
+                    .entry(format!("sim/{}", rel.display()))
+                    .or_default()
+                    .push(used);
+            }
+        }
+    }
+    assert!(
+        violations.is_empty(),
+        "sim parts that use a part at or above their own rank: {violations:#?}"
+    );
+}

@@ -20,23 +20,42 @@ enum Outcome {
     Skipped(String),
 }
 
+/// CPU seconds (user + system) the finished child processes of xtask have used so far, where
+/// the system says (`/proc/self/stat` on Linux): a step's CPU time does not depend on what else
+/// the machine runs, its wall time does.
+fn children_cpu_s() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // Fields after the command name (which may hold spaces) start at state, field 3.
+    let rest = &stat[stat.rfind(')')? + 2..];
+    let fields: Vec<&str> = rest.split_whitespace().collect();
+    // cutime and cstime are fields 16 and 17, in clock ticks (100 per second on Linux).
+    let ticks: f64 = fields.get(13)?.parse::<f64>().ok()? + fields.get(14)?.parse::<f64>().ok()?;
+    Some(ticks / 100.0)
+}
+
 /// Run every step, print the summary and fail when any step failed.
 pub(crate) fn test() -> Result<()> {
     let t0 = Instant::now();
-    let mut results: Vec<(String, Outcome, f64)> = Vec::new();
+    let cpu0 = children_cpu_s();
+    let mut results: Vec<(String, Outcome, f64, Option<f64>)> = Vec::new();
     let mut step = |name: &str, f: &mut dyn FnMut() -> Result<Outcome>| {
-        let t = Instant::now();
+        let (t, cpu) = (Instant::now(), children_cpu_s());
         let outcome = f().unwrap_or_else(|e| Outcome::Fail(format!("{e:#}")));
-        results.push((name.to_string(), outcome, t.elapsed().as_secs_f64()));
+        let cpu = cpu.zip(children_cpu_s()).map(|(a, b)| b - a);
+        results.push((name.to_string(), outcome, t.elapsed().as_secs_f64(), cpu));
     };
     step("rustfmt", &mut || {
         run(cargo().args(["fmt", "--all", "--check"])).map(|_| Outcome::Pass)
     });
     // One native compile of everything, linted as it builds (see `lint`): the library and
-    // its unit tests, the binary, the test binaries, the examples, xtask.
+    // its unit tests, the binary, the test binaries, the examples; then xtask's own tests.
+    // Each package alone: built together, their shared dependencies' features would unify
+    // differently from `cargo xtask` and `cargo run`, and xtask's dependencies (the whole
+    // wasm-bindgen stack) would compile a second time.
     step("build + clippy (native)", &mut || {
         lint_builds()?;
-        run(cargo().args(["test", "--workspace", "--no-run"])).map(|_| Outcome::Pass)
+        run(cargo().args(["test", "-p", "panelnav", "--no-run"]))?;
+        run(cargo().args(["test", "-p", "xtask", "--no-run"])).map(|_| Outcome::Pass)
     });
     // What a library user with default features off gets: no GPU, window, CLI or plotting
     // crate in the tree (natively and for wasm32), and a core that builds and runs alone.
@@ -67,10 +86,11 @@ pub(crate) fn test() -> Result<()> {
             )))
         }
     });
-    // Every test on the build above: unit tests, the five test binaries (panel, sim,
-    // contracts, cli, render), xtask's, the doc tests; then the second example runs.
+    // Every test on the builds above: unit tests, the five test binaries (panel, sim,
+    // contracts, cli, render), the doc tests, xtask's; then the second example runs.
     step("tests", &mut || {
-        run(cargo().args(["test", "--workspace", "--no-fail-fast"]))?;
+        run(cargo().args(["test", "-p", "panelnav", "--no-fail-fast"]))?;
+        run(cargo().args(["test", "-p", "xtask"]))?;
         run(cargo().args(["run", "--quiet", "--example", "seed_sweep", "--", "0", "2"]))
             .map(|_| Outcome::Pass)
     });
@@ -108,18 +128,20 @@ pub(crate) fn test() -> Result<()> {
                 } else {
                     Outcome::Skipped(why.clone())
                 };
-                results.push((format!("browser e2e ({mode})"), outcome, 0.0));
+                results.push((format!("browser e2e ({mode})"), outcome, 0.0, None));
             }
         }
     }
+    let cpu = |c: Option<f64>| c.map_or(String::new(), |c| format!(", {c:.0} s CPU"));
     println!(
-        "\n== cargo xtask test summary ({:.0} s) ==",
-        t0.elapsed().as_secs_f64()
+        "\n== cargo xtask test summary ({:.0} s{}) ==",
+        t0.elapsed().as_secs_f64(),
+        cpu(cpu0.zip(children_cpu_s()).map(|(a, b)| b - a))
     );
     let mut failed = 0;
-    for (name, outcome, secs) in &results {
+    for (name, outcome, secs, step_cpu) in &results {
         match outcome {
-            Outcome::Pass => println!("  PASS     {name} ({secs:.0} s)"),
+            Outcome::Pass => println!("  PASS     {name} ({secs:.0} s{})", cpu(*step_cpu)),
             Outcome::Skipped(why) => println!("  SKIPPED  {name}: {why}"),
             Outcome::Fail(why) => {
                 failed += 1;

@@ -79,10 +79,7 @@ pub fn sim(scenario: Scenario, kind: PlannerKind, json: bool, out: Option<&Path>
 
 /// The flow for planning with every obstacle of `scenario` known, from its first leader pose.
 pub fn planning_flow(scenario: &Scenario) -> Result<panel::Flow> {
-    let mut sc = scenario.clone();
-    sc.sensor.known_map = true;
-    let sim = Simulation::new(sc, PlannerKind::Flow).context("solving the planning flow")?;
-    Ok(sim.flow().clone())
+    Simulation::planning_flow(scenario).context("solving the planning flow")
 }
 
 /// Most points `field --grid` evaluates.

@@ -362,6 +362,12 @@ impl Scenario {
         Self::from_json(&text)
     }
 
+    /// Check values the types cannot: ranges, indices, size bounds, robots and target clear of
+    /// obstacles. Every error names the JSON path of the value at fault.
+    pub fn validate(&self) -> Result<()> {
+        validate::validate(self)
+    }
+
     /// Parse and validate a scenario from JSON text.
     pub fn from_json(text: &str) -> Result<Self> {
         let de = &mut serde_json::Deserializer::from_str(text);
