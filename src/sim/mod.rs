@@ -10,12 +10,12 @@
 //!   was observed, the flow probes, the APF baseline, the predicted path;
 //! - [`followers`]: the followers' goals and slots, their laws and own flows;
 //! - [`metrics`]: the running totals, the stall rule, the log and the [`Summary`];
-//! - [`scenes`]: presets, random scene families, wedges, shortest paths.
+//! - [`scenes`]: random scene families, wedges, shortest paths, the accuracy lesson's case.
 //!
 //! One [`Simulation::step`] runs its stages ([`Stage`], one file each in `sim/step/`) in order
 //! over one per-step context: intents, guard and steer, integrate, sense and re-plan, follower
 //! goals, measure, status.
-//! The scenario format is [`scenario`]'s.
+//! The scenario format and the built-in presets are [`scenario`]'s.
 //!
 //! ```
 //! use panelnav::{Options, Scenario, Simulation, Status};
@@ -42,7 +42,8 @@ pub use plan::{
     CirculationReadout, ReplanEvent, ReplanReason, SLIP_DEPTH_M, flow_or_escape, flow_or_slip,
 };
 pub use scenario::Scenario;
-pub use scenes::{cylinder_case, presets, random, shortest_path, wedge};
+pub use scenario::presets;
+pub use scenes::{cylinder_case, random, shortest_path, wedge};
 pub use simulation::Simulation;
 pub use status::Status;
 pub use step::{FOLLOWER_ARRIVAL_WAIT_S, GUARD_MIN_CLEARANCE_M, Stage, StageTimes};

@@ -112,13 +112,13 @@ fn the_import_reader_sees_grouped_and_plain_imports() {
 }
 
 /// The simulation's own rooms, in the order a step needs them: a part may use the parts of a
-/// lower rank only (the scenario and its scenes at the bottom, the step's stages and the
-/// `Simulation` that runs them on top).
+/// lower rank only (the scenario format and its presets at the bottom, the step's stages and
+/// the `Simulation` that runs them on top).
 const SIM_RANKS: [(&str, u32); 10] = [
     ("options", 0),
     ("status", 0),
     ("scenario", 0),
-    ("scenes", 0),
+    ("scenes", 1),
     ("world", 1),
     ("metrics", 1),
     ("plan", 2),

@@ -22,6 +22,7 @@ pub use motion_spec::{
 };
 
 mod motion_spec;
+pub mod presets;
 mod validate;
 
 /// Circle obstacle.
@@ -335,7 +336,7 @@ pub struct Scenario {
 }
 
 impl Scenario {
-    /// The preset called `name_or_path` (see [`presets::names`](crate::sim::presets::names)),
+    /// The preset called `name_or_path` (see [`presets::names`]),
     /// else the scenario file at that path, parsed and validated.
     ///
     /// ```
@@ -346,9 +347,9 @@ impl Scenario {
     /// ```
     pub fn load(name_or_path: impl AsRef<std::path::Path>) -> Result<Self> {
         let path = name_or_path.as_ref();
-        let names = crate::sim::presets::names();
+        let names = presets::names();
         if let Some(name) = path.to_str().filter(|n| names.contains(n)) {
-            return crate::sim::presets::preset(name);
+            return presets::preset(name);
         }
         let text = std::fs::read_to_string(path).map_err(|e| {
             Error::io(

@@ -1,7 +1,7 @@
 //! Built-in scenarios: the paper's experiments and teaching scenes.
 
+use super::Scenario;
 use crate::error::{Error, Result};
-use crate::sim::scenario::Scenario;
 
 /// `(name, JSON text)` of every preset, the demo's default first.
 pub const PRESETS: &[(&str, &str)] = &[

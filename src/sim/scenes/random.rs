@@ -3,8 +3,8 @@
 //! the leader (obstacles are kept apart and off the walls by at least one robot width plus the
 //! inflation on each side).
 
-use super::presets;
 use crate::rng::Rng;
+use crate::sim::scenario::presets;
 use crate::sim::scenario::{CircleSpec, ObstacleSpec, P2, Pose, Scenario};
 use glam::DVec2;
 
