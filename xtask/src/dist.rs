@@ -2,7 +2,7 @@
 
 use crate::budget::wasm_budget;
 use crate::wasm_opt::wasm_opt;
-use crate::workspace::{WASM_TARGET, cargo, ensure_wasm_target, in_ci, root, run};
+use crate::workspace::{WASM_TARGET, cargo, ensure_wasm_target, in_ci, root, run, target_dir};
 use anyhow::{Context, Result};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -42,12 +42,7 @@ pub(crate) fn dist() -> Result<PathBuf> {
         "--profile",
         "wasm-release",
     ]))?;
-    // Where cargo put it: CARGO_TARGET_DIR when set (relative to the workspace, as cargo reads
-    // it), else target/.
-    let target_dir = std::env::var_os("CARGO_TARGET_DIR")
-        .map(|d| root().join(d))
-        .unwrap_or_else(|| root().join("target"));
-    let wasm = target_dir
+    let wasm = target_dir()
         .join(WASM_TARGET)
         .join("wasm-release")
         .join("panelnav.wasm");

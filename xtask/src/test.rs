@@ -5,8 +5,8 @@ use crate::dist::dist;
 use crate::e2e::{APT_BROWSER, chromium, e2e};
 use crate::lint::lint_builds;
 use crate::serve::serve_in_background;
-use crate::workspace::{cargo, in_ci, run};
-use anyhow::{Result, bail};
+use crate::workspace::{cargo, in_ci, run, target_dir};
+use anyhow::{Context, Result, bail};
 use std::process::Command;
 use std::time::Instant;
 
@@ -70,8 +70,14 @@ pub(crate) fn test() -> Result<()> {
         ]))
         .map(|_| Outcome::Pass)
     });
+    // The binary the test build made, run as it is: `cargo run` would resolve the
+    // dependencies' features without the test build's dev-dependencies and compile again.
+    let debug = target_dir().join("debug");
     step("gpu adapter", &mut || {
-        let out = cargo().args(["run", "--quiet", "--", "adapter"]).output()?;
+        let out = Command::new(debug.join("panelnav"))
+            .arg("adapter")
+            .output()
+            .context("running the panelnav binary of the test build")?;
         let text = String::from_utf8_lossy(&out.stdout).trim().to_string();
         if out.status.success() {
             eprintln!("adapter: {text}");
@@ -91,7 +97,7 @@ pub(crate) fn test() -> Result<()> {
     step("tests", &mut || {
         run(cargo().args(["test", "-p", "panelnav", "--no-fail-fast"]))?;
         run(cargo().args(["test", "-p", "xtask"]))?;
-        run(cargo().args(["run", "--quiet", "--example", "seed_sweep", "--", "0", "2"]))
+        run(Command::new(debug.join("examples").join("seed_sweep")).args(["0", "2"]))
             .map(|_| Outcome::Pass)
     });
     let mut site = None;

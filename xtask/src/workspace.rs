@@ -58,6 +58,14 @@ fn workspace_at_or_above(start: &Path) -> Option<PathBuf> {
         .map(Path::to_path_buf)
 }
 
+/// Where cargo puts its builds: `CARGO_TARGET_DIR` when set (relative to the workspace, as
+/// cargo reads it), else `target/`.
+pub(crate) fn target_dir() -> PathBuf {
+    std::env::var_os("CARGO_TARGET_DIR")
+        .map(|d| root().join(d))
+        .unwrap_or_else(|| root().join("target"))
+}
+
 /// Whether this runs in CI (`CI=true` or `CI=1`), where a missing tool is an error, not a note.
 pub(crate) fn in_ci() -> bool {
     std::env::var("CI").is_ok_and(|v| v == "true" || v == "1")
