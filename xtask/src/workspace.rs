@@ -58,15 +58,27 @@ fn workspace_at_or_above(start: &Path) -> Option<PathBuf> {
         .map(Path::to_path_buf)
 }
 
+/// Where cargo puts its builds: `CARGO_TARGET_DIR` when set (relative to the workspace, as
+/// cargo reads it), else `target/`.
+pub(crate) fn target_dir() -> PathBuf {
+    std::env::var_os("CARGO_TARGET_DIR")
+        .map(|d| root().join(d))
+        .unwrap_or_else(|| root().join("target"))
+}
+
 /// Whether this runs in CI (`CI=true` or `CI=1`), where a missing tool is an error, not a note.
 pub(crate) fn in_ci() -> bool {
     std::env::var("CI").is_ok_and(|v| v == "true" || v == "1")
 }
 
-/// A `cargo` command (the one running xtask, via `$CARGO`) in the workspace root.
+/// A `cargo` command (the one running xtask, via `$CARGO`) in the workspace root; its builds
+/// lint as they compile once [`crate::lint::lint_builds`] is on.
 pub(crate) fn cargo() -> Command {
     let mut c = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()));
     c.current_dir(root());
+    if let Some(env) = crate::lint::lint_env() {
+        c.envs(env);
+    }
     c
 }
 
