@@ -3,8 +3,10 @@
 //! drag an obstacle with Shift held and let go to fling it (it keeps moving; a slow fling
 //! stops it); drag empty space (or with the middle button) to pan, the wheel zooms about the
 //! pointer, Alt + wheel rotates an obstacle, double-click adds a box (shift: a circle),
-//! right-click deletes. Keys: see [`Action::from_key`] (space pause, s step, r reset, q/e
-//! rotate, Delete, +/-, Esc quit); `0` fits the arena again (the view is the window's).
+//! right-click deletes. Keys: the page's, through the one key map [`Action::from_key`] (Tab
+//! selects, the arrows move the selection, q/e turn it, Delete, b/c add, f/x fling and stop,
+//! space pause, s step, r reset, +/-, p particles, ? lists the keys in the terminal, Esc
+//! quits); `0` fits the arena again (the view is the window's).
 
 use crate::error::{Error, Result};
 use crate::render::scene::Frame;
@@ -78,12 +80,22 @@ impl Gpu {
             session.paused = true;
             false
         });
+        session.drawn_flow();
+        let ring = session.focus_outline(FOCUS_GAP_M);
         let mut frame = Frame::from_simulation(&session.sim, session.predicted());
+        frame.flow = session.drawn_flow_cached();
         frame.ghost = session.ghost();
+        frame.elements = session.free_elements();
+        frame.focus_ring = ring;
+        frame.particles_paused = session.particles_paused;
         self.screen
             .draw(&self.gpu, &frame, &session.layers, flow_changed);
+        let selected = session
+            .focus()
+            .map(|f| format!(" - selected: {}", session.focus_name(f)))
+            .unwrap_or_default();
         self.window.set_title(&format!(
-            "panelnav: {} - t = {:.1} s, {} re-plans, {}{}{}",
+            "panelnav: {} - t = {:.1} s, {} re-plans, {}{selected}{}{}",
             session.sim.scenario().name,
             session.sim.time_s(),
             session.sim.events.len(),
@@ -99,6 +111,9 @@ impl Gpu {
         ));
     }
 }
+
+/// The focus ring stands this far clear of what it marks (m).
+const FOCUS_GAP_M: f64 = 0.025;
 
 /// Two presses closer than this in time (ms) and space (px) make a double-click.
 const DOUBLE_CLICK_MS: f64 = 400.0;
@@ -127,6 +142,14 @@ impl Viewer {
         match self.session.apply(action) {
             Ok(Outcome::Quit) => {
                 event_loop.exit();
+                true
+            }
+            Ok(Outcome::Help) => {
+                // The window has no room for the list: it goes to the terminal.
+                println!("{}", Action::keys_help());
+                if let Some(gpu) = &mut self.gpu {
+                    gpu.note = Some("keys listed in the terminal".into());
+                }
                 true
             }
             Ok(Outcome::Ignored) => false,
@@ -158,6 +181,11 @@ fn key_name(key: &Key) -> Option<&str> {
     match key {
         Key::Character(c) => Some(c.as_str()),
         Key::Named(NamedKey::Space) => Some(" "),
+        Key::Named(NamedKey::Tab) => Some("Tab"),
+        Key::Named(NamedKey::ArrowLeft) => Some("ArrowLeft"),
+        Key::Named(NamedKey::ArrowRight) => Some("ArrowRight"),
+        Key::Named(NamedKey::ArrowUp) => Some("ArrowUp"),
+        Key::Named(NamedKey::ArrowDown) => Some("ArrowDown"),
         Key::Named(NamedKey::Delete) => Some("Delete"),
         Key::Named(NamedKey::Backspace) => Some("Backspace"),
         Key::Named(NamedKey::Escape) => Some("Escape"),

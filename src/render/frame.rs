@@ -4,6 +4,7 @@ use crate::geometry::Shape;
 use crate::panel::topology::Topology;
 use crate::panel::{Body, Flow};
 use crate::sensor::Scan;
+use crate::session::elements::FreeElement;
 use crate::session::ghost::Ghost;
 use crate::session::superposition::FieldParts;
 use crate::sim::Simulation;
@@ -44,6 +45,12 @@ pub struct Frame<'a> {
     pub topology: Option<&'a Topology>,
     /// The APF ghost leader of the planner comparison, when it is on.
     pub ghost: Option<&'a Ghost>,
+    /// Free flow elements placed by hand (drawn as marks; `flow` includes them).
+    pub elements: &'a [FreeElement],
+    /// The keyboard's selection, as an outline (m) to ring, while the arena has focus.
+    pub focus_ring: Option<Vec<DVec2>>,
+    /// The particles stand still.
+    pub particles_paused: bool,
 }
 
 impl<'a> Frame<'a> {
@@ -73,6 +80,9 @@ impl<'a> Frame<'a> {
             parts: FieldParts::SUM,
             topology: None,
             ghost: None,
+            elements: &[],
+            focus_ring: None,
+            particles_paused: false,
         }
     }
 
@@ -95,6 +105,9 @@ impl<'a> Frame<'a> {
             parts: FieldParts::SUM,
             topology: None,
             ghost: None,
+            elements: &[],
+            focus_ring: None,
+            particles_paused: false,
         }
     }
 }

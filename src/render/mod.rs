@@ -15,6 +15,7 @@ pub mod gpu;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod headless;
 pub mod legend;
+mod marks;
 pub mod overlay;
 pub mod overlay_pass;
 pub mod pack;
@@ -48,7 +49,13 @@ pub struct Renderer {
     overlay: OverlayPass,
     particles: Option<ParticlePass>,
     field_divisor: u32,
+    /// The particles stand still (the last frame's [`Frame::particles_paused`]).
+    particles_paused: bool,
 }
+
+/// Steps a paused particle layer takes at once after its trail image was cleared, so that the
+/// still picture shows streaks rather than nothing.
+pub const PAUSED_PARTICLE_WARM_STEPS: u32 = 40;
 
 impl Renderer {
     /// A renderer drawing into targets of `format` and `size` pixels. The field is evaluated at
@@ -71,6 +78,7 @@ impl Renderer {
             overlay: OverlayPass::new(device, format),
             particles: particles.then(|| ParticlePass::new(device, format, size, path)),
             field_divisor,
+            particles_paused: false,
         }
     }
 
@@ -101,6 +109,7 @@ impl Renderer {
         if let Some(p) = &mut self.particles {
             p.update(device, queue, frame, view, layers, &self.field);
         }
+        self.particles_paused = frame.particles_paused;
         let verts = scene::overlay(frame, view, layers);
         self.overlay.update(device, queue, &verts, view);
     }
@@ -129,7 +138,13 @@ impl Renderer {
     pub fn render(&mut self, encoder: &mut wgpu::CommandEncoder, target: &wgpu::TextureView) {
         self.field.render(encoder);
         if let Some(p) = &mut self.particles {
-            p.step(encoder);
+            if !self.particles_paused {
+                p.step(encoder);
+            } else if !p.warm(PAUSED_PARTICLE_WARM_STEPS) {
+                for _ in 0..PAUSED_PARTICLE_WARM_STEPS {
+                    p.step(encoder);
+                }
+            }
         }
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("frame"),

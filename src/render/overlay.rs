@@ -183,6 +183,7 @@ pub fn overlay(frame: &Frame, view: &View, layers: &Layers) -> Vec<OverlayVertex
     {
         stagnation(&mut p, t);
     }
+    super::marks::draw(&mut p, frame);
     p.verts
 }
 

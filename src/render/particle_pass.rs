@@ -121,6 +121,8 @@ pub struct ParticlePass {
     active: bool,
     /// Whether a step has been drawn into the trail image since the pass was made.
     stepped: bool,
+    /// Steps drawn into the trail image since it was last cleared.
+    steps_since_clear: u32,
     in_use: u32,
     /// Particles to run, set by a frame-time controller; `None`: the fixed density.
     budget: Option<u32>,
@@ -227,6 +229,7 @@ impl ParticlePass {
             last_view: None,
             active: false,
             stepped: false,
+            steps_since_clear: 0,
             in_use: PARTICLE_COUNT,
             budget: None,
         }
@@ -240,7 +243,18 @@ impl ParticlePass {
     /// Park every particle; they spawn afresh at the next step.
     pub fn reset(&mut self) {
         self.needs_reset = true;
+        self.clear_trails();
+    }
+
+    fn clear_trails(&mut self) {
         self.trails.clear();
+        self.steps_since_clear = 0;
+    }
+
+    /// Whether the trail image holds at least `steps` steps since it was last cleared (a
+    /// paused picture then shows the particles' streaks).
+    pub fn warm(&self, steps: u32) -> bool {
+        self.steps_since_clear >= steps
     }
 
     /// Particles in use at the last update.
@@ -278,7 +292,7 @@ impl ParticlePass {
         field: &FieldPass,
     ) {
         if layers.contains(Layer::Particles) && !self.active {
-            self.trails.clear();
+            self.clear_trails();
         }
         self.active = layers.contains(Layer::Particles);
         if !self.active {
@@ -286,7 +300,7 @@ impl ParticlePass {
         }
         if self.last_view != Some(*view) {
             self.last_view = Some(*view);
-            self.trails.clear();
+            self.clear_trails();
         }
         if std::mem::take(&mut self.needs_reset) {
             let parked = vec![[PARKED_M; 4]; PARTICLE_COUNT as usize];
@@ -431,6 +445,7 @@ impl ParticlePass {
         }
         self.current_state = to;
         self.stepped = true;
+        self.steps_since_clear = self.steps_since_clear.saturating_add(1);
         self.trails.draw_step(encoder, to, self.in_use);
     }
 

@@ -3,6 +3,8 @@
 //! [`Session::apply`], so both behave the same. A refused action leaves the session as it was
 //! and returns the reason; it never ends the session.
 
+use super::elements::ElementKind;
+use super::focus::{KEY_BIG_STEP_M, KEY_STEP_M, KEY_STRENGTH_STEP};
 use super::{Layer, Session};
 use crate::error::Result;
 use glam::DVec2;
@@ -108,7 +110,26 @@ pub enum Action {
     StopSelected,
     /// Rebuild the robots as a wedge of this many (see [`Session::set_formation_size`]).
     SetFormationSize(usize),
-    /// Close the viewer (the page ignores it).
+    /// Select the next thing in the arena (Tab order, see [`Session::focus_step`]).
+    FocusNext,
+    /// Select the previous thing in the arena.
+    FocusPrevious,
+    /// Move the selection by this much (m).
+    MoveFocus(DVec2),
+    /// Add a box (or a circle) at a free spot and select it.
+    AddSomewhere {
+        /// A circle rather than a box.
+        circle: bool,
+    },
+    /// Add a free vortex or source (only where a scene allows them) and select it.
+    AddElement(ElementKind),
+    /// Fling the selected obstacle (see [`Session::fling_focus`]).
+    FlingSelected,
+    /// Stop or start the particles' motion.
+    ToggleParticleMotion,
+    /// Show the keys.
+    Help,
+    /// Close the viewer (the page clears the selection instead).
     Quit,
 }
 
@@ -121,6 +142,8 @@ pub enum Outcome {
     Done,
     /// Applied and the scene changed (worth saving, e.g. in the page's address).
     Edited,
+    /// The viewer should show its help.
+    Help,
     /// The viewer should close.
     Quit,
 }
@@ -130,13 +153,36 @@ impl Action {
     /// `"Delete"`, `"Escape"`, ...) pressed with `modifiers`. Keys with control, alt or meta are
     /// left to the browser or the window system.
     ///
-    /// Space pauses, `s` steps, `r` resets, `q`/`e` rotate the selected obstacle, Delete or
-    /// Backspace removes it, `+`/`-` change the time scale, Escape closes the window.
+    /// Space pauses, `s` steps, `r` resets, Tab and Shift+Tab select the next and previous
+    /// thing in the arena, the arrows move it (Shift: bigger steps), `q`/`e` turn it, Delete or
+    /// Backspace removes it, `b`/`c` add a box or a circle, `f` flings the selected obstacle and
+    /// `x` stops it, `v`/`o` add a vortex or a source (where a lesson allows them), `p` stops or
+    /// starts the particles, `+`/`-` change the time scale, `?` shows the keys, Escape closes
+    /// the window (the page: clears the selection).
     pub fn from_key(key: &str, modifiers: Modifiers) -> Option<Action> {
         if modifiers.ctrl || modifiers.alt || modifiers.meta {
             return None;
         }
+        let step = if modifiers.shift {
+            KEY_BIG_STEP_M
+        } else {
+            KEY_STEP_M
+        };
         Some(match key {
+            "Tab" if modifiers.shift => Action::FocusPrevious,
+            "Tab" => Action::FocusNext,
+            "ArrowLeft" => Action::MoveFocus(DVec2::new(-step, 0.0)),
+            "ArrowRight" => Action::MoveFocus(DVec2::new(step, 0.0)),
+            "ArrowUp" => Action::MoveFocus(DVec2::new(0.0, step)),
+            "ArrowDown" => Action::MoveFocus(DVec2::new(0.0, -step)),
+            "b" | "B" => Action::AddSomewhere { circle: false },
+            "c" | "C" => Action::AddSomewhere { circle: true },
+            "v" | "V" => Action::AddElement(ElementKind::Vortex),
+            "o" | "O" => Action::AddElement(ElementKind::Source),
+            "f" | "F" => Action::FlingSelected,
+            "x" | "X" => Action::StopSelected,
+            "p" | "P" => Action::ToggleParticleMotion,
+            "?" => Action::Help,
             " " => Action::TogglePause,
             "s" | "S" => Action::Step,
             "r" | "R" => Action::Reset,
@@ -154,15 +200,25 @@ impl Action {
         })
     }
 
-    /// Every key [`Action::from_key`] knows, for help texts.
-    pub const KEYS: [(&'static str, &'static str); 7] = [
-        ("space", "pause"),
-        ("s", "step"),
-        ("r", "reset"),
-        ("q / e", "rotate the selected obstacle"),
-        ("Delete", "remove the selected obstacle"),
+    /// Every key [`Action::from_key`] knows, for help texts (the window's and the page's).
+    pub const KEYS: [(&'static str, &'static str); 17] = [
+        ("Tab", "select the next obstacle, element, the target or a robot (Shift+Tab: the previous)"),
+        ("ArrowLeft / ArrowRight / ArrowUp / ArrowDown", "move the selection 5 cm (with Shift: 25 cm); a robot only while paused"),
+        ("q / e", "turn the selected obstacle (a vortex or source: stronger or weaker)"),
+        ("Delete / Backspace", "remove the selected obstacle or element"),
+        ("b", "add a box at a free spot"),
+        ("c", "add a circle at a free spot"),
+        ("f", "fling the selected obstacle along its last move (or across the leader's way)"),
+        ("x", "stop the selected obstacle"),
+        ("v", "add a vortex (in the first lesson)"),
+        ("o", "add a source (in the first lesson)"),
+        ("space", "pause or run"),
+        ("s", "one step"),
+        ("r", "restart the run"),
         ("+ / -", "time scale"),
-        ("Esc", "close the window"),
+        ("p", "stop or start the particles"),
+        ("?", "show the keys"),
+        ("Esc", "clear the selection (the window: close it)"),
     ];
 
     /// The keys and the pointer, one per line, for the window's help text.
@@ -175,8 +231,9 @@ impl Action {
              deletes.\n\nKeys:",
         );
         for (key, what) in Self::KEYS {
-            out += &format!("\n  {key:<8} {what}");
+            out += &format!("\n  {key:<10} {what}");
         }
+        out += "\n  0          fit the arena";
         out
     }
 }
@@ -204,41 +261,47 @@ impl Session {
                 self.reset()?;
                 Done
             }
-            Action::RotateSelected { counter_clockwise } => match self.selected {
-                Some(k) => {
-                    let angle = if counter_clockwise {
-                        KEY_ROTATE_RAD
-                    } else {
-                        -KEY_ROTATE_RAD
-                    };
-                    self.rotate_obstacle(k, angle)?;
+            Action::RotateSelected { counter_clockwise } => {
+                if self.turn_focus(counter_clockwise)? {
+                    Edited
+                } else {
+                    Ignored
+                }
+            }
+            Action::RotateAt { at, notches } => match (self.pick_element(at), self.pick(at)) {
+                _ if notches == 0.0 => Ignored,
+                (Some(k), _) => {
+                    let s = self.free_elements()[k].strength;
+                    let next = s - notches.signum() * KEY_STRENGTH_STEP;
+                    self.set_free_strength(k, (next * 1e6).round() / 1e6)?;
                     Edited
                 }
-                None => Ignored,
-            },
-            Action::RotateAt { at, notches } => match self.pick(at) {
-                Some(k) if notches != 0.0 => {
+                (None, Some(k)) => {
                     self.rotate_obstacle(k, WHEEL_ROTATE_RAD * notches.signum())?;
                     Edited
                 }
-                _ => Ignored,
+                (None, None) => Ignored,
             },
-            Action::DeleteSelected => match self.selected {
-                Some(k) => {
+            Action::DeleteSelected => {
+                if self.delete_focus()? {
+                    Edited
+                } else {
+                    Ignored
+                }
+            }
+            Action::DeleteAt(at) => match (self.pick_element(at), self.pick(at)) {
+                (Some(k), _) => {
+                    self.remove_free_element(k)?;
+                    Edited
+                }
+                (None, Some(k)) => {
                     self.delete_obstacle(k)?;
                     Edited
                 }
-                None => Ignored,
-            },
-            Action::DeleteAt(at) => match self.pick(at) {
-                Some(k) => {
-                    self.delete_obstacle(k)?;
-                    Edited
-                }
-                None => Ignored,
+                (None, None) => Ignored,
             },
             Action::AddBox(at) | Action::AddCircle(at) => {
-                if self.pick(at).is_some() {
+                if self.pick(at).is_some() || self.pick_element(at).is_some() {
                     Ignored
                 } else {
                     self.add_obstacle_at(at, matches!(action, Action::AddCircle(_)))?;
@@ -331,6 +394,41 @@ impl Session {
                 self.set_formation_size(n)?;
                 Edited
             }
+            Action::FocusNext | Action::FocusPrevious => {
+                self.focus_step(action == Action::FocusNext);
+                Done
+            }
+            Action::MoveFocus(delta) => {
+                if self.move_focus(delta)? {
+                    Edited
+                } else {
+                    Ignored
+                }
+            }
+            Action::AddSomewhere { circle } => {
+                self.add_obstacle_somewhere(circle)?;
+                Edited
+            }
+            Action::AddElement(kind) => {
+                if self.allow_free_elements {
+                    self.add_free_element_somewhere(kind)?;
+                    Edited
+                } else {
+                    Ignored
+                }
+            }
+            Action::FlingSelected => {
+                if self.fling_focus()? {
+                    Edited
+                } else {
+                    Ignored
+                }
+            }
+            Action::ToggleParticleMotion => {
+                self.particles_paused = !self.particles_paused;
+                Done
+            }
+            Action::Help => Outcome::Help,
             Action::Quit => Outcome::Quit,
         })
     }
@@ -374,7 +472,7 @@ mod tests {
         assert_eq!(Action::from_key("+", none), Some(Action::SpeedUp));
         assert_eq!(Action::from_key("-", none), Some(Action::SpeedDown));
         assert_eq!(Action::from_key("Escape", none), Some(Action::Quit));
-        assert_eq!(Action::from_key("x", none), None);
+        assert_eq!(Action::from_key("z", none), None);
         // Shortcuts with control or meta stay with the browser (ctrl+r reloads).
         let ctrl = Modifiers { ctrl: true, ..none };
         assert_eq!(Action::from_key("r", ctrl), None);
@@ -393,6 +491,81 @@ mod tests {
             };
             assert!(Action::from_key(key, none).is_some(), "{keys}");
         }
+    }
+
+    #[test]
+    fn the_arena_keys() {
+        let none = Modifiers::default();
+        let shift = Modifiers {
+            shift: true,
+            ..none
+        };
+        assert_eq!(Action::from_key("Tab", none), Some(Action::FocusNext));
+        assert_eq!(Action::from_key("Tab", shift), Some(Action::FocusPrevious));
+        assert_eq!(
+            Action::from_key("ArrowLeft", none),
+            Some(Action::MoveFocus(DVec2::new(-KEY_STEP_M, 0.0)))
+        );
+        assert_eq!(
+            Action::from_key("ArrowUp", shift),
+            Some(Action::MoveFocus(DVec2::new(0.0, KEY_BIG_STEP_M)))
+        );
+        assert_eq!(
+            Action::from_key("ArrowDown", none),
+            Some(Action::MoveFocus(DVec2::new(0.0, -KEY_STEP_M)))
+        );
+        assert_eq!(
+            Action::from_key("b", none),
+            Some(Action::AddSomewhere { circle: false })
+        );
+        assert_eq!(
+            Action::from_key("C", shift),
+            Some(Action::AddSomewhere { circle: true })
+        );
+        assert_eq!(Action::from_key("f", none), Some(Action::FlingSelected));
+        assert_eq!(Action::from_key("x", none), Some(Action::StopSelected));
+        assert_eq!(Action::from_key("p", none), Some(Action::ToggleParticleMotion));
+        assert_eq!(Action::from_key("?", shift), Some(Action::Help));
+        assert_eq!(
+            Action::from_key("v", none),
+            Some(Action::AddElement(ElementKind::Vortex))
+        );
+        let ctrl = Modifiers { ctrl: true, ..none };
+        assert_eq!(Action::from_key("Tab", ctrl), None, "ctrl+tab is the browser's");
+        // Every key of the help moves something: each applies on a session.
+        let mut s = session();
+        assert_eq!(s.apply(Action::FocusNext).unwrap(), Outcome::Done);
+        assert_eq!(s.focus(), Some(super::super::Focus::Obstacle(0)));
+        assert_eq!(
+            s.apply(Action::MoveFocus(DVec2::new(0.05, 0.0))).unwrap(),
+            Outcome::Edited
+        );
+        assert_eq!(s.apply(Action::FlingSelected).unwrap(), Outcome::Edited);
+        assert!(s.sim.scenario().obstacles[0].motion.is_some());
+        assert_eq!(s.apply(Action::StopSelected).unwrap(), Outcome::Edited);
+        assert!(s.sim.scenario().obstacles[0].motion.is_none());
+        assert_eq!(
+            s.apply(Action::AddElement(ElementKind::Vortex)).unwrap(),
+            Outcome::Ignored,
+            "free elements only where a lesson allows them"
+        );
+        s.allow_free_elements = true;
+        assert_eq!(
+            s.apply(Action::AddElement(ElementKind::Source)).unwrap(),
+            Outcome::Edited
+        );
+        assert_eq!(s.focus(), Some(super::super::Focus::Element(0)));
+        assert_eq!(s.apply(Action::DeleteSelected).unwrap(), Outcome::Edited);
+        assert!(s.free_elements().is_empty());
+        assert_eq!(
+            s.apply(Action::AddSomewhere { circle: true }).unwrap(),
+            Outcome::Edited
+        );
+        assert_eq!(s.sim.scenario().obstacles.len(), 3);
+        assert_eq!(s.apply(Action::ToggleParticleMotion).unwrap(), Outcome::Done);
+        assert!(s.particles_paused);
+        assert_eq!(s.apply(Action::Help).unwrap(), Outcome::Help);
+        assert!(Action::keys_help().contains("ArrowLeft"));
     }
 
     #[test]

@@ -17,6 +17,8 @@ pub enum DragTarget {
     Target,
     /// Robot `k` (only while paused).
     Robot(usize),
+    /// Free flow element `k` (see [`super::elements`]).
+    Element(usize),
 }
 
 /// A drag in progress.
@@ -43,8 +45,12 @@ impl Session {
             .map(|(k, _)| k)
     }
 
-    /// What a press at `p` would drag: the target, a robot (while paused), or an obstacle.
+    /// What a press at `p` would drag: a free element, the target, a robot (while paused), or
+    /// an obstacle.
     pub fn pick_drag(&self, p: DVec2) -> Option<DragTarget> {
+        if let Some(k) = self.pick_element(p) {
+            return Some(DragTarget::Element(k));
+        }
         let sc = self.sim.scenario();
         if sc.target.0.distance(p) < 1.5 * sc.robot_radius.max(0.04) {
             return Some(DragTarget::Target);
@@ -64,8 +70,13 @@ impl Session {
     /// Start a drag at `p`; returns whether something was picked.
     pub fn begin_drag(&mut self, p: DVec2) -> bool {
         let what = self.pick_drag(p);
-        if let Some(DragTarget::Obstacle(k)) = what {
-            self.selected = Some(k);
+        if let Some(w) = what {
+            self.set_focus(Some(match w {
+                DragTarget::Obstacle(k) => super::Focus::Obstacle(k),
+                DragTarget::Element(k) => super::Focus::Element(k),
+                DragTarget::Target => super::Focus::Target,
+                DragTarget::Robot(k) => super::Focus::Robot(k),
+            }));
         }
         self.drag = what.map(|what| Drag {
             what,
@@ -101,6 +112,10 @@ impl Session {
             DragTarget::Robot(k) => {
                 let pos = self.sim.robots()[k].position + delta;
                 self.sim.set_robot_position(k, pos)?;
+            }
+            DragTarget::Element(k) => {
+                let at = self.free_elements().get(k).map(|e| e.at()).unwrap_or(p);
+                self.move_free_element(k, at + delta)?;
             }
         }
         if let Some(d) = &mut self.drag {

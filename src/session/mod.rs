@@ -3,10 +3,14 @@
 //! the same; it owns no GPU or window state.
 
 pub mod action;
+pub mod describe;
 mod drag;
+pub mod elements;
+pub mod focus;
 pub mod ghost;
 pub mod guard;
 pub mod layers;
+pub mod lesson;
 pub mod motion;
 pub mod readout;
 pub mod slot;
@@ -19,6 +23,7 @@ use crate::sim::{Clock, PlannerKind, Simulation, Status};
 pub use action::{Action, Modifiers, Outcome};
 use drag::Drag;
 pub use drag::{DragTarget, PICK_SLACK_M};
+pub use focus::Focus;
 use glam::DVec2;
 pub use layers::{Layer, Layers};
 
@@ -45,6 +50,20 @@ pub struct Session {
     drag: Option<Drag>,
     /// The obstacle last picked (for keyboard rotate and delete).
     pub selected: Option<usize>,
+    /// What the keyboard selected other than an obstacle (see [`Session::focus`]).
+    keyboard_focus: Option<Focus>,
+    /// The direction the arrow keys last moved the selection (a key fling follows it).
+    key_direction: Option<DVec2>,
+    /// Free flow elements placed by hand (the first lesson's vortex and source).
+    elements: elements::FreeElements,
+    /// Bumped whenever the free elements change.
+    elements_version: usize,
+    /// The (planner solves, elements version) the last frame drew.
+    drawn_key: (usize, usize),
+    /// Whether keys may add free elements.
+    pub allow_free_elements: bool,
+    /// The particles stand still (the picture keeps them where they are).
+    pub particles_paused: bool,
     flow_version: usize,
     predicted: Vec<DVec2>,
     finished_at: Option<f64>,
@@ -70,6 +89,13 @@ impl Session {
             steps_per_frame: 2,
             drag: None,
             selected: None,
+            keyboard_focus: None,
+            key_direction: None,
+            elements: Default::default(),
+            elements_version: 0,
+            drawn_key: (usize::MAX, 0),
+            allow_free_elements: false,
+            particles_paused: false,
             flow_version: usize::MAX,
             predicted: Vec::new(),
             finished_at: None,
@@ -98,7 +124,9 @@ impl Session {
         self.flow_version = usize::MAX;
         self.finished_at = None;
         self.drag = None;
-        self.selected = None;
+        self.set_focus(None);
+        self.elements = Default::default();
+        self.elements_version = self.elements_version.wrapping_add(1);
         self.topology = topology::TopologyCache::default();
         self.restart_ghost()
     }
@@ -153,7 +181,17 @@ impl Session {
                 self.reset()?;
             }
         }
-        Ok(self.refresh())
+        self.refresh();
+        Ok(self.take_drawn_change())
+    }
+
+    /// Whether the drawn flow changed since the last call (a re-plan or an edit of the free
+    /// elements): the frame must evaluate the field again.
+    fn take_drawn_change(&mut self) -> bool {
+        let key = (self.sim.planner().solves, self.elements_version);
+        let changed = key != self.drawn_key;
+        self.drawn_key = key;
+        changed
     }
 
     /// One step while paused.
@@ -217,7 +255,7 @@ impl Session {
             )
         };
         self.sim.add_obstacle(o)?;
-        self.selected = Some(self.sim.scenario().obstacles.len() - 1);
+        self.set_focus(Some(Focus::Obstacle(self.sim.scenario().obstacles.len() - 1)));
         self.refresh();
         Ok(())
     }
@@ -225,7 +263,7 @@ impl Session {
     /// Delete obstacle `k`.
     pub fn delete_obstacle(&mut self, k: usize) -> Result<()> {
         self.sim.remove_obstacle(k)?;
-        self.selected = None;
+        self.set_focus(None);
         self.drag = None;
         self.refresh();
         Ok(())

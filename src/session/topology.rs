@@ -51,7 +51,8 @@ impl Session {
         if !due {
             return false;
         }
-        let t = topology::topology(self.sim.flow(), self.arena_bounds());
+        let bounds = self.arena_bounds();
+        let t = topology::topology(self.drawn_flow(), bounds);
         self.topology = TopologyCache {
             topology: Some(t),
             solves: Some(solves),
@@ -66,9 +67,15 @@ impl Session {
         self.topology.topology.as_ref()
     }
 
-    /// The stagnation points of the current flow, computed now (not the drawn copy).
+    /// The stagnation points of the drawn flow (free elements included), computed now (not the
+    /// drawn copy).
     pub fn stagnation_points(&self) -> Vec<StagnationPoint> {
-        crate::panel::stagnation::stagnation_points(self.sim.flow(), self.arena_bounds())
+        crate::panel::stagnation::stagnation_points(self.drawn_flow_cached(), self.arena_bounds())
+    }
+
+    /// Recompute the drawn topology at the next refresh (the drawn flow changed).
+    pub(super) fn topology_stale(&mut self) {
+        self.topology.stale = true;
     }
 
     /// Give obstacle `k` its own circulation (m^2/s; `None`: the policy's) and re-solve at

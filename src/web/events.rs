@@ -6,12 +6,15 @@ use super::navigate;
 use super::shared::Shared;
 use crate::render::scene::Frame;
 use crate::session::readout::Readout;
-use crate::session::{Action, Modifiers};
+use crate::session::{Action, Modifiers, Outcome};
 use glam::DVec2;
 use std::cell::RefCell;
 use std::rc::Rc;
 use wasm_bindgen::JsCast;
 use wasm_bindgen::prelude::*;
+
+/// The focus ring stands this far clear of what it marks (m).
+const FOCUS_GAP_M: f64 = 0.025;
 
 /// World point under a mouse event on the canvas.
 fn world_at(shared: &Shared, e: &web_sys::MouseEvent) -> DVec2 {
@@ -147,35 +150,115 @@ pub fn install(shared: &Rc<Shared>) -> Result<(), JsValue> {
         win.as_ref(),
         "keydown",
         shared,
-        |s, e: web_sys::KeyboardEvent| {
-            // Typing into the side panel's fields is not a command.
-            let typing = e
-                .target()
-                .and_then(|t| t.dyn_into::<web_sys::Element>().ok())
-                .is_some_and(|el| {
-                    matches!(el.tag_name().as_str(), "INPUT" | "SELECT" | "TEXTAREA")
-                });
-            let modifiers = Modifiers {
-                shift: e.shift_key(),
-                ctrl: e.ctrl_key(),
-                alt: e.alt_key(),
-                meta: e.meta_key(),
-            };
-            if typing {
-                return;
-            }
-            if e.key() == "0" && !(modifiers.ctrl || modifiers.alt || modifiers.meta) {
-                with_fit(s);
-                return;
-            }
-            if let Some(action) = Action::from_key(&e.key(), modifiers)
-                && let Err(err) = s.with_session("keydown", |s| report(&s.apply(action)))
-            {
-                log::warn!("key: {err:?}");
-            }
-        },
+        |s, e: web_sys::KeyboardEvent| keydown(s, &e),
     )?;
     Ok(())
+}
+
+/// A key: through the one key map ([`Action::from_key`]). Typing into a field is not a
+/// command, and Space on a button presses the button. Tab and the arrows act on the arena only
+/// while the canvas has focus; Tab past the last selectable thing leaves the canvas.
+fn keydown(s: &Shared, e: &web_sys::KeyboardEvent) {
+    let target = e
+        .target()
+        .and_then(|t| t.dyn_into::<web_sys::Element>().ok());
+    let tag = target.as_ref().map(|el| el.tag_name()).unwrap_or_default();
+    if matches!(tag.as_str(), "INPUT" | "SELECT" | "TEXTAREA") {
+        return;
+    }
+    let key = e.key();
+    let on_canvas = target
+        .as_ref()
+        .is_some_and(|el| el.id() == s.canvas.id());
+    let pressable = matches!(tag.as_str(), "BUTTON" | "A" | "SUMMARY");
+    if pressable && matches!(key.as_str(), " " | "Enter") {
+        return;
+    }
+    let modifiers = Modifiers {
+        shift: e.shift_key(),
+        ctrl: e.ctrl_key(),
+        alt: e.alt_key(),
+        meta: e.meta_key(),
+    };
+    if key == "0" && !(modifiers.ctrl || modifiers.alt || modifiers.meta) {
+        with_fit(s);
+        return;
+    }
+    let Some(action) = Action::from_key(&key, modifiers) else {
+        return;
+    };
+    let arena_only = matches!(
+        action,
+        Action::FocusNext | Action::FocusPrevious | Action::MoveFocus(_)
+    );
+    if arena_only && !on_canvas {
+        return;
+    }
+    // The page has nothing to close: Escape clears the selection.
+    if action == Action::Quit {
+        if let Ok(said) = s.with_session("keydown", |session| {
+            session.set_focus(None);
+            session.describe_focus()
+        }) {
+            set_text("live", &said);
+        }
+        return;
+    }
+    let result = s.with_session("keydown", |session| {
+        let result = session.apply(action);
+        report(&result);
+        (result, session.describe_focus(), session.focus())
+    });
+    let Ok((result, said, focus)) = result else {
+        log::warn!("key: busy");
+        return;
+    };
+    match (action, &result) {
+        (Action::FocusNext | Action::FocusPrevious, Ok(_)) => {
+            // Past the last thing (or before the first), Tab moves on out of the canvas.
+            if focus.is_some() {
+                e.prevent_default();
+                set_text("live", &said);
+            } else {
+                set_text("live", "Nothing selected in the arena.");
+            }
+        }
+        (Action::MoveFocus(_), _) => {
+            e.prevent_default();
+            if result.is_ok() {
+                set_text("live", &said);
+            }
+        }
+        (Action::Help, Ok(_)) => {
+            e.prevent_default();
+            if let Ok(ev) = web_sys::Event::new("panelnav-help")
+                && let Ok(w) = dom::window()
+                && let Err(err) = w.dispatch_event(&ev)
+            {
+                log::warn!("help: {err:?}");
+            }
+        }
+        (_, Ok(Outcome::Edited | Outcome::Done)) if is_selection_key(action) => {
+            set_text("live", &said);
+        }
+        _ => {}
+    }
+    if matches!(result, Ok(Outcome::Edited)) {
+        s.redraw(false);
+    }
+}
+
+/// Keys whose outcome is told by what is then selected.
+fn is_selection_key(action: Action) -> bool {
+    matches!(
+        action,
+        Action::AddSomewhere { .. }
+            | Action::AddElement(_)
+            | Action::FlingSelected
+            | Action::StopSelected
+            | Action::RotateSelected { .. }
+            | Action::DeleteSelected
+    )
 }
 
 /// The `0` key: fit the arena into the canvas again.
@@ -203,15 +286,30 @@ fn frame(shared: &Shared) {
             }
         };
         p.session.refresh_topology(t);
-        let mut frame = Frame::from_simulation(&p.session.sim, p.session.predicted());
-        frame.parts = p.session.field_parts;
-        frame.topology = p.session.topology();
-        frame.ghost = p.session.ghost();
+        p.session.drawn_flow();
+        let focus_visible = p.shared.canvas.matches(":focus-visible").unwrap_or(false);
+        let ring = if focus_visible {
+            p.session.focus_outline(FOCUS_GAP_M)
+        } else {
+            None
+        };
+        let session = &*p.session;
+        let mut frame = Frame::from_simulation(&session.sim, session.predicted());
+        frame.flow = session.drawn_flow_cached();
+        frame.parts = session.field_parts;
+        frame.topology = session.topology();
+        frame.ghost = session.ghost();
+        frame.elements = session.free_elements();
+        frame.focus_ring = ring;
+        frame.particles_paused = session.particles_paused;
         p.screen
             .draw(&p.shared.gpu, &frame, &p.session.layers, flow_changed);
         p.shared.set_view(p.screen.view);
         update_dom(p.shared, &Readout::of(p.session), t - last);
         set_text("ghost-status", &p.session.ghost_text());
+        if let Some(said) = p.shared.narrator.borrow_mut().update(p.session, t) {
+            set_text("live", &said);
+        }
     });
     if let Err(e) = result {
         log::debug!("frame skipped: {e:?}");

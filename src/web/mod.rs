@@ -10,6 +10,7 @@ mod dom;
 mod events;
 mod ghost;
 mod layout;
+mod lesson;
 mod navigate;
 mod shared;
 mod topology;

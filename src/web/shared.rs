@@ -43,6 +43,8 @@ pub struct Shared {
     view: Cell<View>,
     /// Pan, zoom, probe and particle-budget state.
     pub view_nav: super::navigate::NavState,
+    /// What the live region said last, and when it speaks again.
+    pub narrator: std::cell::RefCell<crate::session::describe::Narrator>,
 }
 
 /// What a call may touch.
@@ -77,6 +79,7 @@ impl Shared {
             pending: Cell::new((false, false)),
             view: Cell::new(View::of_arena((DVec2::ZERO, DVec2::ONE), 1, 1)),
             view_nav: Default::default(),
+            narrator: Default::default(),
         }
     }
 
