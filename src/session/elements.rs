@@ -7,7 +7,8 @@ use super::Session;
 use crate::error::{Error, Result};
 use crate::panel::{Element, Flow};
 use glam::DVec2;
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
+use serde_json::Value;
 
 /// Most free elements a scene holds.
 pub const MAX_FREE_ELEMENTS: usize = 8;
@@ -17,7 +18,7 @@ pub const MAX_FREE_STRENGTH: f64 = 10.0;
 pub const ELEMENT_PICK_M: f64 = 0.08;
 
 /// What kind of free element.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum ElementKind {
     /// A point vortex; strength: circulation, counter-clockwise positive (the paper's
@@ -35,11 +36,21 @@ impl ElementKind {
             ElementKind::Source => "source",
         }
     }
+
+    /// The kind called `name` (`vortex` or `source`).
+    pub fn from_name(name: &str) -> Result<ElementKind> {
+        match name {
+            "vortex" => Ok(ElementKind::Vortex),
+            "source" => Ok(ElementKind::Source),
+            other => Err(Error::InvalidArgument(format!(
+                "no element kind '{other}' (vortex, source)"
+            ))),
+        }
+    }
 }
 
 /// One free element.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct FreeElement {
     /// Vortex or source.
     pub kind: ElementKind,
@@ -50,6 +61,41 @@ pub struct FreeElement {
 }
 
 impl FreeElement {
+    /// Read an element from JSON `{"kind", "position", "strength"}` (checked).
+    pub fn from_json(v: &Value) -> Result<FreeElement> {
+        let map = v
+            .as_object()
+            .ok_or_else(|| Error::InvalidArgument("element: expected an object".into()))?;
+        if let Some(k) = map
+            .keys()
+            .find(|k| !["kind", "position", "strength"].contains(&k.as_str()))
+        {
+            return Err(Error::InvalidArgument(format!("element: unknown key '{k}'")));
+        }
+        let bad = |what: &str| Error::InvalidArgument(format!("element: expected {what}"));
+        let kind = ElementKind::from_name(
+            v.get("kind").and_then(Value::as_str).ok_or_else(|| bad("a kind"))?,
+        )?;
+        let position = match v.get("position").and_then(Value::as_array).map(Vec::as_slice) {
+            Some([x, y]) => [
+                x.as_f64().ok_or_else(|| bad("[x, y]"))?,
+                y.as_f64().ok_or_else(|| bad("[x, y]"))?,
+            ],
+            _ => return Err(bad("a position [x, y]")),
+        };
+        let strength = v
+            .get("strength")
+            .and_then(Value::as_f64)
+            .ok_or_else(|| bad("a strength"))?;
+        let e = FreeElement {
+            kind,
+            position,
+            strength,
+        };
+        e.check()?;
+        Ok(e)
+    }
+
     /// The element's position as a vector.
     pub fn at(&self) -> DVec2 {
         DVec2::from_array(self.position)

@@ -9,15 +9,10 @@ use crate::session::Focus;
 use crate::session::action::Action;
 use crate::session::describe::Description;
 use crate::session::elements::ElementKind;
-use crate::session::lesson::{Check, Edit, Goal, SceneSpec};
+use crate::session::lesson::{Edit, Goal, SceneSpec};
 use crate::session::readout;
 use serde::Serialize;
 use wasm_bindgen::prelude::*;
-
-/// Parse `text` as `T`, with what it is in the message.
-fn parse<T: serde::de::DeserializeOwned>(what: &str, text: &str) -> Result<T, JsValue> {
-    serde_json::from_str(text).map_err(|e| JsValue::from_str(&format!("{what}: {e}")))
-}
 
 /// The keyboard's selection as the page reads it.
 #[derive(Serialize)]
@@ -38,7 +33,7 @@ impl App {
     /// `params`, `layers`, `parts`, `paused`, `speed`, `ghost`, `elements`,
     /// `allow_elements`, `run_s`). A bad spec is refused with the reason and changes nothing.
     pub fn apply_scene(&self, spec: &str) -> Result<(), JsValue> {
-        let spec: SceneSpec = parse("scene", spec)?;
+        let spec = SceneSpec::from_json_text(spec).map_err(js_err)?;
         let loads = spec.loads() || !spec.params.is_empty();
         self.shared
             .with_session("apply_scene", |s| s.apply_scene(&spec))?
@@ -48,23 +43,17 @@ impl App {
         Ok(())
     }
 
-    /// The verdict of a goal given as JSON `{"check": {...}, "want": {...}}`, as JSON
-    /// `{"value", "met"}`.
-    pub fn lesson_verdict(&self, goal: &str) -> Result<String, JsValue> {
-        let goal: Goal = parse("goal", goal)?;
+    /// The verdicts of goals given as JSON, one `{"check": {...}, "want": {...}}` or a list
+    /// of them, as a JSON list of `{"value", "met"}`.
+    pub fn lesson_verdict(&self, goals: &str) -> Result<String, JsValue> {
+        let goals = Goal::list_from_json_text(goals).map_err(js_err)?;
         self.shared
             .with_session("lesson_verdict", |s| {
-                s.verdict(&goal).and_then(|v| readout::to_json(&v))
-            })?
-            .map_err(js_err)
-    }
-
-    /// The value of a check given as JSON (`{"kind": "leader-side", "obstacle": 0}`), as JSON.
-    pub fn lesson_check(&self, check: &str) -> Result<String, JsValue> {
-        let check: Check = parse("check", check)?;
-        self.shared
-            .with_session("lesson_check", |s| {
-                s.check(&check).and_then(|v| readout::to_json(&v))
+                goals
+                    .iter()
+                    .map(|g| s.verdict(g))
+                    .collect::<crate::Result<Vec<_>>>()
+                    .and_then(|v| readout::to_json(&v))
             })?
             .map_err(js_err)
     }
@@ -72,7 +61,7 @@ impl App {
     /// Make the edits of a worked example, given as a JSON list (`[{"do": "move", ...}]`); the
     /// first one refused stops the list and says why.
     pub fn lesson_edit(&self, edits: &str) -> Result<(), JsValue> {
-        let edits: Vec<Edit> = parse("edits", edits)?;
+        let edits = Edit::list_from_json_text(edits).map_err(js_err)?;
         self.shared.redraw(false);
         self.shared
             .with_session("lesson_edit", |s| {
@@ -124,11 +113,7 @@ impl App {
     /// Add a free vortex or source (`kind`) near the middle of the arena, selected; returns its
     /// index. Refused where the scene does not allow free elements.
     pub fn add_element(&self, kind: &str) -> Result<usize, JsValue> {
-        let kind = match kind {
-            "vortex" => ElementKind::Vortex,
-            "source" => ElementKind::Source,
-            other => return Err(JsValue::from_str(&format!("no element kind '{other}'"))),
-        };
+        let kind = ElementKind::from_name(kind).map_err(js_err)?;
         self.shared
             .with_session("add_element", |s| {
                 if !s.allow_free_elements {

@@ -1,172 +1,19 @@
-//! What a lesson step asks of the session, in data (`www/lessons.json` holds the lessons; the
-//! page hands these parts to the app as JSON): the scene a step sets ([`SceneSpec`]), the
-//! question a task or a prediction asks of the simulation's own state ([`Check`], compared
-//! by [`Want`]), and edits a step's worked example makes ([`Edit`]). The page and the tests
-//! read the same definitions through the same code, so a prediction's stated answer is checked
-//! against what the simulation then does (`tests/lessons.rs`).
+//! The questions a lesson asks of the simulation's own state ([`Check`]), how the answer is
+//! compared ([`Want`]) and the verdict ([`Verdict`]).
 
-use super::elements::{ElementKind, FreeElement};
-use super::superposition::FieldParts;
-use super::{Layer, Layers, Session};
+use super::read::{self, Obj};
 use crate::error::{Error, Result};
 use crate::panel::stagnation::StagnationKind;
+use crate::session::elements::ElementKind;
+use crate::session::superposition::FieldParts;
+use crate::session::Session;
 use crate::sim::Status;
 use crate::sim::accuracy::{cylinder_case, scene_panels};
-use crate::sim::presets;
-use crate::sim::scenario::Scenario;
 use glam::DVec2;
-use serde::Deserialize;
 use serde_json::Value;
-use std::collections::BTreeMap;
-
-/// The longest run a step or an edit may ask for (s of simulated time).
-pub const MAX_RUN_S: f64 = 600.0;
-
-/// The scene a lesson step sets. With `preset` or `scenario` a new scene is loaded (with the
-/// `params` changed) and the view starts afresh: default layers, the full flow, no free
-/// elements, no ghost; otherwise only what is given changes.
-#[derive(Clone, Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SceneSpec {
-    /// A built-in scenario.
-    pub preset: Option<String>,
-    /// A scenario written out in full (the scenario format).
-    pub scenario: Option<Value>,
-    /// Scenario values by JSON path (`flow.circulation`, `control.follower_law`).
-    #[serde(default)]
-    pub params: BTreeMap<String, Value>,
-    /// Layers switched on or off by name.
-    #[serde(default)]
-    pub layers: BTreeMap<String, bool>,
-    /// Which parts of the flow the field shows (`sum`, `freestream`, `freestream+sink`, ...).
-    pub parts: Option<String>,
-    /// Pause or run.
-    pub paused: Option<bool>,
-    /// Simulation steps per frame.
-    pub speed: Option<u32>,
-    /// The APF ghost on or off.
-    pub ghost: Option<bool>,
-    /// The free flow elements (replacing any there are).
-    pub elements: Option<Vec<FreeElement>>,
-    /// Whether keys may add free elements (the first lesson).
-    pub allow_elements: Option<bool>,
-    /// Advance the run this long after setting the rest (s).
-    pub run_s: Option<f64>,
-}
-
-impl SceneSpec {
-    /// Whether the spec loads a new scene.
-    pub fn loads(&self) -> bool {
-        self.preset.is_some() || self.scenario.is_some()
-    }
-
-    /// The scenario the spec loads, if it loads one.
-    pub fn scenario(&self) -> Result<Option<Scenario>> {
-        let mut json = match (&self.preset, &self.scenario) {
-            (Some(name), None) => serde_json::to_value(presets::preset(name)?)
-                .map_err(|e| Error::InvalidArgument(format!("preset to JSON: {e}")))?,
-            (None, Some(v)) => v.clone(),
-            (None, None) => return Ok(None),
-            (Some(_), Some(_)) => {
-                return Err(Error::InvalidArgument(
-                    "a scene gives a preset or a scenario, not both".into(),
-                ));
-            }
-        };
-        for (path, value) in &self.params {
-            let slot = super::json_path_mut(&mut json, path)
-                .ok_or_else(|| Error::scenario(path, "no such setting"))?;
-            *slot = value.clone();
-        }
-        Scenario::from_json(&json.to_string()).map(Some)
-    }
-}
-
-impl Session {
-    /// Set the scene of a lesson step (see [`SceneSpec`]). Checked as a whole first: a bad spec
-    /// changes nothing.
-    pub fn apply_scene(&mut self, spec: &SceneSpec) -> Result<()> {
-        let parts = spec.parts.as_deref().map(FieldParts::parse).transpose()?;
-        let mut layers = if spec.loads() {
-            Layers::default().without(Layer::Stagnation)
-        } else {
-            self.layers
-        };
-        for (name, on) in &spec.layers {
-            layers.set(name, *on)?;
-        }
-        if let Some(run) = spec.run_s
-            && !(0.0..=MAX_RUN_S).contains(&run)
-        {
-            return Err(Error::InvalidArgument(format!(
-                "a scene runs for 0 to {MAX_RUN_S} s, not {run}"
-            )));
-        }
-        if let Some(sc) = spec.scenario()? {
-            self.load(sc)?;
-            self.field_parts = FieldParts::SUM;
-            self.allow_free_elements = false;
-            self.set_ghost(false)?;
-        } else if !spec.params.is_empty() {
-            // Scenario values on the current scene: one load with all of them.
-            let mut json = serde_json::to_value(self.current_scenario())
-                .map_err(|e| Error::InvalidArgument(format!("scenario to JSON: {e}")))?;
-            for (path, value) in &spec.params {
-                let slot = super::json_path_mut(&mut json, path)
-                    .ok_or_else(|| Error::scenario(path, "no such setting"))?;
-                *slot = value.clone();
-            }
-            let elements = self.free_elements().to_vec();
-            self.load(Scenario::from_json(&json.to_string())?)?;
-            self.set_free_elements(elements)?;
-        }
-        self.layers = layers;
-        if let Some(p) = parts {
-            self.field_parts = p;
-        }
-        if let Some(p) = spec.paused {
-            self.paused = p;
-        }
-        if let Some(s) = spec.speed {
-            self.steps_per_frame = s.clamp(1, super::action::MAX_STEPS_PER_FRAME);
-        }
-        if let Some(on) = spec.ghost {
-            self.set_ghost(on)?;
-        }
-        if let Some(list) = &spec.elements {
-            self.set_free_elements(list.clone())?;
-        }
-        if let Some(allow) = spec.allow_elements {
-            self.allow_free_elements = allow;
-        }
-        if let Some(run) = spec.run_s {
-            self.run_for(run)?;
-        }
-        Ok(())
-    }
-
-    /// Run `seconds` of simulated time at once (the ghost in step), stopping early when the run
-    /// and the ghost are both over. A finished run is not restarted.
-    pub fn run_for(&mut self, seconds: f64) -> Result<()> {
-        let dt = self.sim.scenario().sim.dt;
-        let steps = (seconds.clamp(0.0, MAX_RUN_S) / dt).round() as u64;
-        for _ in 0..steps {
-            self.ghost_follow();
-            let ghost_running = self.ghost_steps(1)?;
-            if self.sim.status() == Status::Running {
-                self.sim.step()?;
-            } else if !ghost_running {
-                break;
-            }
-        }
-        self.refresh();
-        Ok(())
-    }
-}
 
 /// A question about the session's state whose answer is a JSON value.
-#[derive(Clone, Debug, PartialEq, Deserialize)]
-#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum Check {
     /// Which side of obstacle `obstacle` the leader goes, over its trail and predicted path:
     /// `left`, `right`, `through` (the plan does not know it) or `none` (not near it).
@@ -238,6 +85,12 @@ pub enum Check {
     /// Whether the free elements and the sink make a closed body: a source upstream of the
     /// target whose flux matches the sink's within 10 %.
     ClosedBody,
+    /// The length (m) of formation side `pair` (in `formation.distances` order) at the last
+    /// logged step (null before the first).
+    Side {
+        /// The side's index.
+        pair: usize,
+    },
     /// Robots in the run.
     Robots,
     /// The smallest gap between a robot body and an obstacle so far (m).
@@ -250,9 +103,77 @@ pub enum Check {
     },
 }
 
+impl Check {
+    /// Read a check from JSON: `{"kind": "leader-side", "obstacle": 0}` and the like, the
+    /// kinds and fields named as the variants, in kebab case.
+    pub fn from_json(v: &Value) -> Result<Check> {
+        let kind = v.get("kind").and_then(Value::as_str).unwrap_or("");
+        let keys: &[&str] = match kind {
+            "leader-side" | "obstacle-seen" | "obstacle-moving" | "circulation" => {
+                &["kind", "obstacle"]
+            }
+            "param" => &["kind", "path"],
+            "accuracy-ratio" => &["kind", "n"],
+            "normal-flow" => &["kind", "parts"],
+            "stagnation-count" => &["kind", "of"],
+            "faster-side" => &["kind", "element", "r"],
+            "spread-at" => &["kind", "y"],
+            "side" => &["kind", "pair"],
+            _ => &["kind"],
+        };
+        let o = Obj::of("check", v, keys)?;
+        Ok(match kind {
+            "leader-side" => Check::LeaderSide {
+                obstacle: o.usize("obstacle")?,
+            },
+            "status" => Check::Status,
+            "ghost-state" => Check::GhostState,
+            "replans" => Check::Replans,
+            "bodies" => Check::Bodies,
+            "obstacle-seen" => Check::ObstacleSeen {
+                obstacle: o.usize("obstacle")?,
+            },
+            "obstacle-moving" => Check::ObstacleMoving {
+                obstacle: o.usize("obstacle")?,
+            },
+            "param" => Check::Param {
+                path: o.str("path")?.to_string(),
+            },
+            "circulation" => Check::Circulation {
+                obstacle: o.usize("obstacle")?,
+            },
+            "accuracy-error" => Check::AccuracyError,
+            "accuracy-ratio" => Check::AccuracyRatio { n: o.usize("n")? },
+            "normal-flow" => Check::NormalFlow {
+                parts: o.str("parts")?.to_string(),
+            },
+            "stagnation-count" => Check::StagnationCount {
+                of: o.opt_str("of")?.map(String::from),
+            },
+            "stagnation-from-target" => Check::StagnationFromTarget,
+            "stagnation-distance" => Check::StagnationDistance,
+            "faster-side" => Check::FasterSide {
+                element: o.usize("element")?,
+                r: o.f64("r")?,
+            },
+            "closed-body" => Check::ClosedBody,
+            "side" => Check::Side {
+                pair: o.usize("pair")?,
+            },
+            "robots" => Check::Robots,
+            "min-clearance" => Check::MinClearance,
+            "spread-at" => Check::SpreadAt { y: o.f64("y")? },
+            other => {
+                return Err(Error::InvalidArgument(format!(
+                    "check.kind: no check '{other}'"
+                )));
+            }
+        })
+    }
+}
+
 /// How a check's value is compared.
-#[derive(Clone, Debug, PartialEq, Deserialize)]
-#[serde(rename_all = "kebab-case", deny_unknown_fields)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum Want {
     /// Equal to this value.
     Eq(Value),
@@ -267,6 +188,34 @@ pub enum Want {
 }
 
 impl Want {
+    /// Read a want from JSON: one of `{"eq": v}`, `{"lt": x}`, `{"gt": x}`,
+    /// `{"between": [lo, hi]}`, `{"in": [v, ...]}`.
+    pub fn from_json(v: &Value) -> Result<Want> {
+        let o = Obj::of("want", v, &["eq", "lt", "gt", "between", "in"])?;
+        let given = ["eq", "lt", "gt", "between", "in"]
+            .into_iter()
+            .filter(|k| v.get(*k).is_some())
+            .count();
+        if given != 1 {
+            return Err(Error::InvalidArgument(
+                "want: give exactly one of eq, lt, gt, between, in".into(),
+            ));
+        }
+        Ok(if let Some(x) = v.get("eq") {
+            Want::Eq(x.clone())
+        } else if v.get("lt").is_some() {
+            Want::Lt(o.f64("lt")?)
+        } else if v.get("gt").is_some() {
+            Want::Gt(o.f64("gt")?)
+        } else if v.get("between").is_some() {
+            let [lo, hi] = o.point("between")?;
+            Want::Between(lo, hi)
+        } else {
+            let list = o.opt_list("in")?.cloned().unwrap_or_default();
+            Want::In(list)
+        })
+    }
+
     /// Whether `v` is what is wanted.
     pub fn met(&self, v: &Value) -> bool {
         let num = v.as_f64();
@@ -281,13 +230,31 @@ impl Want {
 }
 
 /// A check and what it should give: a task, or what a prediction's answer claims.
-#[derive(Clone, Debug, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Goal {
     /// The question.
     pub check: Check,
     /// The wanted answer.
     pub want: Want,
+}
+
+impl Goal {
+    /// Read a goal from JSON `{"check": {...}, "want": {...}}`.
+    pub fn from_json(v: &Value) -> Result<Goal> {
+        let o = Obj::of("goal", v, &["check", "want"])?;
+        Ok(Goal {
+            check: Check::from_json(o.need("check")?)?,
+            want: Want::from_json(o.need("want")?)?,
+        })
+    }
+
+    /// Read a goal, or a list of goals (all must be met), from JSON text.
+    pub fn list_from_json_text(text: &str) -> Result<Vec<Goal>> {
+        match read::parse("goals", text)? {
+            Value::Array(list) => list.iter().map(Goal::from_json).collect(),
+            one => Ok(vec![Goal::from_json(&one)?]),
+        }
+    }
 }
 
 /// A goal's verdict now.
@@ -330,7 +297,7 @@ impl Session {
                         path.push(p);
                     }
                 }
-                let side = super::describe::passing_side(&path, &shape);
+                let side = crate::session::describe::passing_side(&path, &shape);
                 Value::from(side.map_or("none", |(s, _)| s.name()))
             }
             Check::Status => Value::from(status_name(sim.status())),
@@ -348,7 +315,7 @@ impl Session {
             Check::Param { path } => {
                 let mut json = serde_json::to_value(self.current_scenario())
                     .map_err(|e| Error::InvalidArgument(format!("scenario to JSON: {e}")))?;
-                super::json_path_mut(&mut json, path)
+                crate::session::json_path_mut(&mut json, path)
                     .map(|v| v.take())
                     .ok_or_else(|| Error::scenario(path, "no such setting"))?
             }
@@ -478,6 +445,11 @@ impl Session {
                     });
                 Value::from(closed)
             }
+            Check::Side { pair } => sim
+                .log
+                .last()
+                .and_then(|r| r.distances_m.get(*pair).copied())
+                .map_or(Value::Null, Value::from),
             Check::Robots => Value::from(sim.robots().len()),
             Check::MinClearance => {
                 let min = sim
@@ -533,213 +505,3 @@ impl Session {
     }
 }
 
-/// One edit of a step's worked example (a task met the way a student could meet it).
-#[derive(Clone, Debug, PartialEq, Deserialize)]
-#[serde(tag = "do", rename_all = "kebab-case", deny_unknown_fields)]
-pub enum Edit {
-    /// Move obstacle `obstacle` by `by` (m).
-    Move {
-        /// The obstacle.
-        obstacle: usize,
-        /// How far (m).
-        by: [f64; 2],
-    },
-    /// Move the target by `by` (m).
-    MoveTarget {
-        /// How far (m).
-        by: [f64; 2],
-    },
-    /// Set a scenario value (the run restarts).
-    Param {
-        /// JSON path.
-        path: String,
-        /// The value.
-        value: Value,
-    },
-    /// Give obstacle `obstacle` its own circulation (null: the policy's).
-    Circulation {
-        /// The obstacle.
-        obstacle: usize,
-        /// m^2/s.
-        value: Option<f64>,
-    },
-    /// Move obstacle `obstacle` at `velocity` (m/s).
-    Motion {
-        /// The obstacle.
-        obstacle: usize,
-        /// m/s.
-        velocity: [f64; 2],
-    },
-    /// Add a free element.
-    AddElement {
-        /// Vortex or source.
-        kind: ElementKind,
-        /// Where (m).
-        at: [f64; 2],
-        /// m^2/s.
-        strength: f64,
-    },
-    /// Change free element `index`.
-    Element {
-        /// Which.
-        index: usize,
-        /// New place (m).
-        at: Option<[f64; 2]>,
-        /// New strength (m^2/s).
-        strength: Option<f64>,
-    },
-    /// The formation rebuilt with `n` robots.
-    FormationSize {
-        /// Robots.
-        n: usize,
-    },
-    /// Run this long (s of simulated time).
-    Run {
-        /// Seconds.
-        seconds: f64,
-    },
-}
-
-impl Session {
-    /// Make `edit`.
-    pub fn apply_edit(&mut self, edit: &Edit) -> Result<()> {
-        match edit {
-            Edit::Move { obstacle, by } => {
-                let mut o = self.obstacle(*obstacle)?;
-                o.translate(DVec2::from_array(*by));
-                self.sim.set_obstacle(*obstacle, o)?;
-                self.refresh();
-            }
-            Edit::MoveTarget { by } => {
-                self.sim
-                    .set_target(self.sim.scenario().target.0 + DVec2::from_array(*by))?;
-                self.refresh();
-            }
-            Edit::Param { path, value } => self.set_param(path, &value.to_string())?,
-            Edit::Circulation { obstacle, value } => {
-                self.set_obstacle_circulation(*obstacle, *value)?;
-                self.refresh();
-            }
-            Edit::Motion { obstacle, velocity } => {
-                self.set_velocity(*obstacle, DVec2::from_array(*velocity), 0.0)?
-            }
-            Edit::AddElement { kind, at, strength } => {
-                self.add_free_element(*kind, DVec2::from_array(*at), *strength)?;
-            }
-            Edit::Element {
-                index,
-                at,
-                strength,
-            } => {
-                if let Some(s) = strength {
-                    self.set_free_strength(*index, *s)?;
-                }
-                if let Some(p) = at {
-                    self.move_free_element(*index, DVec2::from_array(*p))?;
-                }
-            }
-            Edit::FormationSize { n } => self.set_formation_size(*n)?,
-            Edit::Run { seconds } => self.run_for(*seconds)?,
-        }
-        Ok(())
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn spec(json: &str) -> SceneSpec {
-        serde_json::from_str(json).unwrap()
-    }
-
-    fn goal(json: &str) -> Goal {
-        serde_json::from_str(json).unwrap()
-    }
-
-    #[test]
-    fn a_scene_loads_with_params_layers_and_a_fresh_view() {
-        let mut s = Session::new(presets::preset("paper-fig4").unwrap(), None).unwrap();
-        s.field_parts = FieldParts::parse("sink").unwrap();
-        s.apply_scene(&spec(
-            r#"{"preset": "cylinder", "params": {"flow.circulation": "none"},
-                "layers": {"robots": false, "stagnation": true}, "paused": true, "speed": 5}"#,
-        ))
-        .unwrap();
-        assert_eq!(s.sim.scenario().name, "cylinder");
-        assert_eq!(
-            s.sim.scenario().flow.circulation,
-            crate::panel::CirculationPolicy::Named(crate::panel::CirculationName::None)
-        );
-        assert!(!s.layers.contains(Layer::Robots) && s.layers.contains(Layer::Stagnation));
-        assert!(s.layers.contains(Layer::Particles));
-        assert_eq!(s.field_parts, FieldParts::SUM, "a new scene shows the sum");
-        assert!(s.paused && s.steps_per_frame == 5);
-        // A step without a scene changes only what it names.
-        s.apply_scene(&spec(r#"{"layers": {"robots": true}, "parts": "panels"}"#))
-            .unwrap();
-        assert!(s.layers.contains(Layer::Robots) && s.layers.contains(Layer::Stagnation));
-        assert_eq!(s.field_parts.name(), "panels");
-        // A bad spec changes nothing.
-        let before = s.current_scenario();
-        assert!(s.apply_scene(&spec(r#"{"preset": "nope"}"#)).is_err());
-        assert!(s.apply_scene(&spec(r#"{"layers": {"nope": true}}"#)).is_err());
-        assert!(
-            s.apply_scene(&spec(r#"{"params": {"control.k_leader": -1}}"#))
-                .is_err()
-        );
-        assert_eq!(s.current_scenario(), before);
-        assert!(serde_json::from_str::<SceneSpec>(r#"{"presett": "x"}"#).is_err());
-    }
-
-    #[test]
-    fn checks_read_the_simulation_and_wants_compare() {
-        let mut s = Session::new(presets::preset("cylinder").unwrap(), None).unwrap();
-        s.tick(0.0).unwrap();
-        let right = goal(r#"{"check": {"kind": "leader-side", "obstacle": 0}, "want": {"eq": "right"}}"#);
-        assert!(s.verdict(&right).unwrap().met, "circulation +2: round the right");
-        s.apply_edit(&Edit::Circulation {
-            obstacle: 0,
-            value: Some(-2.0),
-        })
-        .unwrap();
-        let v = s.verdict(&right).unwrap();
-        assert_eq!((v.value, v.met), (Value::from("left"), false));
-        let seen = goal(r#"{"check": {"kind": "obstacle-seen", "obstacle": 0}, "want": {"eq": true}}"#);
-        assert!(s.verdict(&seen).unwrap().met, "the map is known");
-        assert!(s.check(&Check::ObstacleSeen { obstacle: 3 }).is_err());
-        let status = s.check(&Check::Status).unwrap();
-        assert_eq!(status, Value::from("running"));
-        assert_eq!(s.check(&Check::GhostState).unwrap(), Value::from("off"));
-        assert_eq!(
-            s.check(&Check::Param {
-                path: "flow.method".into()
-            })
-            .unwrap(),
-            Value::from("linear-vortex")
-        );
-        let n = s.check(&Check::NormalFlow { parts: "sum".into() }).unwrap();
-        let without = s
-            .check(&Check::NormalFlow {
-                parts: "freestream+sink".into(),
-            })
-            .unwrap();
-        assert!(n.as_f64().unwrap() < 1e-6, "no flow through the panels: {n}");
-        assert!(without.as_f64().unwrap() > 0.5, "without them: {without}");
-        assert!(Want::Between(1.0, 2.0).met(&Value::from(1.5)));
-        assert!(!Want::Lt(1.0).met(&Value::from("x")));
-        assert!(Want::In(vec![Value::from("a"), Value::from(1)]).met(&Value::from(1)));
-    }
-
-    #[test]
-    fn a_run_stops_when_it_is_over_and_is_not_restarted() {
-        let mut s = Session::new(presets::preset("cylinder").unwrap(), None).unwrap();
-        s.run_for(MAX_RUN_S).unwrap();
-        assert_eq!(s.check(&Check::Status).unwrap(), Value::from("reached"));
-        let t = s.sim.time_s();
-        s.run_for(10.0).unwrap();
-        assert_eq!(s.sim.time_s(), t);
-        let clear = s.check(&Check::MinClearance).unwrap().as_f64().unwrap();
-        assert!(clear > 0.05, "{clear}");
-    }
-}
