@@ -5,7 +5,7 @@
 const LESSON_COLORS = { "linear-vortex": "#5cd07a", "source-vortex": "#3aa0ff", "lumped-vortex": "#ffb020" };
 
 // A log-log plot of every method's max error against N, on the canvas `cv`.
-function drawAccuracy(cv, curve, current) {
+export function drawAccuracy(cv, curve, current) {
   const g = cv.getContext("2d");
   g.clearRect(0, 0, cv.width, cv.height);
   g.font = "12px system-ui, sans-serif";

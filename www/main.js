@@ -4,6 +4,8 @@
 import init, { App } from "./pkg/panelnav.js";
 import { refreshCirculation, wireTopology } from "./topology.js";
 import { installLessons } from "./lessons.js";
+import { installLessonScreens } from "./lesson.js";
+import { installHelp } from "./help.js";
 import { installLayout } from "./layout.js";
 import { installRecording } from "./recording.js";
 import { installView } from "./view.js";
@@ -20,6 +22,8 @@ const METHODS = [
   "circulation_readout",
   "set_ghost", "ghost_status", "ghost_path", "accuracy_error", "accuracy_curve", "accuracy_scene_panels",
   "view", "zoom", "zoom_in", "zoom_out", "zoom_fit", "probe", "probe_at", "particle_budget", "simulate_frame_ms",
+  "apply_scene", "lesson_verdict", "lesson_edit", "describe", "describe_focus", "focus", "keys", "add_element",
+  "set_element_strength", "elements", "set_particles_paused", "particles_paused", "layers_on", "fling_selected",
 ];
 const pn = {};
 
@@ -44,6 +48,8 @@ const call = (f, ...args) => {
 const HASH_KEY = "#s=";
 let hashTimer = 0;
 function saveToUrl() {
+  // A lesson keeps its own address (#lesson=ID&step=K).
+  if (document.body.classList.contains("lesson-mode")) return;
   clearTimeout(hashTimer);
   hashTimer = setTimeout(() => {
     try { history.replaceState(null, "", HASH_KEY + encodeURIComponent(pn.scenario_json(false))); } catch { /* not started */ }
@@ -69,6 +75,17 @@ function refreshInputs() {
   $("preset").value = [...$("preset").options].some((o) => o.value === sc.name) ? sc.name : "";
   $("formation-size").value = String(sc.robots.length);
   refreshMotion(sc);
+}
+
+// The Lab's layer boxes and field-part buttons, after a lesson changed them.
+function refreshLab() {
+  try {
+    refreshInputs();
+    const on = pn.layers_on();
+    for (const el of document.querySelectorAll("#side [data-layer]")) el.checked = on.includes(el.dataset.layer);
+    const parts = pn.field_parts();
+    for (const el of document.querySelectorAll("input[name=parts]")) el.checked = el.value === parts;
+  } catch (err) { note(String(err?.message ?? err)); }
 }
 
 // --- motion of the selected obstacle -------------------------------------------------------
@@ -220,11 +237,14 @@ async function main() {
   wireTopology(pn, call, saveToUrl, () => JSON.parse(pn.status()).selected ?? null);
   drawLegend();
   refreshInputs();
+  // The lesson screens set the page's mode before the address is first written.
+  const screens = installLessonScreens(pn, { call, note, refreshLab: () => refreshLab() });
   saveToUrl();
   const lessons = installLessons(pn, $, call, note);
   installView(pn, $);
+  installHelp(pn, $);
   // A small handle for tests and guided tours.
-  window.panelnav = { ...pn, obstacleScreenPosition: (k) => pn.obstacle_screen_position(k), ...lessons };
+  window.panelnav = { ...pn, obstacleScreenPosition: (k) => pn.obstacle_screen_position(k), ...lessons, ...screens };
   installLayout(app, $);
   installRecording($, () => JSON.parse(pn.scenario_json(false)).name);
 }

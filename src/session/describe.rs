@@ -305,9 +305,10 @@ impl Session {
             Focus::Robot(_) if self.paused => "; arrows move it".into(),
             Focus::Robot(_) => "; pause (space) to move it".into(),
         };
+        // Names are ASCII: capitalise the first letter for the sentence.
         let mut name = name;
-        if let Some(first) = name.get(..1) {
-            name = first.to_uppercase() + &name[1..];
+        if let Some(first) = name.get_mut(..1) {
+            first.make_ascii_uppercase();
         }
         format!("{name}{at}{keys}.")
     }

@@ -140,6 +140,14 @@ impl App {
             .map_err(js_err)
     }
 
+    /// Fling the selected obstacle as the `f` key does (along its last key move, or across the
+    /// leader's way); refused when no obstacle is selected.
+    pub fn fling_selected(&self) -> Result<(), JsValue> {
+        self.act_on_selected("fling_selected", Action::FlingSelected)?;
+        self.shared.redraw(false);
+        Ok(())
+    }
+
     /// Stop (or start) the particles' motion; the picture keeps their streaks.
     pub fn set_particles_paused(&self, paused: bool) -> Result<(), JsValue> {
         self.shared

@@ -52,10 +52,13 @@ pub enum Check {
     /// The max velocity error (relative to U) of the scene's panel method on its cylinder at
     /// the panel count the planner uses.
     AccuracyError,
-    /// The error at `n` panels over the error at `2 n`, with the scene's method.
+    /// The error at `n` panels over the error at `2 n`, with `method` (the scene's when not
+    /// given).
     AccuracyRatio {
         /// Panels.
         n: usize,
+        /// The panel method.
+        method: Option<crate::panel::Method>,
     },
     /// The largest normal velocity through body 0's panels (relative to U) of the flow's
     /// `parts` (`sum`, `freestream+sink`, ...), at the panel midpoints.
@@ -113,7 +116,7 @@ impl Check {
                 &["kind", "obstacle"]
             }
             "param" => &["kind", "path"],
-            "accuracy-ratio" => &["kind", "n"],
+            "accuracy-ratio" => &["kind", "n", "method"],
             "normal-flow" => &["kind", "parts"],
             "stagnation-count" => &["kind", "of"],
             "faster-side" => &["kind", "element", "r"],
@@ -143,7 +146,24 @@ impl Check {
                 obstacle: o.usize("obstacle")?,
             },
             "accuracy-error" => Check::AccuracyError,
-            "accuracy-ratio" => Check::AccuracyRatio { n: o.usize("n")? },
+            "accuracy-ratio" => Check::AccuracyRatio {
+                n: o.usize("n")?,
+                method: match o.opt_str("method")? {
+                    None => None,
+                    Some(name) => Some(
+                        [
+                            crate::panel::Method::LinearVortex,
+                            crate::panel::Method::SourceVortex,
+                            crate::panel::Method::LumpedVortex,
+                        ]
+                        .into_iter()
+                        .find(|m| m.name() == name)
+                        .ok_or_else(|| {
+                            Error::InvalidArgument(format!("check.method: no method '{name}'"))
+                        })?,
+                    ),
+                },
+            },
             "normal-flow" => Check::NormalFlow {
                 parts: o.str("parts")?.to_string(),
             },
@@ -328,10 +348,11 @@ impl Session {
                 let n = scene_panels(sc)?;
                 Value::from(cylinder_case(sc)?.max_error(sc.flow.method, n)?)
             }
-            Check::AccuracyRatio { n } => {
+            Check::AccuracyRatio { n, method } => {
                 let case = cylinder_case(sc)?;
-                let coarse = case.max_error(sc.flow.method, *n)?;
-                let fine = case.max_error(sc.flow.method, 2 * n)?;
+                let method = method.unwrap_or(sc.flow.method);
+                let coarse = case.max_error(method, *n)?;
+                let fine = case.max_error(method, 2 * n)?;
                 Value::from(coarse / fine)
             }
             Check::NormalFlow { parts } => {

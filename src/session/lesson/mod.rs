@@ -21,7 +21,6 @@ use crate::sim::presets;
 use crate::sim::scenario::Scenario;
 use read::Obj;
 use serde_json::Value;
-use std::collections::BTreeMap;
 
 /// The longest run a step or an edit may ask for (s of simulated time).
 pub const MAX_RUN_S: f64 = 600.0;
@@ -35,10 +34,10 @@ pub struct SceneSpec {
     pub preset: Option<String>,
     /// A scenario written out in full (the scenario format).
     pub scenario: Option<Value>,
-    /// Scenario values by JSON path (`flow.circulation`, `control.follower_law`).
-    pub params: BTreeMap<String, Value>,
-    /// Layers switched on or off by name.
-    pub layers: BTreeMap<String, bool>,
+    /// Scenario values by JSON path (`flow.circulation`, `control.follower_law`), in order.
+    pub params: Vec<(String, Value)>,
+    /// Layers switched on or off by name, in order.
+    pub layers: Vec<(String, bool)>,
     /// Which parts of the flow the field shows (`sum`, `freestream`, `freestream+sink`, ...).
     pub parts: Option<String>,
     /// Pause or run.
@@ -80,12 +79,12 @@ impl SceneSpec {
     /// Read a scene from a parsed JSON object.
     pub fn from_json(v: &Value) -> Result<SceneSpec> {
         let o = Obj::of("scene", v, &SCENE_KEYS)?;
-        let mut layers = BTreeMap::new();
+        let mut layers = Vec::new();
         for (name, on) in o.entries("layers")? {
             let on = on.as_bool().ok_or_else(|| {
                 Error::InvalidArgument(format!("scene.layers.{name}: expected true or false"))
             })?;
-            layers.insert(name.clone(), on);
+            layers.push((name.clone(), on));
         }
         let elements = match o.opt_list("elements")? {
             None => None,
@@ -143,7 +142,7 @@ impl SceneSpec {
 
 /// Set each of `params` (JSON path -> value) in the scenario `json`. A path may end in a key
 /// its object leaves out (an obstacle's `circulation`); the scenario rules then check it.
-fn set_params(json: &mut Value, params: &BTreeMap<String, Value>) -> Result<()> {
+fn set_params(json: &mut Value, params: &[(String, Value)]) -> Result<()> {
     for (path, value) in params {
         if let Some(slot) = super::json_path_mut(json, path) {
             *slot = value.clone();
