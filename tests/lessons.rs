@@ -97,7 +97,14 @@ fn session_at(lesson: &Value, k: usize) -> Session {
         s.apply_scene(&spec)
             .unwrap_or_else(|e| panic!("{} step {}: {e}", lesson["id"], k + 1));
     }
+    frame(&mut s);
     s
+}
+
+/// What a frame of the page does between edits: paused, it only brings the predicted path up
+/// to date; running, it steps.
+fn frame(s: &mut Session) {
+    s.tick(0.0).expect("tick");
 }
 
 fn goals(v: &Value) -> Vec<Goal> {
@@ -125,7 +132,10 @@ fn verdicts(s: &mut Session, goals: &[Goal]) -> (Vec<Value>, bool) {
 #[test]
 fn every_lesson_is_well_formed() {
     let lessons = lessons();
-    let ids: Vec<&str> = lessons.iter().map(|l| l["id"].as_str().expect("id")).collect();
+    let ids: Vec<&str> = lessons
+        .iter()
+        .map(|l| l["id"].as_str().expect("id"))
+        .collect();
     assert_eq!(ids, ORDER);
     for l in &lessons {
         let id = l["id"].as_str().unwrap_or("?");
@@ -134,9 +144,15 @@ fn every_lesson_is_well_formed() {
         assert!((2..=6).contains(&n), "{id}: {n} steps");
         let controls = l["controls"].as_array().map_or(0, Vec::len);
         assert!(controls <= MAX_CONTROLS, "{id}: {controls} controls");
-        let predictions = steps(l).iter().filter(|s| s.get("predict").is_some()).count();
+        let predictions = steps(l)
+            .iter()
+            .filter(|s| s.get("predict").is_some())
+            .count();
         let tasks = steps(l).iter().filter(|s| s.get("task").is_some()).count();
-        assert!(predictions >= 1 && tasks >= 1, "{id}: {predictions} predictions, {tasks} tasks");
+        assert!(
+            predictions >= 1 && tasks >= 1,
+            "{id}: {predictions} predictions, {tasks} tasks"
+        );
         for (k, step) in steps(l).iter().enumerate() {
             let at = format!("{id} step {}", k + 1);
             assert!(words(&step["title"]) > 0, "{at}: a title");
@@ -144,22 +160,36 @@ fn every_lesson_is_well_formed() {
             assert!(w > 0 && w <= MAX_WORDS, "{at}: {w} words");
             if let Some(p) = step.get("predict") {
                 for key in ["question", "why"] {
-                    assert!(words(&p[key]) > 0 && words(&p[key]) <= MAX_WORDS, "{at}: {key}");
+                    assert!(
+                        words(&p[key]) > 0 && words(&p[key]) <= MAX_WORDS,
+                        "{at}: {key}"
+                    );
                 }
                 let choices = p["choices"].as_array().expect("choices");
                 assert!((2..=4).contains(&choices.len()), "{at}: choices");
                 let answer = p["answer"].as_str().expect("answer");
-                assert!(choices.iter().any(|c| c["id"] == answer), "{at}: the answer is a choice");
+                assert!(
+                    choices.iter().any(|c| c["id"] == answer),
+                    "{at}: the answer is a choice"
+                );
                 scene(&p["reveal"]);
                 assert!(!goals(&p["verify"]["goals"]).is_empty(), "{at}: verified");
             }
             if let Some(t) = step.get("task") {
                 for key in ["text", "met", "hint"] {
-                    assert!(words(&t[key]) > 0 && words(&t[key]) <= MAX_WORDS, "{at}: {key}");
+                    assert!(
+                        words(&t[key]) > 0 && words(&t[key]) <= MAX_WORDS,
+                        "{at}: {key}"
+                    );
                 }
                 assert!(!goals(&t["goals"]).is_empty(), "{at}: goals");
                 let example = t["example"].to_string();
-                assert!(!Edit::list_from_json_text(&example).expect("edits").is_empty(), "{at}");
+                assert!(
+                    !Edit::list_from_json_text(&example)
+                        .expect("edits")
+                        .is_empty(),
+                    "{at}"
+                );
             }
             // Every step sets up.
             session_at(l, k);
@@ -172,12 +202,15 @@ fn every_prediction_is_what_the_simulation_then_shows() {
     let mut failed = Vec::new();
     for l in &lessons() {
         for (k, step) in steps(l).iter().enumerate() {
-            let Some(p) = step.get("predict") else { continue };
+            let Some(p) = step.get("predict") else {
+                continue;
+            };
             let at = format!("{} step {}", l["id"], k + 1);
             let mut s = session_at(l, k);
             s.apply_scene(&scene(&p["reveal"])).expect("reveal");
             let run = p["verify"]["run_s"].as_f64().unwrap_or(0.0);
             s.run_for(run).expect("run");
+            frame(&mut s);
             let (values, met) = verdicts(&mut s, &goals(&p["verify"]["goals"]));
             println!("{at}: answer {} -> {values:?} after {run} s", p["answer"]);
             if !met {
@@ -200,12 +233,16 @@ fn every_task_is_unmet_at_its_start_and_met_by_its_example() {
             let (before, met_before) = verdicts(&mut s, &goals);
             let edits = Edit::list_from_json_text(&t["example"].to_string()).expect("edits");
             for e in &edits {
-                s.apply_edit(e).unwrap_or_else(|err| panic!("{at}: {e:?}: {err}"));
+                s.apply_edit(e)
+                    .unwrap_or_else(|err| panic!("{at}: {e:?}: {err}"));
             }
+            frame(&mut s);
             let (after, met_after) = verdicts(&mut s, &goals);
             println!("{at}: {before:?} -> {after:?}");
             if met_before || !met_after {
-                failed.push(format!("{at}: start {before:?} (met {met_before}), example {after:?} (met {met_after})"));
+                failed.push(format!(
+                    "{at}: start {before:?} (met {met_before}), example {after:?} (met {met_after})"
+                ));
             }
         }
     }
@@ -220,7 +257,10 @@ fn the_teachers_guide_covers_every_lesson_and_answer() {
         let id = l["id"].as_str().expect("id");
         let title = l["title"].as_str().expect("title");
         assert!(guide.contains(title), "the guide names '{title}'");
-        assert!(guide.contains(&format!("?embed&lesson={id}")), "the guide embeds {id}");
+        assert!(
+            guide.contains(&format!("?embed&lesson={id}")),
+            "the guide embeds {id}"
+        );
         for step in steps(l) {
             if let Some(p) = step.get("predict") {
                 let answer = p["answer"].as_str().expect("answer");
@@ -229,7 +269,10 @@ fn the_teachers_guide_covers_every_lesson_and_answer() {
                     .and_then(|c| c.iter().find(|c| c["id"] == answer))
                     .and_then(|c| c["label"].as_str())
                     .expect("label");
-                assert!(guide.contains(label), "the guide gives the answer '{label}' ({id})");
+                assert!(
+                    guide.contains(label),
+                    "the guide gives the answer '{label}' ({id})"
+                );
             }
         }
     }

@@ -161,8 +161,9 @@ export function installLessonScreens(pn, { call, note, refreshLab }) {
       applyScene(pr.reveal);
       if (pr.show) controls.find((x) => x.spec.type === pr.show)?.show?.();
       const [p, lp] = lessonProgress(c.lesson.id);
-      lp.answers[c.step] = choice;
-      lp.right[c.step] = right;
+      // The first answer ever given is the one kept.
+      lp.answers[c.step] ??= choice;
+      lp.right[c.step] ??= right;
       saveProgress(p);
       if (c.lesson.steps[c.step].task) $("lesson-task").hidden = false;
     }
@@ -175,7 +176,8 @@ export function installLessonScreens(pn, { call, note, refreshLab }) {
     if (!task || $("lesson-task").hidden) return;
     let verdicts;
     try { verdicts = JSON.parse(pn.lesson_verdict(JSON.stringify(task.goals))); } catch { return; /* busy */ }
-    const met = verdicts.every((v) => v.met);
+    // Once met it stays met for this visit: a finished run restarts after a pause.
+    const met = c.taskMet || verdicts.every((v) => v.met);
     const st = $("lesson-task-status");
     st.dataset.met = String(met);
     st.dataset.values = JSON.stringify(verdicts.map((v) => v.value));
@@ -231,8 +233,7 @@ export function installLessonScreens(pn, { call, note, refreshLab }) {
     const url = r.embed ? `?embed&lesson=${id}&step=${k + 1}` : `#lesson=${id}&step=${k + 1}`;
     try { history.replaceState(null, "", url); } catch { /* a sandboxed frame */ }
   }
-  function follow() {
-    const r = route();
+  function follow(r = route()) {
     if (r.lesson) openLesson(r.lesson, r.step); else if (current) openLab();
   }
 
@@ -258,7 +259,7 @@ export function installLessonScreens(pn, { call, note, refreshLab }) {
     area.select();
     $("lesson-embed-note").textContent = copied ? "Embed code copied." : "Select the code above and copy it.";
   });
-  window.addEventListener("hashchange", follow);
+  window.addEventListener("hashchange", () => follow());
   setInterval(() => { if (current) refresh(); }, 500);
 
   // --- the lessons ---
@@ -267,7 +268,8 @@ export function installLessonScreens(pn, { call, note, refreshLab }) {
     .then((data) => {
       lessons = data.lessons;
       drawPicker();
-      follow();
+      // The address as the page opened: the Lab may have written its scene over it since.
+      follow(r0.lesson ? r0 : route());
       if (!current) openLab();
     })
     .catch((err) => {

@@ -202,13 +202,28 @@ impl Action {
 
     /// Every key [`Action::from_key`] knows, for help texts (the window's and the page's).
     pub const KEYS: [(&'static str, &'static str); 17] = [
-        ("Tab", "select the next obstacle, element, the target or a robot (Shift+Tab: the previous)"),
-        ("ArrowLeft / ArrowRight / ArrowUp / ArrowDown", "move the selection 5 cm (with Shift: 25 cm); a robot only while paused"),
-        ("q / e", "turn the selected obstacle (a vortex or source: stronger or weaker)"),
-        ("Delete / Backspace", "remove the selected obstacle or element"),
+        (
+            "Tab",
+            "select the next obstacle, element, the target or a robot (Shift+Tab: the previous)",
+        ),
+        (
+            "ArrowLeft / ArrowRight / ArrowUp / ArrowDown",
+            "move the selection 5 cm (with Shift: 25 cm); a robot only while paused",
+        ),
+        (
+            "q / e",
+            "turn the selected obstacle (a vortex or source: stronger or weaker)",
+        ),
+        (
+            "Delete / Backspace",
+            "remove the selected obstacle or element",
+        ),
         ("b", "add a box at a free spot"),
         ("c", "add a circle at a free spot"),
-        ("f", "fling the selected obstacle along its last move (or across the leader's way)"),
+        (
+            "f",
+            "fling the selected obstacle along its last move (or across the leader's way)",
+        ),
         ("x", "stop the selected obstacle"),
         ("v", "add a vortex (in the first lesson)"),
         ("o", "add a source (in the first lesson)"),
@@ -524,14 +539,21 @@ mod tests {
         );
         assert_eq!(Action::from_key("f", none), Some(Action::FlingSelected));
         assert_eq!(Action::from_key("x", none), Some(Action::StopSelected));
-        assert_eq!(Action::from_key("p", none), Some(Action::ToggleParticleMotion));
+        assert_eq!(
+            Action::from_key("p", none),
+            Some(Action::ToggleParticleMotion)
+        );
         assert_eq!(Action::from_key("?", shift), Some(Action::Help));
         assert_eq!(
             Action::from_key("v", none),
             Some(Action::AddElement(ElementKind::Vortex))
         );
         let ctrl = Modifiers { ctrl: true, ..none };
-        assert_eq!(Action::from_key("Tab", ctrl), None, "ctrl+tab is the browser's");
+        assert_eq!(
+            Action::from_key("Tab", ctrl),
+            None,
+            "ctrl+tab is the browser's"
+        );
         // Every key of the help moves something: each applies on a session.
         let mut s = session();
         assert_eq!(s.apply(Action::FocusNext).unwrap(), Outcome::Done);
@@ -562,7 +584,10 @@ mod tests {
             Outcome::Edited
         );
         assert_eq!(s.sim.scenario().obstacles.len(), 3);
-        assert_eq!(s.apply(Action::ToggleParticleMotion).unwrap(), Outcome::Done);
+        assert_eq!(
+            s.apply(Action::ToggleParticleMotion).unwrap(),
+            Outcome::Done
+        );
         assert!(s.particles_paused);
         assert_eq!(s.apply(Action::Help).unwrap(), Outcome::Help);
         assert!(Action::keys_help().contains("ArrowLeft"));

@@ -80,9 +80,9 @@ pub fn obstacle_names(shapes: &[Shape]) -> Vec<String> {
         Shape::Circle { .. } => "circle",
         Shape::Polygon(p) if p.len() == 4 => {
             let sides: Vec<f64> = (0..4).map(|k| p[k].distance(p[(k + 1) % 4])).collect();
-            let (lo, hi) = sides
-                .iter()
-                .fold((f64::INFINITY, 0.0_f64), |(lo, hi), &x| (lo.min(x), hi.max(x)));
+            let (lo, hi) = sides.iter().fold((f64::INFINITY, 0.0_f64), |(lo, hi), &x| {
+                (lo.min(x), hi.max(x))
+            });
             if lo < 0.2 * hi { "wall" } else { "box" }
         }
         Shape::Polygon(_) => "obstacle",
@@ -247,8 +247,13 @@ impl Session {
     pub fn focus_name(&self, focus: Focus) -> String {
         match focus {
             Focus::Obstacle(k) => {
-                let shapes: Vec<Shape> =
-                    self.sim.scenario().obstacles.iter().map(|o| o.shape()).collect();
+                let shapes: Vec<Shape> = self
+                    .sim
+                    .scenario()
+                    .obstacles
+                    .iter()
+                    .map(|o| o.shape())
+                    .collect();
                 obstacle_names(&shapes)
                     .get(k)
                     .cloned()
@@ -299,7 +304,9 @@ impl Session {
             }
             Focus::Element(k) => {
                 let s = self.free_elements().get(k).map_or(0.0, |e| e.strength);
-                format!(", strength {s:+.2} m²/s; arrows move it, q and e change its strength, Delete removes it")
+                format!(
+                    ", strength {s:+.2} m²/s; arrows move it, q and e change its strength, Delete removes it"
+                )
             }
             Focus::Target => "; arrows move it".into(),
             Focus::Robot(_) if self.paused => "; arrows move it".into(),
@@ -325,16 +332,29 @@ mod tests {
             center: DVec2::new(0.0, 1.0),
             radius: 0.2,
         };
-        let up = |x: f64| -> Vec<DVec2> { (0..20).map(|k| DVec2::new(x, 0.1 * k as f64)).collect() };
+        let up =
+            |x: f64| -> Vec<DVec2> { (0..20).map(|k| DVec2::new(x, 0.1 * k as f64)).collect() };
         // Travelling up with the circle on the right (x < 0 of it): round its left side.
-        assert_eq!(passing_side(&up(-0.4), &circle).map(|s| s.0), Some(PassSide::Left));
-        assert_eq!(passing_side(&up(0.4), &circle).map(|s| s.0), Some(PassSide::Right));
-        assert_eq!(passing_side(&up(0.05), &circle).map(|s| s.0), Some(PassSide::Through));
+        assert_eq!(
+            passing_side(&up(-0.4), &circle).map(|s| s.0),
+            Some(PassSide::Left)
+        );
+        assert_eq!(
+            passing_side(&up(0.4), &circle).map(|s| s.0),
+            Some(PassSide::Right)
+        );
+        assert_eq!(
+            passing_side(&up(0.05), &circle).map(|s| s.0),
+            Some(PassSide::Through)
+        );
         assert_eq!(passing_side(&up(1.0), &circle), None, "too far to count");
         // Travelling down, the same path passes the other side.
         let mut down = up(-0.4);
         down.reverse();
-        assert_eq!(passing_side(&down, &circle).map(|s| s.0), Some(PassSide::Right));
+        assert_eq!(
+            passing_side(&down, &circle).map(|s| s.0),
+            Some(PassSide::Right)
+        );
         // Ending beside it is not passing it.
         let short: Vec<DVec2> = (0..11).map(|k| DVec2::new(-0.4, 0.1 * k as f64)).collect();
         assert_eq!(passing_side(&short, &circle), None);
@@ -361,12 +381,22 @@ mod tests {
         assert!((d.distance_m - 2.6).abs() < 0.01, "{d:?}");
         // The cylinder's circulation is +2 m²/s: counter-clockwise, round its right side.
         assert_eq!(d.passing, Some(("circle".to_string(), PassSide::Right)));
-        assert_eq!(d.text(), "Leader 2.6 m from the target, passing the circle on the right; 1 re-plan.");
+        assert_eq!(
+            d.text(),
+            "Leader 2.6 m from the target, passing the circle on the right; 1 re-plan."
+        );
         s.set_obstacle_circulation(0, Some(-2.0)).unwrap();
         s.tick(1.0).unwrap();
-        assert_eq!(Description::of(&s).passing.map(|p| p.1), Some(PassSide::Left));
+        assert_eq!(
+            Description::of(&s).passing.map(|p| p.1),
+            Some(PassSide::Left)
+        );
         s.paused = true;
-        assert!(Description::of(&s).text().starts_with("Paused. Leader 2.6 m"));
+        assert!(
+            Description::of(&s)
+                .text()
+                .starts_with("Paused. Leader 2.6 m")
+        );
     }
 
     #[test]
@@ -390,8 +420,13 @@ mod tests {
         }
         // The leader moved on, but too soon for a repeat of the distance.
         assert!(n.update(&s, 1000.0).is_none());
-        let said = n.update(&s, 80.0 + NARRATE_EVERY_MS).expect("the distance, later");
-        assert!(said.starts_with("Leader 2.") || said.starts_with("Leader 1."), "{said}");
+        let said = n
+            .update(&s, 80.0 + NARRATE_EVERY_MS)
+            .expect("the distance, later");
+        assert!(
+            said.starts_with("Leader 2.") || said.starts_with("Leader 1."),
+            "{said}"
+        );
     }
 
     #[test]
@@ -400,7 +435,10 @@ mod tests {
         assert_eq!(s.describe_focus(), "Nothing selected.");
         s.focus_step(true);
         let t = s.describe_focus();
-        assert!(t.starts_with("Box at (") && t.contains("arrows move it"), "{t}");
+        assert!(
+            t.starts_with("Box at (") && t.contains("arrows move it"),
+            "{t}"
+        );
         s.set_focus(Some(Focus::Robot(0)));
         assert!(s.describe_focus().ends_with("pause (space) to move it."));
         s.set_focus(Some(Focus::Robot(2)));

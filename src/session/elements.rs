@@ -70,13 +70,21 @@ impl FreeElement {
             .keys()
             .find(|k| !["kind", "position", "strength"].contains(&k.as_str()))
         {
-            return Err(Error::InvalidArgument(format!("element: unknown key '{k}'")));
+            return Err(Error::InvalidArgument(format!(
+                "element: unknown key '{k}'"
+            )));
         }
         let bad = |what: &str| Error::InvalidArgument(format!("element: expected {what}"));
         let kind = ElementKind::from_name(
-            v.get("kind").and_then(Value::as_str).ok_or_else(|| bad("a kind"))?,
+            v.get("kind")
+                .and_then(Value::as_str)
+                .ok_or_else(|| bad("a kind"))?,
         )?;
-        let position = match v.get("position").and_then(Value::as_array).map(Vec::as_slice) {
+        let position = match v
+            .get("position")
+            .and_then(Value::as_array)
+            .map(Vec::as_slice)
+        {
             Some([x, y]) => [
                 x.as_f64().ok_or_else(|| bad("[x, y]"))?,
                 y.as_f64().ok_or_else(|| bad("[x, y]"))?,
@@ -220,7 +228,9 @@ impl Session {
             .get_mut(k)
             .ok_or_else(|| Error::InvalidArgument(format!("no element {k}")))?;
         if !at.is_finite() {
-            return Err(Error::InvalidArgument("an element's position must be finite".into()));
+            return Err(Error::InvalidArgument(
+                "an element's position must be finite".into(),
+            ));
         }
         e.position = at.to_array();
         self.elements_changed();
@@ -265,7 +275,12 @@ impl Session {
             return self.sim.flow();
         }
         let solves = self.sim.planner().solves;
-        if self.elements.drawn.as_ref().is_none_or(|(s, _)| *s != solves) {
+        if self
+            .elements
+            .drawn
+            .as_ref()
+            .is_none_or(|(s, _)| *s != solves)
+        {
             let mut flow = self.sim.flow().clone();
             flow.elements
                 .extend(self.elements.list.iter().map(FreeElement::element));
@@ -313,7 +328,10 @@ mod tests {
         let after = s.drawn_flow().velocity(p);
         // A counter-clockwise vortex 0.3 m to the left moves the fluid up here: +Γ/(2πr).
         let expected = 0.5 / (std::f64::consts::TAU * 0.3);
-        assert!(((after - before).y - expected).abs() < 1e-12, "{after} {before}");
+        assert!(
+            ((after - before).y - expected).abs() < 1e-12,
+            "{after} {before}"
+        );
         assert!((after - before).x.abs() < 1e-12);
         // The robots' flow does not have it.
         assert!((s.sim.flow().velocity(p) - before).length() < 1e-12);
@@ -323,7 +341,11 @@ mod tests {
         assert!(s.set_free_strength(0, f64::NAN).is_err());
         assert_eq!(s.free_elements()[0].strength, -0.5);
         s.move_free_element(0, DVec2::new(-5.0, 1.5)).unwrap();
-        assert_eq!(s.free_elements()[0].position, [0.0, 1.5], "kept in the arena");
+        assert_eq!(
+            s.free_elements()[0].position,
+            [0.0, 1.5],
+            "kept in the arena"
+        );
         assert_eq!(s.pick_element(DVec2::new(0.03, 1.5)), Some(0));
         assert_eq!(s.pick_element(DVec2::new(0.3, 1.5)), None);
         s.remove_free_element(0).unwrap();

@@ -151,7 +151,11 @@ impl Session {
     /// leader to the target; it becomes the selection. Returns its index.
     pub fn add_obstacle_somewhere(&mut self, circle: bool) -> Result<usize> {
         let sc = self.sim.scenario();
-        let leader = self.sim.robots().first().map_or(sc.target.0, |r| r.position);
+        let leader = self
+            .sim
+            .robots()
+            .first()
+            .map_or(sc.target.0, |r| r.position);
         let middle = 0.5 * (leader + sc.target.0);
         let mut last = None;
         // Rings of candidates round the middle, nearest first.
@@ -174,7 +178,8 @@ impl Session {
                 }
             }
         }
-        Err(last.unwrap_or_else(|| Error::InvalidArgument("no free spot for a new obstacle".into())))
+        Err(last
+            .unwrap_or_else(|| Error::InvalidArgument("no free spot for a new obstacle".into())))
     }
 
     /// Add a free element of `kind` near the middle of the arena (see
@@ -213,7 +218,9 @@ impl Session {
         let leader = self.sim.robots().first().map_or(c, |r| r.position);
         let along = (sc.target.0 - leader).try_normalize().unwrap_or(DVec2::Y);
         let off = (c - leader) - along * (c - leader).dot(along);
-        (-off).try_normalize().unwrap_or(crate::geometry::perp(along))
+        (-off)
+            .try_normalize()
+            .unwrap_or(crate::geometry::perp(along))
     }
 
     /// Turn the selection a key step: an obstacle rotates; a free vortex's circulation (or a
@@ -281,10 +288,18 @@ mod tests {
             ]
         );
         assert_eq!(s.focus(), None);
-        assert_eq!(s.focus_step(false), Some(Focus::Robot(2)), "back from nothing");
+        assert_eq!(
+            s.focus_step(false),
+            Some(Focus::Robot(2)),
+            "back from nothing"
+        );
         assert_eq!(s.focus_step(false), Some(Focus::Robot(1)));
         s.set_focus(Some(Focus::Obstacle(0)));
-        assert_eq!(s.selected, Some(0), "an obstacle is the selected obstacle too");
+        assert_eq!(
+            s.selected,
+            Some(0),
+            "an obstacle is the selected obstacle too"
+        );
         assert_eq!(s.focus_step(false), None, "before the first: nothing");
         assert_eq!(s.selected, None);
     }
@@ -321,7 +336,12 @@ mod tests {
     fn the_focus_ring_surrounds_the_selection() {
         let mut s = session();
         assert!(s.focus_outline(0.02).is_none());
-        for f in [Focus::Obstacle(0), Focus::Obstacle(1), Focus::Target, Focus::Robot(1)] {
+        for f in [
+            Focus::Obstacle(0),
+            Focus::Obstacle(1),
+            Focus::Target,
+            Focus::Robot(1),
+        ] {
             s.set_focus(Some(f));
             let ring = s.focus_outline(0.02).unwrap();
             let c = s.focus_position(f).unwrap();
@@ -347,22 +367,43 @@ mod tests {
         assert_eq!(k, 3, "a second one finds another free spot");
         // No arrow move yet: the fling goes across the leader's line toward it.
         assert!(s.fling_focus().unwrap());
-        let v = s.sim.scenario().obstacles[3].motion.as_ref().unwrap().velocity.unwrap().0;
+        let v = s.sim.scenario().obstacles[3]
+            .motion
+            .as_ref()
+            .unwrap()
+            .velocity
+            .unwrap()
+            .0;
         assert!((v.length() - KEY_FLING_MPS).abs() < 1e-12, "{v}");
         let c = s.obstacle_center(3).unwrap();
         let leader = s.sim.robots()[0].position;
         let target = s.sim.scenario().target.0;
         let along = (target - leader).normalize();
         let off = (c - leader) - along * (c - leader).dot(along);
-        assert!(v.dot(off) < 0.0 && v.dot(along).abs() < 1e-9, "{v} toward the line");
+        assert!(
+            v.dot(off) < 0.0 && v.dot(along).abs() < 1e-9,
+            "{v} toward the line"
+        );
         // After an arrow move, along that move.
         s.move_focus(DVec2::new(0.0, -0.05)).unwrap();
         s.fling_focus().unwrap();
-        let v = s.sim.scenario().obstacles[3].motion.as_ref().unwrap().velocity.unwrap().0;
-        assert!((v - DVec2::new(0.0, -KEY_FLING_MPS)).length() < 1e-12, "{v}");
+        let v = s.sim.scenario().obstacles[3]
+            .motion
+            .as_ref()
+            .unwrap()
+            .velocity
+            .unwrap()
+            .0;
+        assert!(
+            (v - DVec2::new(0.0, -KEY_FLING_MPS)).length() < 1e-12,
+            "{v}"
+        );
         assert!(s.delete_focus().unwrap());
         assert_eq!(s.sim.scenario().obstacles.len(), 3);
-        assert!(!s.delete_focus().unwrap(), "nothing selected after a delete");
+        assert!(
+            !s.delete_focus().unwrap(),
+            "nothing selected after a delete"
+        );
         s.set_focus(Some(Focus::Target));
         assert!(!s.fling_focus().unwrap());
         assert!(!s.turn_focus(true).unwrap());

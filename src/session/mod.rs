@@ -255,7 +255,9 @@ impl Session {
             )
         };
         self.sim.add_obstacle(o)?;
-        self.set_focus(Some(Focus::Obstacle(self.sim.scenario().obstacles.len() - 1)));
+        self.set_focus(Some(Focus::Obstacle(
+            self.sim.scenario().obstacles.len() - 1,
+        )));
         self.refresh();
         Ok(())
     }

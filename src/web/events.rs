@@ -167,9 +167,7 @@ fn keydown(s: &Shared, e: &web_sys::KeyboardEvent) {
         return;
     }
     let key = e.key();
-    let on_canvas = target
-        .as_ref()
-        .is_some_and(|el| el.id() == s.canvas.id());
+    let on_canvas = target.as_ref().is_some_and(|el| el.id() == s.canvas.id());
     let pressable = matches!(tag.as_str(), "BUTTON" | "A" | "SUMMARY");
     if pressable && matches!(key.as_str(), " " | "Enter") {
         return;

@@ -14,6 +14,9 @@ import { checkLessons } from "./lessons.mjs";
 import { checkLayout } from "./layout.mjs";
 import { checkRecording } from "./recording.mjs";
 import { checkView } from "./view.mjs";
+import { checkLessonScreens } from "./lesson_screens.mjs";
+import { checkKeyboard } from "./keyboard.mjs";
+import { axeCheck, checkA11y } from "./a11y.mjs";
 
 const [url, mode, executablePath] = process.argv.slice(2);
 if (!url || !["webgpu", "webgl2"].includes(mode) || !executablePath) {
@@ -355,6 +358,12 @@ try {
   const ctx = { browser, url, mode, check, decodePng, stats, outDir, errors };
   await checkRecording(page, ctx);
   await checkLayout(page, ctx);
+  // Axe, the lesson flows, the phone and reduced motion read the DOM and the app's state, not
+  // the picture: one backend runs them (each lesson's scene is drawn on both).
+  const once = mode === "webgl2";
+  await checkLessonScreens({ ...ctx, axe: once ? (p, name) => axeCheck(p, name, check) : null });
+  await checkKeyboard({ ...ctx, changedFraction });
+  if (once) await checkA11y({ ...ctx, changedFraction });
 } finally {
   await browser.close();
 }

@@ -26,7 +26,12 @@ pub(crate) fn chromium() -> Option<String> {
 /// Run the e2e test against the site at `url` in `mode` (webgpu or webgl2) with `browser`.
 pub(crate) fn e2e(url: &str, mode: &str, browser: &str) -> Result<()> {
     let dir = root().join("tests").join("e2e");
-    if !dir.join("node_modules").join("playwright-core").exists() {
+    // A package the lock gained since the last install (axe-core) installs it afresh too.
+    let modules = dir.join("node_modules");
+    if !["playwright-core", "@axe-core/playwright"]
+        .iter()
+        .all(|p| modules.join(p).exists())
+    {
         run(Command::new("npm")
             .args(["ci", "--no-audit", "--no-fund"])
             .current_dir(&dir))?;

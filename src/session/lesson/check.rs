@@ -4,9 +4,9 @@
 use super::read::{self, Obj};
 use crate::error::{Error, Result};
 use crate::panel::stagnation::StagnationKind;
+use crate::session::Session;
 use crate::session::elements::ElementKind;
 use crate::session::superposition::FieldParts;
-use crate::session::Session;
 use crate::sim::Status;
 use crate::sim::accuracy::{cylinder_case, scene_panels};
 use glam::DVec2;
@@ -444,8 +444,12 @@ impl Session {
                 let flow = self.drawn_flow();
                 let dir = flow.freestream.normalize_or_zero();
                 // Left of the freestream direction is +perp.
-                let left = flow.velocity(e.at() + crate::geometry::perp(dir) * *r).length();
-                let right = flow.velocity(e.at() - crate::geometry::perp(dir) * *r).length();
+                let left = flow
+                    .velocity(e.at() + crate::geometry::perp(dir) * *r)
+                    .length();
+                let right = flow
+                    .velocity(e.at() - crate::geometry::perp(dir) * *r)
+                    .length();
                 Value::from(if (left - right).abs() < 1e-9 * (left + right) {
                     "equal"
                 } else if left > right {
@@ -525,4 +529,3 @@ impl Session {
         crate::panel::stagnation::stagnation_points(self.drawn_flow(), bounds)
     }
 }
-

@@ -125,7 +125,9 @@ impl Edit {
                 seconds: o.f64("seconds")?,
             },
             other => {
-                return Err(Error::InvalidArgument(format!("edit.do: no edit '{other}'")));
+                return Err(Error::InvalidArgument(format!(
+                    "edit.do: no edit '{other}'"
+                )));
             }
         })
     }
@@ -183,4 +185,3 @@ impl Session {
         Ok(())
     }
 }
-

@@ -237,7 +237,6 @@ impl Session {
     }
 }
 
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -277,11 +276,16 @@ mod tests {
         let before = s.current_scenario();
         assert!(s.apply_scene(&spec(r#"{"preset": "nope"}"#)).is_err());
         assert!(
-            s.apply_scene(&spec(r#"{"preset": "cylinder", "params": {"obstacles[0].circulation": 11}}"#))
-                .is_err(),
+            s.apply_scene(&spec(
+                r#"{"preset": "cylinder", "params": {"obstacles[0].circulation": 11}}"#
+            ))
+            .is_err(),
             "the scenario rules check a key the scene adds"
         );
-        assert!(s.apply_scene(&spec(r#"{"layers": {"nope": true}}"#)).is_err());
+        assert!(
+            s.apply_scene(&spec(r#"{"layers": {"nope": true}}"#))
+                .is_err()
+        );
         assert!(
             s.apply_scene(&spec(r#"{"params": {"control.k_leader": -1}}"#))
                 .is_err()
@@ -296,8 +300,12 @@ mod tests {
     fn checks_read_the_simulation_and_wants_compare() {
         let mut s = Session::new(presets::preset("cylinder").unwrap(), None).unwrap();
         s.tick(0.0).unwrap();
-        let right = goal(r#"{"check": {"kind": "leader-side", "obstacle": 0}, "want": {"eq": "right"}}"#);
-        assert!(s.verdict(&right).unwrap().met, "circulation +2: round the right");
+        let right =
+            goal(r#"{"check": {"kind": "leader-side", "obstacle": 0}, "want": {"eq": "right"}}"#);
+        assert!(
+            s.verdict(&right).unwrap().met,
+            "circulation +2: round the right"
+        );
         s.apply_edit(&Edit::Circulation {
             obstacle: 0,
             value: Some(-2.0),
@@ -305,7 +313,8 @@ mod tests {
         .unwrap();
         let v = s.verdict(&right).unwrap();
         assert_eq!((v.value, v.met), (Value::from("left"), false));
-        let seen = goal(r#"{"check": {"kind": "obstacle-seen", "obstacle": 0}, "want": {"eq": true}}"#);
+        let seen =
+            goal(r#"{"check": {"kind": "obstacle-seen", "obstacle": 0}, "want": {"eq": true}}"#);
         assert!(s.verdict(&seen).unwrap().met, "the map is known");
         assert!(s.check(&Check::ObstacleSeen { obstacle: 3 }).is_err());
         let status = s.check(&Check::Status).unwrap();
@@ -318,18 +327,37 @@ mod tests {
             .unwrap(),
             Value::from("linear-vortex")
         );
-        let n = s.check(&Check::NormalFlow { parts: "sum".into() }).unwrap();
+        let n = s
+            .check(&Check::NormalFlow {
+                parts: "sum".into(),
+            })
+            .unwrap();
         let without = s
             .check(&Check::NormalFlow {
                 parts: "freestream+sink".into(),
             })
             .unwrap();
-        assert!(n.as_f64().unwrap() < 1e-6, "no flow through the panels: {n}");
+        assert!(
+            n.as_f64().unwrap() < 1e-6,
+            "no flow through the panels: {n}"
+        );
         assert!(without.as_f64().unwrap() > 0.5, "without them: {without}");
         assert!(Want::Between(1.0, 2.0).met(&Value::from(1.5)));
-        assert!(Goal::list_from_json_text(r#"{"check": {"kind": "nope"}, "want": {"eq": 1}}"#).is_err());
-        assert!(Goal::list_from_json_text(r#"{"check": {"kind": "status", "x": 1}, "want": {"eq": 1}}"#).is_err());
-        assert!(Goal::list_from_json_text(r#"{"check": {"kind": "status"}, "want": {"eq": 1, "lt": 2}}"#).is_err());
+        assert!(
+            Goal::list_from_json_text(r#"{"check": {"kind": "nope"}, "want": {"eq": 1}}"#).is_err()
+        );
+        assert!(
+            Goal::list_from_json_text(
+                r#"{"check": {"kind": "status", "x": 1}, "want": {"eq": 1}}"#
+            )
+            .is_err()
+        );
+        assert!(
+            Goal::list_from_json_text(
+                r#"{"check": {"kind": "status"}, "want": {"eq": 1, "lt": 2}}"#
+            )
+            .is_err()
+        );
         let edits = Edit::list_from_json_text(
             r#"[{"do": "move", "obstacle": 0, "by": [0.1, 0]}, {"do": "run", "seconds": 1}]"#,
         )

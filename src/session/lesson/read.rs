@@ -81,7 +81,9 @@ impl<'a> Obj<'a> {
 
     /// An optional point `[x, y]`.
     pub(super) fn opt_point(&self, key: &str) -> Result<Option<[f64; 2]>> {
-        self.get(key).map(|v| point(v).ok_or_else(|| self.bad(key, "[x, y]"))).transpose()
+        self.get(key)
+            .map(|v| point(v).ok_or_else(|| self.bad(key, "[x, y]")))
+            .transpose()
     }
 
     /// A required point `[x, y]`.
@@ -134,7 +136,12 @@ mod tests {
         assert_eq!(o.str("b").unwrap(), "x");
         assert_eq!(o.point("p").unwrap(), [1.0, 2.0]);
         assert_eq!(o.opt_f64("none").unwrap(), None);
-        assert!(o.f64("b").unwrap_err().to_string().contains("step.b: expected a number"));
+        assert!(
+            o.f64("b")
+                .unwrap_err()
+                .to_string()
+                .contains("step.b: expected a number")
+        );
         assert!(o.point("q").is_err());
         let e = Obj::of("step", &v, &["a"]).err().unwrap().to_string();
         assert!(e.contains("unknown key 'b'"), "{e}");
