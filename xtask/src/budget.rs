@@ -2,8 +2,11 @@
 
 use anyhow::{Result, bail};
 
-/// The shipped wasm's budget: at most this many bytes gzipped.
-const WASM_GZIP_BUDGET_BYTES: usize = 1_000_000;
+/// The shipped wasm's budget: at most this many bytes gzipped. 1.0 MB until the lessons (issue
+/// 23): the keyboard's selection, the scene described in words, the lesson checks and the free
+/// flow elements added about 35 kB gzipped to 0.993 MB (the lesson text stays in
+/// www/lessons.json, outside the wasm).
+const WASM_GZIP_BUDGET_BYTES: usize = 1_040_000;
 
 /// Check the gzipped wasm of `gzip_bytes` against [`WASM_GZIP_BUDGET_BYTES`]. Over budget (or
 /// not optimised) fails in CI; elsewhere it is a note (returned) and the site is still built.
