@@ -169,6 +169,47 @@ impl Viewer {
         }
     }
 
+    /// A key's action; the view's own (pan with nothing selected, zoom, probe) are the
+    /// window's to do.
+    fn key(&mut self, event_loop: &ActiveEventLoop, action: Action) {
+        let pan = matches!(action, Action::MoveFocus(_)) && self.session.focus().is_none();
+        if matches!(action, Action::MoveFocus(_)) && !pan {
+            self.act(event_loop, action);
+            return;
+        }
+        let Some(gpu) = self.gpu.as_mut() else { return };
+        let fitted = gpu.screen.fitted;
+        match action {
+            Action::MoveFocus(delta) => {
+                let m_per_px = gpu.screen.camera.view(&fitted).meters_per_pixel().max(1e-9);
+                let world = delta * 4.0;
+                let px = DVec2::new(-world.x, world.y) / m_per_px;
+                gpu.screen.camera.pan_by_pixels(&fitted, px);
+            }
+            Action::ZoomView { zoom_in } => {
+                let step = crate::render::camera::ZOOM_STEP;
+                let factor = if zoom_in { step } else { 1.0 / step };
+                gpu.screen.camera.zoom_centered(&fitted, factor);
+            }
+            Action::Probe => {
+                let view = gpu.screen.camera.view(&fitted);
+                let at = self
+                    .session
+                    .focus()
+                    .and_then(|f| self.session.focus_position(f))
+                    .unwrap_or(0.5 * (view.world_min + view.world_max));
+                let v = self.session.drawn_flow_cached().velocity(at);
+                gpu.note = Some(format!(
+                    "velocity at ({:.2}, {:.2}) m: ({:.3}, {:.3}) m/s",
+                    at.x, at.y, v.x, v.y
+                ));
+            }
+            _ => {
+                self.act(event_loop, action);
+            }
+        }
+    }
+
     fn cursor_world(&self) -> Option<DVec2> {
         self.gpu
             .as_ref()
@@ -311,7 +352,7 @@ impl ApplicationHandler for Viewer {
                 } else if let Some(action) =
                     key_name(&logical_key).and_then(|k| Action::from_key(k, self.modifiers))
                 {
-                    self.act(event_loop, action);
+                    self.key(event_loop, action);
                 }
             }
             _ => {}

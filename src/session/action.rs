@@ -127,6 +127,13 @@ pub enum Action {
     FlingSelected,
     /// Stop or start the particles' motion.
     ToggleParticleMotion,
+    /// Zoom the view in (or out) a step; the front-end's (the session holds no view).
+    ZoomView {
+        /// In rather than out.
+        zoom_in: bool,
+    },
+    /// Probe the velocity at the selection (or the middle of the view); the front-end's.
+    Probe,
     /// Show the keys.
     Help,
     /// Close the viewer (the page clears the selection instead).
@@ -182,6 +189,9 @@ impl Action {
             "f" | "F" => Action::FlingSelected,
             "x" | "X" => Action::StopSelected,
             "p" | "P" => Action::ToggleParticleMotion,
+            "]" => Action::ZoomView { zoom_in: true },
+            "[" => Action::ZoomView { zoom_in: false },
+            "w" | "W" => Action::Probe,
             "?" => Action::Help,
             " " => Action::TogglePause,
             "s" | "S" => Action::Step,
@@ -443,6 +453,8 @@ impl Session {
                 self.particles_paused = !self.particles_paused;
                 Done
             }
+            // The view is the front-end's: it acts on these itself.
+            Action::ZoomView { .. } | Action::Probe => Done,
             Action::Help => Outcome::Help,
             Action::Quit => Outcome::Quit,
         })
@@ -545,6 +557,11 @@ mod tests {
         );
         assert_eq!(Action::from_key("?", shift), Some(Action::Help));
         assert_eq!(
+            Action::from_key("]", none),
+            Some(Action::ZoomView { zoom_in: true })
+        );
+        assert_eq!(Action::from_key("w", none), Some(Action::Probe));
+        assert_eq!(
             Action::from_key("v", none),
             Some(Action::AddElement(ElementKind::Vortex))
         );
@@ -556,6 +573,11 @@ mod tests {
         );
         // Every key of the help moves something: each applies on a session.
         let mut s = session();
+        assert_eq!(
+            s.apply(Action::MoveFocus(DVec2::X)).unwrap(),
+            Outcome::Ignored,
+            "nothing selected: the front-end pans instead"
+        );
         assert_eq!(s.apply(Action::FocusNext).unwrap(), Outcome::Done);
         assert_eq!(s.focus(), Some(super::super::Focus::Obstacle(0)));
         assert_eq!(

@@ -221,10 +221,21 @@ fn keydown(s: &Shared, e: &web_sys::KeyboardEvent) {
                 set_text("live", "Nothing selected in the arena.");
             }
         }
+        // Nothing selected: the arrows pan the view.
+        (Action::MoveFocus(delta), Ok(Outcome::Ignored)) => {
+            e.prevent_default();
+            navigate::pan_keys(s, delta);
+        }
         (Action::MoveFocus(_), _) => {
             e.prevent_default();
             if result.is_ok() {
                 set_text("live", &said);
+            }
+        }
+        (Action::ZoomView { zoom_in }, Ok(_)) => navigate::zoom_keys(s, zoom_in),
+        (Action::Probe, Ok(_)) => {
+            if let Some(text) = navigate::probe_key(s) {
+                set_text("live", &text);
             }
         }
         (Action::Help, Ok(_)) => {

@@ -247,7 +247,7 @@ impl App {
         let w = self.shared.world_from_css(DVec2::new(css_x, css_y));
         self.shared
             .with_session("field_at", |s| {
-                let (v, psi) = s.sim.flow().eval(w);
+                let (v, psi) = s.drawn_flow_cached().eval(w);
                 vec![w.x, w.y, v.x, v.y, psi]
             })
             .ok()

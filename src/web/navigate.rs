@@ -184,6 +184,68 @@ pub fn holding(shared: &Shared) -> bool {
     *shared.view_nav.gesture.borrow() != Gesture::Idle
 }
 
+/// The pointer id of a probe the `w` key set (no pointer has it).
+const KEY_PROBE_ID: i32 = -1;
+/// An arrow key pans the view by this many times its selection step (m).
+const PAN_PER_KEY_STEP: f64 = 4.0;
+
+/// The arrow keys with nothing selected: pan the view `delta` (m of a key step) the arrow's
+/// way, the picture moving the other way.
+pub fn pan_keys(shared: &Shared, delta: DVec2) {
+    with_camera(shared, "pan keys", |c, fitted, _| {
+        let m_per_px = c.view(fitted).meters_per_pixel().max(1e-9);
+        let world = delta * PAN_PER_KEY_STEP;
+        c.pan_by_pixels(fitted, DVec2::new(-world.x, world.y) / m_per_px);
+    });
+}
+
+/// `[` and `]`: zoom the view out or in a step about its middle.
+pub fn zoom_keys(shared: &Shared, zoom_in: bool) {
+    let factor = if zoom_in { ZOOM_STEP } else { 1.0 / ZOOM_STEP };
+    with_camera(shared, "zoom keys", |c, f, _| c.zoom_centered(f, factor));
+}
+
+/// The `w` key: probe at the selection (or the middle of the view) until it is pressed again
+/// or a pointer goes down; returns the velocity and its parts in words, for the live region.
+pub fn probe_key(shared: &Shared) -> Option<String> {
+    let mut g = shared.view_nav.gesture.borrow_mut();
+    if let Gesture::Probe {
+        id: KEY_PROBE_ID, ..
+    } = *g
+    {
+        *g = Gesture::Idle;
+        return Some("Probe off.".into());
+    }
+    drop(g);
+    let (at, parts) = shared
+        .with("probe key", |p| {
+            let view = p.screen.camera.view(&p.screen.fitted);
+            let at = p
+                .session
+                .focus()
+                .and_then(|f| p.session.focus_position(f))
+                .unwrap_or(0.5 * (view.world_min + view.world_max));
+            (at, p.session.drawn_flow_cached().velocity_parts(at))
+        })
+        .ok()?;
+    let css = shared.css_from_world(at);
+    *shared.view_nav.gesture.borrow_mut() = Gesture::Probe {
+        id: KEY_PROBE_ID,
+        at: css,
+    };
+    let uv = |v: DVec2| format!("u {:.3}, v {:.3}", v.x, v.y);
+    Some(format!(
+        "Velocity at ({:.2}, {:.2}) m: {} m/s ({:.3} m/s); freestream {}, sink {}, panels {}.",
+        at.x,
+        at.y,
+        uv(parts.total()),
+        parts.total().length(),
+        uv(parts.freestream),
+        uv(parts.sink),
+        uv(parts.panels)
+    ))
+}
+
 /// The wheel: zoom about the pointer.
 pub fn wheel_zoom(shared: &Shared, e: &web_sys::WheelEvent) {
     let unit = match e.delta_mode() {
@@ -291,7 +353,7 @@ impl App {
         let w = self.shared.world_from_css(css);
         let parts = self
             .shared
-            .with_session("probe_at", |s| s.sim.flow().velocity_parts(w))?;
+            .with_session("probe_at", |s| s.drawn_flow_cached().velocity_parts(w))?;
         let xy = |v: DVec2| [v.x, v.y];
         readout::to_json(&ProbeReadout {
             css: xy(css),

@@ -103,6 +103,19 @@ export async function checkKeyboard(ctx) {
     await page.keyboard.press("Escape");
     const closed = await page.evaluate(() => !document.getElementById("help").open);
     check(help === keys + 1 && closed, `keyboard: ? opens the help listing every key (${help} rows for ${keys} + 0) and Escape closes it`);
+    // The view by keys: with nothing selected the arrows pan, ] zooms in, w probes the velocity.
+    await tabTo(page, "#view");
+    await page.keyboard.press("Escape");
+    const v0 = Array.from(await page.evaluate(() => window.panelnav.view()));
+    await page.keyboard.press("ArrowRight");
+    const v1 = Array.from(await page.evaluate(() => window.panelnav.view()));
+    await page.keyboard.press("]");
+    const zoom = await page.evaluate(() => window.panelnav.zoom());
+    await page.keyboard.press("w");
+    const probe = await until(page, () => window.__said.find((t) => t.startsWith("Velocity at")) && window.panelnav.probe());
+    await page.keyboard.press("0");
+    check(v1[0] > v0[0] + 0.1 && Math.abs(v1[1] - v0[1]) < 1e-9 && zoom > 1.2 && !!probe,
+      `keyboard: with nothing selected ArrowRight pans the view (x ${v0[0].toFixed(2)} -> ${v1[0].toFixed(2)} m), ] zooms in (${zoom.toFixed(2)}x), w probes ("${await page.evaluate(() => window.__said.find((t) => t.startsWith("Velocity at")))}")`);
   } finally {
     await context.close();
   }
