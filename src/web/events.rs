@@ -316,7 +316,10 @@ fn frame(shared: &Shared) {
         p.shared.set_view(p.screen.view);
         update_dom(p.shared, &Readout::of(p.session), t - last);
         set_text("ghost-status", &p.session.ghost_text());
-        if let Some(said) = p.shared.narrator.borrow_mut().update(p.session, t) {
+        // The leader's progress, while the robots are drawn (the first lesson hides them).
+        if p.session.layers.contains(crate::session::Layer::Robots)
+            && let Some(said) = p.shared.narrator.borrow_mut().update(p.session, t)
+        {
             set_text("live", &said);
         }
     });
