@@ -358,12 +358,15 @@ try {
   const ctx = { browser, url, mode, check, decodePng, stats, outDir, errors };
   await checkRecording(page, ctx);
   await checkLayout(page, ctx);
-  // Axe, the lesson flows, the phone and reduced motion read the DOM and the app's state, not
-  // the picture: one backend runs them (each lesson's scene is drawn on both).
-  const once = mode === "webgl2";
-  await checkLessonScreens({ ...ctx, axe: once ? (p, name) => axeCheck(p, name, check) : null });
-  await checkKeyboard({ ...ctx, changedFraction });
-  if (once) await checkA11y({ ...ctx, changedFraction });
+  // The lessons: every lesson's deep link and scene on both backends (loaded afresh on WebGL2,
+  // followed in the page on WebGPU); what reads the DOM and the app's state rather than the
+  // field passes (axe, the phone, reduced motion on WebGL2; the prediction and task flows and
+  // the keyboard lesson, whose focus ring is the overlay pass both backends share, on WebGPU)
+  // runs on one backend only.
+  const gl = mode === "webgl2";
+  await checkLessonScreens({ ...ctx, fresh: gl, flows: !gl, axe: gl ? (p, name) => axeCheck(p, name, check) : null });
+  if (!gl) await checkKeyboard({ ...ctx, changedFraction });
+  if (gl) await checkA11y({ ...ctx, changedFraction });
 } finally {
   await browser.close();
 }

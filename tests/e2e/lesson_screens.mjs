@@ -1,8 +1,10 @@
-// The lesson screens in the page: every lesson opens from its deep link with no console error,
-// each prediction shows the right feedback for a right and for a wrong answer (and only then
-// reveals), each task is unmet at its start and met by its worked example, the embed mode
-// shows only the arena and the lesson and gives its iframe code, and window.panelnav.lessons()
-// lists them all. `ctx`: { browser, url, mode, check }.
+// The lesson screens in the page: every lesson opens from its deep link with no console error
+// and its scene drawn (`fresh`: each link loaded in a new page load; otherwise followed by the
+// running page), with `flows` each prediction shows the right feedback for a right and for a
+// wrong answer (and only then reveals), each task is unmet at its start and met by its worked
+// example, progress is kept, the embed mode shows only the arena and the lesson and gives its
+// iframe code, and window.panelnav.lessons() lists them all; `axe(page, name)` runs on every
+// screen. `ctx`: { browser, url, mode, check, decodePng, stats, fresh, flows, axe }.
 
 /** A fresh page (its own context, as axe needs) on `address`, started; console errors go to `errors`. */
 export async function openPage(browser, address, errors, options = {}) {
@@ -42,7 +44,7 @@ export async function until(page, f, arg, ms = 10_000) {
 const banner = (page) => page.$eval("#error", (e) => (e.hidden ? "" : e.textContent));
 
 export async function checkLessonScreens(ctx) {
-  const { browser, url, mode, check, axe } = ctx;
+  const { browser, url, mode, check, axe, fresh, flows: runFlows, decodePng, stats } = ctx;
   const t0 = Date.now();
   const data = await (await fetch(new URL("lessons.json", url))).json();
   const errors = [];
@@ -50,11 +52,16 @@ export async function checkLessonScreens(ctx) {
   const { context, page } = await openPage(browser, `${url}#lab`, errors, { viewport: { width: 1000, height: 700 } });
   try {
     if (axe) await axe(page, "Lab");
-    // --- every lesson from its deep link: a real load each time ---
+    // --- every lesson from its deep link: loaded afresh (`fresh`), or followed by the page ---
     for (const l of data.lessons) {
-      await page.goto("about:blank");
-      await page.goto(`${url}#lesson=${l.id}`);
+      if (fresh) {
+        await page.goto("about:blank");
+        await page.goto(`${url}#lesson=${l.id}`);
+      } else {
+        await page.evaluate((id) => { location.hash = `lesson=${id}`; }, l.id);
+      }
       await until(page, (id) => window.panelnav?.lesson_state?.()?.lesson === id || !document.getElementById("error").hidden, l.id, 90_000);
+      await page.evaluate(() => new Promise((ok) => requestAnimationFrame(() => requestAnimationFrame(ok))));
       const shown = await page.evaluate(() => ({
         step: document.querySelector("[data-lesson-step]")?.textContent,
         title: document.getElementById("lesson-title")?.textContent,
@@ -64,9 +71,14 @@ export async function checkLessonScreens(ctx) {
         hash: location.hash,
       }));
       const b = await banner(page);
+      // A square from the middle of the arena: enough to see it drawn, cheap to read back.
+      const box = await page.locator("#view").boundingBox();
+      const side = Math.min(200, box.width, box.height);
+      const clip = { x: box.x + (box.width - side) / 2, y: box.y + (box.height - side) / 2, width: side, height: side };
+      const luma = stats(decodePng(await page.screenshot({ clip }))).std;
       check(!b && shown.title === l.title && shown.step === l.steps[0].text && shown.state?.step === 1
-        && shown.lessonMode === (l.id !== "lab") && shown.controls === l.controls.length && shown.controls <= 6,
-      `#lesson=${l.id} opens "${l.title}" at step 1 (${shown.controls} controls, address ${shown.hash.slice(0, 40)})${b ? `; banner: ${b}` : ""}`);
+        && shown.lessonMode === (l.id !== "lab") && shown.controls === l.controls.length && shown.controls <= 6 && luma > 5,
+      `#lesson=${l.id} ${fresh ? "loads" : "followed"}: "${l.title}" at step 1, its scene drawn (luma std ${luma.toFixed(1)}; ${shown.controls} controls; address ${shown.hash.slice(0, 40)})${b ? `; banner: ${b}` : ""}`);
       if (axe) await axe(page, l.title);
     }
     // A step's own link opens that step, its scene set up as the step says.
@@ -77,12 +89,10 @@ export async function checkLessonScreens(ctx) {
       JSON.parse(window.panelnav.circulation_readout(0)).own]);
     const circulation = data.lessons.find((l) => l.id === "circulation");
     check(s3[0] === circulation.steps[2].text && s3[1] === true && s3[2] === 2,
-      `#lesson=circulation&step=3 opens step 3 with its scene (paused ${s3[1]}, circulation ${s3[2]})`);
+      `#lesson=circulation&step=3 loads step 3 with its scene (paused ${s3[1]}, circulation ${s3[2]})`);
     check(errors.length === 0, `the lessons open with no console error${errors.length ? `: ${errors.join(" | ")}` : ""}`);
-    console.log(`info [${mode}] ${data.lessons.length} lessons opened from their links in ${((Date.now() - t0) / 1000).toFixed(1)} s`);
-    // The flows below run the app's logic and the DOM, the same on either GPU backend (the
-    // pictures of every lesson's scene were drawn above, on each): one backend runs them.
-    if (axe) await flows(page, data, ctx, errors);
+    console.log(`info [${mode}] ${data.lessons.length} lessons opened from their links (${fresh ? "each loaded afresh" : "followed in the page"}) in ${((Date.now() - t0) / 1000).toFixed(1)} s`);
+    if (runFlows) await flows(page, data, ctx, errors);
   } finally {
     await context.close();
   }
