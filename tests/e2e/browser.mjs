@@ -15,6 +15,9 @@ import { checkLayout } from "./layout.mjs";
 import { checkRecording } from "./recording.mjs";
 import { checkView } from "./view.mjs";
 import { frames, until } from "./wait.mjs";
+import { checkLessonScreens } from "./lesson_screens.mjs";
+import { checkKeyboard } from "./keyboard.mjs";
+import { axeCheck, checkA11y } from "./a11y.mjs";
 
 const [url, mode, executablePath, scope] = process.argv.slice(2);
 if (!url || !["webgpu", "webgl2"].includes(mode) || !executablePath || ![undefined, "--backend-only"].includes(scope)) {
@@ -382,6 +385,15 @@ try {
   const ctx = { browser, url, mode, check, decodePng, stats, outDir, errors };
   await checkRecording(page, ctx);
   if (shared) await checkLayout(page, ctx);
+  // The lessons: every lesson's deep link and scene on both backends (loaded afresh on WebGL2,
+  // followed in the page on WebGPU); what reads the DOM and the app's state rather than the
+  // field passes (axe, the phone, reduced motion on WebGL2; the prediction and task flows and
+  // the keyboard lesson, whose focus ring is the overlay pass both backends share, on WebGPU)
+  // runs on one backend only.
+  const gl = mode === "webgl2";
+  await checkLessonScreens({ ...ctx, fresh: gl, flows: !gl, axe: gl ? (p, name) => axeCheck(p, name, check) : null });
+  if (!gl) await checkKeyboard({ ...ctx, changedFraction });
+  if (gl) await checkA11y({ ...ctx, changedFraction });
 } catch (err) {
   // A check that threw (a time-out, most often): say where the page stood, for the log.
   failures.push(String(err?.message ?? err).split("\n")[0]);

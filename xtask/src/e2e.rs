@@ -27,7 +27,12 @@ pub(crate) fn chromium() -> Option<String> {
 /// `backend_only` skips the checks no backend can change (another run has them).
 pub(crate) fn e2e(url: &str, mode: &str, browser: &str, backend_only: bool) -> Result<()> {
     let dir = root().join("tests").join("e2e");
-    if !dir.join("node_modules").join("playwright-core").exists() {
+    // A package the lock gained since the last install (axe-core) installs it afresh too.
+    let modules = dir.join("node_modules");
+    if !["playwright-core", "@axe-core/playwright"]
+        .iter()
+        .all(|p| modules.join(p).exists())
+    {
         run(Command::new("npm")
             .args(["ci", "--no-audit", "--no-fund"])
             .current_dir(&dir))?;
