@@ -5,7 +5,8 @@
 // the GPU backend (the pictures are checked on both by the other modules), so browser.mjs runs
 // them on one backend only. `ctx`: { browser, url, mode, check, decodePng, changedFraction }.
 import { AxeBuilder } from "@axe-core/playwright";
-import { openPage, until } from "./lesson_screens.mjs";
+import { openPage } from "./lesson_screens.mjs";
+import { frames, until } from "./wait.mjs";
 
 const TAGS = ["wcag2a", "wcag2aa", "wcag21a", "wcag21aa"];
 
@@ -49,11 +50,12 @@ export async function checkA11y(ctx) {
     const { context, page } = await openPage(browser, `${url}#lab`, errors, { reducedMotion: "reduce" });
     try {
       await page.evaluate(() => window.panelnav.set_paused(true));
-      await page.waitForTimeout(600);
+      await frames(page, 3);
       const still = await page.evaluate(() => window.panelnav.particles_paused());
       const canvas = await page.$("#view");
       const a = decodePng(await canvas.screenshot());
-      await page.waitForTimeout(700);
+      // Twelve frames: with moving particles that changes far more than the bound below.
+      await frames(page, 12);
       const moved = changedFraction(a, decodePng(await canvas.screenshot()));
       const box = await page.isChecked("#particles-moving");
       check(still && !box && moved < 0.001, `reduced motion: the particles start still (paused ${still}, box ${box}, ${(moved * 100).toFixed(3)} % of pixels change while paused)`);

@@ -5,7 +5,8 @@
 // it on its right), Tab past the last
 // thing leaves the arena, and `?` opens the help with every key. `ctx`: { browser, url, mode,
 // check, decodePng, changedFraction }.
-import { openPage, until } from "./lesson_screens.mjs";
+import { openPage } from "./lesson_screens.mjs";
+import { frames, until } from "./wait.mjs";
 
 /** Press Tab until the focused element matches `selector` (at most `max` presses). */
 async function tabTo(page, selector, max = 80) {
@@ -15,8 +16,6 @@ async function tabTo(page, selector, max = 80) {
   }
   return false;
 }
-
-const frames = (page) => page.evaluate(() => new Promise((ok) => requestAnimationFrame(() => requestAnimationFrame(ok))));
 
 export async function checkKeyboard(ctx) {
   const { browser, url, mode, check, decodePng, changedFraction } = ctx;

@@ -6,6 +6,8 @@
 // iframe code, and window.panelnav.lessons() lists them all; `axe(page, name)` runs on every
 // screen. `ctx`: { browser, url, mode, check, decodePng, stats, fresh, flows, axe }.
 
+import { until } from "./wait.mjs";
+
 /** A fresh page (its own context, as axe needs) on `address`, started; console errors go to `errors`. */
 export async function openPage(browser, address, errors, options = {}) {
   const context = await browser.newContext({ viewport: { width: 1280, height: 800 }, ...options });
@@ -30,16 +32,6 @@ export async function openPage(browser, address, errors, options = {}) {
   return { context, page };
 }
 
-/** Wait until `f(arg)` in the page is truthy (or `ms` pass); returns its last value. */
-export async function until(page, f, arg, ms = 10_000) {
-  const t0 = Date.now();
-  let v = await page.evaluate(f, arg);
-  while (!v && Date.now() - t0 < ms) {
-    await page.waitForTimeout(100);
-    v = await page.evaluate(f, arg);
-  }
-  return v;
-}
 
 const banner = (page) => page.$eval("#error", (e) => (e.hidden ? "" : e.textContent));
 

@@ -1,3 +1,5 @@
+import { frames as waitFrames } from "./wait.mjs";
+
 // Superposition and flow topology, in the page: each part of the flow alone changes the
 // picture and the sum restores it; the stagnation layer finds and draws points and dividing
 // streamlines; the circulation control moves the selected obstacle's stagnation points and
@@ -13,7 +15,7 @@ export async function checkTopology(page, { check, decodePng, changedFraction, c
   const side = Math.min(240, box.width, box.height);
   const clip = { x: box.x + (box.width - side) / 2, y: box.y + (box.height - side) / 2, width: side, height: side };
   // Two animation frames after a change, the frame that draws it has been presented.
-  const frames = () => page.evaluate(() => new Promise((ok) => requestAnimationFrame(() => requestAnimationFrame(ok))));
+  const frames = () => waitFrames(page, 2);
   const shot = async () => { await frames(); return decodePng(await page.screenshot({ clip })); };
   const sum = await shot();
   const diffs = [];

@@ -1,3 +1,5 @@
+import { frames as waitFrames } from "./wait.mjs";
+
 // Pan, zoom, the velocity probe and the particle budget (issue 15, items 6 and 8).
 // Called from browser.mjs as checkView(page, ctx) with ctx = { check, decodePng, changedFraction, mode }.
 
@@ -11,7 +13,7 @@ export async function checkView(page, { check, decodePng, changedFraction, mode 
   const shot = async () => decodePng(await canvas.screenshot());
   const view = () => page.evaluate(() => Array.from(window.panelnav.view()));
   // Two animation frames: the camera's change has been drawn and mapped through.
-  const frames = () => page.evaluate(() => new Promise((ok) => requestAnimationFrame(() => requestAnimationFrame(ok))));
+  const frames = () => waitFrames(page, 2);
   // browser.mjs has just loaded paper-fig4.
   await page.evaluate(() => { window.panelnav.zoom_fit(); window.panelnav.set_paused(true); });
   await frames();
