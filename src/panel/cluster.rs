@@ -38,11 +38,6 @@ impl Cluster {
         self.end - self.start
     }
 
-    /// Whether it holds no unknowns.
-    pub fn is_empty(&self) -> bool {
-        self.end == self.start
-    }
-
     /// Depth of the tree below (0 for a leaf).
     pub fn depth(&self) -> usize {
         self.children

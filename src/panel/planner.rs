@@ -11,7 +11,7 @@
 //! for itself. The path is the same for every method: it works on body blocks, whatever the
 //! element type.
 //!
-//! The matrix-vector product is in [`matvec`](super::matvec), the rigid-move test that keeps a
+//! The matrix-vector product is in `matvec.rs`, the rigid-move test that keeps a
 //! body's block in [`motion`](super::motion).
 
 use super::assembly::{self, Layout};
@@ -35,8 +35,9 @@ pub const RESIDUAL_BOUND: f64 = 1e-11;
 /// Below this many unknowns a full factorisation is cheap enough to always use.
 pub const INCREMENTAL_MIN_SIZE: usize = 300;
 /// Above this many unknowns the planner keeps no assembled matrix (memory): it factorises
-/// hierarchically ([`hodlr`](super::hodlr)) and drags on that factorisation.
+/// hierarchically (`panel/hodlr.rs`) and drags on that factorisation.
 pub const INCREMENTAL_MAX_SIZE: usize = 3000;
+pub use super::direct::MIXED_MIN_SIZE;
 /// Matrix-vector products one iterative solve may spend before falling back.
 const MAX_PRODUCTS: usize = 80;
 /// Krylov basis length between restarts.
@@ -60,9 +61,9 @@ pub enum SolvePath {
     /// GMRES on the updated matrix with the body-block preconditioner.
     Incremental,
     /// The Schur complement of the moving bodies on the static block's factorisation
-    /// ([`schur`](super::schur)).
+    /// (`panel/schur.rs`).
     Schur,
-    /// The compressed hierarchical factorisation ([`hodlr`](super::hodlr)), above
+    /// The compressed hierarchical factorisation (`panel/hodlr.rs`), above
     /// [`INCREMENTAL_MAX_SIZE`] unknowns.
     Hierarchical,
 }
@@ -274,10 +275,10 @@ impl Planner {
     /// Announce that the bodies `moving` (indices into the current plan's bodies) are about
     /// to move, as when a drag starts: the static bodies' block is factorised now, so that
     /// each step of the move costs only the moving bodies' couplings and their small Schur
-    /// complement ([`schur`](super::schur)). Returns whether a drag was prepared; it is not for
-    /// systems below [`INCREMENTAL_MIN_SIZE`] or above [`INCREMENTAL_MAX_SIZE`] unknowns, nor
-    /// when the moving bodies hold more than a third of the unknowns (the next re-plan that
-    /// moves just them starts one where it can).
+    /// complement (`panel/schur.rs`; above [`INCREMENTAL_MAX_SIZE`] unknowns on the
+    /// hierarchical factorisation). Returns whether a drag was prepared; it is not for systems
+    /// below [`INCREMENTAL_MIN_SIZE`] unknowns, nor when the moving bodies hold more than a
+    /// third of the unknowns (the next re-plan that moves just them starts one where it can).
     pub fn prepare_motion(&mut self, moving: &[usize]) -> bool {
         let mut moving = moving.to_vec();
         moving.sort_unstable();

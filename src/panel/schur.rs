@@ -626,7 +626,11 @@ impl SchurDrag {
             // rows' right-hand side rarely changes during a drag: the first sweep's solve is
             // kept for the next step.
             let first = report.sweeps == 1;
-            let cached = if first { self.cached_static(&r_f) } else { None };
+            let cached = if first {
+                self.cached_static(&r_f)
+            } else {
+                None
+            };
             let mut y = match cached {
                 Some(y) => y,
                 None => {

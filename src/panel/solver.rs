@@ -97,6 +97,11 @@ impl std::fmt::Debug for PanelSystem {
     }
 }
 
+/// Unknowns of the panel system of `bodies` under `method` (the matrix's order).
+pub fn unknowns(method: Method, bodies: &[Body]) -> usize {
+    Layout::new(method, bodies).size()
+}
+
 /// Dense influence matrix of `bodies` for `method` (row = condition, column = unknown).
 pub fn assemble(method: Method, bodies: &[Body]) -> Mat<f64> {
     let layout = Layout::new(method, bodies);

@@ -3,10 +3,14 @@
 //! the same; it owns no GPU or window state.
 
 pub mod action;
+pub mod describe;
 mod drag;
+pub mod elements;
+pub mod focus;
 pub mod ghost;
 pub mod guard;
 pub mod layers;
+pub mod lesson;
 pub mod motion;
 pub mod readout;
 pub mod slot;
@@ -15,10 +19,11 @@ pub mod topology;
 
 use crate::error::{Error, Result};
 use crate::sim::scenario::Scenario;
-use crate::sim::{Clock, PlannerKind, Simulation, Status};
+use crate::sim::{Clock, Options, Simulation, Status};
 pub use action::{Action, Modifiers, Outcome};
 use drag::Drag;
 pub use drag::{DragTarget, PICK_SLACK_M};
+pub use focus::Focus;
 use glam::DVec2;
 pub use layers::{Layer, Layers};
 
@@ -45,6 +50,20 @@ pub struct Session {
     drag: Option<Drag>,
     /// The obstacle last picked (for keyboard rotate and delete).
     pub selected: Option<usize>,
+    /// What the keyboard selected other than an obstacle (see [`Session::focus`]).
+    keyboard_focus: Option<Focus>,
+    /// The direction the arrow keys last moved the selection (a key fling follows it).
+    key_direction: Option<DVec2>,
+    /// Free flow elements placed by hand (the first lesson's vortex and source).
+    elements: elements::FreeElements,
+    /// Bumped whenever the free elements change.
+    elements_version: usize,
+    /// The (planner solves, elements version) the last frame drew.
+    drawn_key: (usize, usize),
+    /// Whether keys may add free elements.
+    pub allow_free_elements: bool,
+    /// The particles stand still (the picture keeps them where they are).
+    pub particles_paused: bool,
     flow_version: usize,
     predicted: Vec<DVec2>,
     finished_at: Option<f64>,
@@ -70,6 +89,13 @@ impl Session {
             steps_per_frame: 2,
             drag: None,
             selected: None,
+            keyboard_focus: None,
+            key_direction: None,
+            elements: Default::default(),
+            elements_version: 0,
+            drawn_key: (usize::MAX, 0),
+            allow_free_elements: false,
+            particles_paused: false,
             flow_version: usize::MAX,
             predicted: Vec::new(),
             finished_at: None,
@@ -80,12 +106,9 @@ impl Session {
     }
 
     fn simulation(scenario: Scenario, clock: Option<Clock>) -> Result<Simulation> {
-        let mut sim = match clock {
-            Some(c) => Simulation::new_timed(scenario, PlannerKind::Flow, c)?,
-            None => Simulation::new(scenario, PlannerKind::Flow)?,
-        };
-        sim.record = true;
-        Ok(sim)
+        let mut options = Options::default().with_record(true);
+        options.clock = clock;
+        Simulation::new(scenario, options)
     }
 
     /// Replace the scenario (a preset, an import, an edited parameter) and restart. On error the
@@ -93,12 +116,13 @@ impl Session {
     pub fn load(&mut self, scenario: Scenario) -> Result<()> {
         let sim = Self::simulation(scenario.clone(), self.clock)?;
         self.sim = sim;
-        self.sim.record = true;
         self.initial = scenario;
         self.flow_version = usize::MAX;
         self.finished_at = None;
         self.drag = None;
-        self.selected = None;
+        self.set_focus(None);
+        self.elements = Default::default();
+        self.elements_version = self.elements_version.wrapping_add(1);
         self.topology = topology::TopologyCache::default();
         self.restart_ghost()
     }
@@ -116,7 +140,7 @@ impl Session {
     /// nothing changes.
     pub fn set_param(&mut self, path: &str, value: &str) -> Result<()> {
         let mut json = serde_json::to_value(self.current_scenario())
-            .map_err(|e| Error::InvalidArgument(format!("scenario to JSON: {e}")))?;
+            .map_err(|e| Error::Internal(format!("scenario to JSON: {e}")))?;
         let new: serde_json::Value = serde_json::from_str(value)
             .map_err(|e| Error::scenario(path, format!("not a JSON value: {e}")))?;
         let slot = json_path_mut(&mut json, path)
@@ -153,7 +177,17 @@ impl Session {
                 self.reset()?;
             }
         }
-        Ok(self.refresh())
+        self.refresh();
+        Ok(self.take_drawn_change())
+    }
+
+    /// Whether the drawn flow changed since the last call (a re-plan or an edit of the free
+    /// elements): the frame must evaluate the field again.
+    fn take_drawn_change(&mut self) -> bool {
+        let key = (self.sim.planner().solves, self.elements_version);
+        let changed = key != self.drawn_key;
+        self.drawn_key = key;
+        changed
     }
 
     /// One step while paused.
@@ -170,7 +204,7 @@ impl Session {
         let changed = solves != self.flow_version;
         if changed {
             self.flow_version = solves;
-            self.predicted = crate::sim::predicted::predicted_path(&self.sim);
+            self.predicted = self.sim.predicted_path();
         }
         changed
     }
@@ -217,7 +251,9 @@ impl Session {
             )
         };
         self.sim.add_obstacle(o)?;
-        self.selected = Some(self.sim.scenario().obstacles.len() - 1);
+        self.set_focus(Some(Focus::Obstacle(
+            self.sim.scenario().obstacles.len() - 1,
+        )));
         self.refresh();
         Ok(())
     }
@@ -225,7 +261,7 @@ impl Session {
     /// Delete obstacle `k`.
     pub fn delete_obstacle(&mut self, k: usize) -> Result<()> {
         self.sim.remove_obstacle(k)?;
-        self.selected = None;
+        self.set_focus(None);
         self.drag = None;
         self.refresh();
         Ok(())
@@ -285,7 +321,7 @@ pub fn trajectories_csv(sim: &Simulation) -> String {
         out.push_str(&format!(",x{i},y{i},theta{i},v{i},w{i}"));
     }
     out.push('\n');
-    for rec in &sim.log {
+    for rec in sim.log() {
         out.push_str(&format!("{:.3}", rec.time_s));
         for (p, c) in rec.poses.iter().zip(&rec.commands) {
             out.push_str(&format!(
@@ -307,12 +343,12 @@ mod tests {
     fn dragging_an_obstacle_replans() {
         let mut s = Session::new(presets::preset("paper-fig4").unwrap(), None).unwrap();
         s.tick(0.0).unwrap();
-        let before = s.sim.events.len();
+        let before = s.sim.events().len();
         let c = s.obstacle_center(1).unwrap();
         assert!(s.begin_drag(c));
         s.drag_to(c + DVec2::new(-0.2, 0.1)).unwrap();
         s.end_drag();
-        assert!(s.sim.events.len() > before);
+        assert!(s.sim.events().len() > before);
         assert!((s.obstacle_center(1).unwrap() - c - DVec2::new(-0.2, 0.1)).length() < 1e-12);
     }
 

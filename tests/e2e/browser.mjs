@@ -1,5 +1,5 @@
 // Browser end-to-end test of the demo in headless Chromium.
-// usage: node browser.mjs URL (webgpu|webgl2) CHROMIUM_PATH
+// usage: node browser.mjs URL (webgpu|webgl2) CHROMIUM_PATH [--backend-only]
 // Checks: backend reported, canvas not blank, picture changes over time, dragging an obstacle
 // re-plans and changes the picture, moving obstacles move and keep their motion in the JSON and
 // the address, a Shift-fling and the motion controls give an obstacle a motion, the formation-size
@@ -14,12 +14,20 @@ import { checkLessons } from "./lessons.mjs";
 import { checkLayout } from "./layout.mjs";
 import { checkRecording } from "./recording.mjs";
 import { checkView } from "./view.mjs";
+import { frames, until } from "./wait.mjs";
+import { checkLessonScreens } from "./lesson_screens.mjs";
+import { checkKeyboard } from "./keyboard.mjs";
+import { axeCheck, checkA11y } from "./a11y.mjs";
 
-const [url, mode, executablePath] = process.argv.slice(2);
-if (!url || !["webgpu", "webgl2"].includes(mode) || !executablePath) {
-  console.error("usage: node browser.mjs URL (webgpu|webgl2) CHROMIUM_PATH");
+const [url, mode, executablePath, scope] = process.argv.slice(2);
+if (!url || !["webgpu", "webgl2"].includes(mode) || !executablePath || ![undefined, "--backend-only"].includes(scope)) {
+  console.error("usage: node browser.mjs URL (webgpu|webgl2) CHROMIUM_PATH [--backend-only]");
   process.exit(2);
 }
+// The checks no backend can change (parameters, the address, imports, motions and formation
+// edits, bad input, the lessons' simulations, the layout) run once: `--backend-only` skips
+// them (`cargo xtask test` passes it for the WebGPU run; the WebGL2 run has every check).
+const shared = scope !== "--backend-only";
 const expected = mode === "webgpu" ? "WebGPU" : "WebGL2";
 const args = [
   "--no-sandbox", "--disable-background-networking", "--disable-component-update", "--disable-sync",
@@ -93,8 +101,9 @@ mkdirSync(outDir, { recursive: true });
 
 const browser = await chromium.launch({ executablePath, headless: true, args });
 const errors = [];
+let page = null;
 try {
-  const page = await browser.newPage({ viewport: { width: 1100, height: 800 } });
+  page = await browser.newPage({ viewport: { width: 1100, height: 800 } });
   page.on("console", (m) => { if (m.type() === "error") errors.push(m.text()); });
   page.on("pageerror", (e) => errors.push(String(e)));
   const t0 = Date.now();
@@ -112,13 +121,15 @@ try {
   console.log(`info [${mode}] first frame after ${firstFrameMs} ms`);
 
   const canvas = await page.$("#view");
-  await page.waitForTimeout(1500);
+  // Some simulated time and enough frames for the particles to have spread.
+  await until(page, () => parseFloat(document.getElementById("simtime")?.textContent) > 0.5, null, 60_000);
+  await frames(page, 10);
   const shotA = await canvas.screenshot();
   writeFileSync(new URL(`${mode}-a.png`, outDir), shotA);
   const a = decodePng(shotA);
   const s = stats(a);
   check(s.std > 10, `canvas is not blank (luma std ${s.std.toFixed(1)})`);
-  await page.waitForTimeout(2500);
+  await frames(page, 30);
   const b = decodePng(await canvas.screenshot());
   const moved = changedFraction(a, b);
   check(moved > 0.0005, `picture changes over time (${(moved * 100).toFixed(2)} % of pixels)`);
@@ -130,15 +141,16 @@ try {
   const legend = await page.textContent("#speed-ticks");
   check(/\d/.test(legend), `the speed legend has a range (${legend})`);
   await page.evaluate(() => window.panelnav.set_paused(true));
-  await page.waitForTimeout(300);
+  await frames(page, 3);
   const p0 = decodePng(await canvas.screenshot());
-  await page.waitForTimeout(700);
+  await frames(page, 20);
   const particleMotion = changedFraction(p0, decodePng(await canvas.screenshot()));
   check(particleMotion > 0.002, `particles animate while paused (${(particleMotion * 100).toFixed(2)} % of pixels)`);
   await page.evaluate(() => window.panelnav.set_layer("particles", false));
-  await page.waitForTimeout(300);
+  // The particle trails fade over a few frames.
+  await frames(page, 20);
   const q0 = decodePng(await canvas.screenshot());
-  await page.waitForTimeout(700);
+  await frames(page, 12);
   const still = changedFraction(q0, decodePng(await canvas.screenshot()));
   check(still < particleMotion / 4, `without particles a paused picture stands still (${(still * 100).toFixed(3)} % of pixels)`);
   await page.evaluate(() => { window.panelnav.set_layer("particles", true); window.panelnav.set_paused(false); });
@@ -158,7 +170,9 @@ try {
     await page.waitForTimeout(60);
   }
   await page.mouse.up();
-  await page.waitForTimeout(800);
+  // The drag's re-plans show in the read-out the next frame writes.
+  await until(page, (n) => Number(document.getElementById("replans")?.textContent) > n, replansBefore);
+  await frames(page, 2);
   const replansAfter = Number(await page.textContent("#replans"));
   check(replansAfter > replansBefore, `dragging obstacle 0 re-plans (${replansBefore} -> ${replansAfter})`);
   const pathAfter = Array.from(await page.evaluate(() => window.panelnav.predicted_path()));
@@ -168,108 +182,120 @@ try {
   writeFileSync(new URL(`${mode}-dragged.png`, outDir), after);
   const dragChange = changedFraction(before, decodePng(after));
   check(dragChange > 0.01, `the drag changes the picture (${(dragChange * 100).toFixed(1)} % of pixels)`);
-  // Changing a parameter changes the simulation: the desired side on the plot follows.
-  await page.fill('[data-path="formation.distances[2][2]"]', "0.4");
-  await page.dispatchEvent('[data-path="formation.distances[2][2]"]', "change");
-  await page.waitForTimeout(300);
-  const plotted = await page.evaluate(() => JSON.parse(window.panelnav.plot_data()).series.map((s) => s.desired));
-  check(plotted[2] === 0.4, `editing D12 changes the plotted desired side (${plotted})`);
+  if (shared) {
+    // Changing a parameter changes the simulation: the desired side on the plot follows.
+    await page.fill('[data-path="formation.distances[2][2]"]', "0.4");
+    await page.dispatchEvent('[data-path="formation.distances[2][2]"]', "change");
+    await frames(page, 2);
+    const plotted = await page.evaluate(() => JSON.parse(window.panelnav.plot_data()).series.map((s) => s.desired));
+    check(plotted[2] === 0.4, `editing D12 changes the plotted desired side (${plotted})`);
 
-  // The URL restores the edited scene (the drag above and the D12 edit).
-  await page.waitForTimeout(400);
-  const sharedUrl = await page.evaluate(() => location.href);
-  const edited = await page.evaluate(() => JSON.parse(window.panelnav.scenario_json(false)));
-  const page2 = await browser.newPage({ viewport: { width: 1100, height: 800 } });
-  page2.on("console", (m) => { if (m.type() === "error") errors.push(`(reload) ${m.text()}`); });
-  await page2.goto(sharedUrl);
-  await page2.waitForFunction(() => window.panelnav !== undefined, null, { timeout: 90_000 });
-  const restored = await page2.evaluate(() => JSON.parse(window.panelnav.scenario_json(false)));
-  const banner3 = await page2.$eval("#error", (e) => (e.hidden ? "" : e.textContent));
-  if (banner3) console.log(`info [${mode}] reload banner: ${banner3}; url length ${sharedUrl.length}`);
-  check(JSON.stringify(restored.obstacles) === JSON.stringify(edited.obstacles) && restored.formation.distances[2][2] === 0.4,
-    `the URL round-trip restores the edited scene${JSON.stringify(restored.obstacles) === JSON.stringify(edited.obstacles) ? "" : `: ${JSON.stringify(restored.obstacles[0])} vs ${JSON.stringify(edited.obstacles[0])}`} (D12 ${restored.formation.distances[2][2]})`);
-  await page2.close();
+    // The URL restores the edited scene (the drag above and the D12 edit): the page writes the
+    // address a moment after the last edit.
+    await until(page, () => location.hash.startsWith("#s=")
+      && decodeURIComponent(location.hash.slice(3)) === window.panelnav.scenario_json(false));
+    const sharedUrl = await page.evaluate(() => location.href);
+    const edited = await page.evaluate(() => JSON.parse(window.panelnav.scenario_json(false)));
+    const page2 = await browser.newPage({ viewport: { width: 1100, height: 800 } });
+    page2.on("console", (m) => { if (m.type() === "error") errors.push(`(reload) ${m.text()}`); });
+    await page2.goto(sharedUrl);
+    await page2.waitForFunction(() => window.panelnav !== undefined, null, { timeout: 90_000 });
+    const restored = await page2.evaluate(() => JSON.parse(window.panelnav.scenario_json(false)));
+    const banner3 = await page2.$eval("#error", (e) => (e.hidden ? "" : e.textContent));
+    if (banner3) console.log(`info [${mode}] reload banner: ${banner3}; url length ${sharedUrl.length}`);
+    check(JSON.stringify(restored.obstacles) === JSON.stringify(edited.obstacles) && restored.formation.distances[2][2] === 0.4,
+      `the URL round-trip restores the edited scene${JSON.stringify(restored.obstacles) === JSON.stringify(edited.obstacles) ? "" : `: ${JSON.stringify(restored.obstacles[0])} vs ${JSON.stringify(edited.obstacles[0])}`} (D12 ${restored.formation.distances[2][2]})`);
+    await page2.close();
 
-  // A malformed import shows what is wrong and keeps the scene.
-  const beforeImport = await page.evaluate(() => window.panelnav.scenario_json(false));
-  await page.evaluate(() => { document.getElementById("dragnote").textContent = ""; });
-  await page.setInputFiles("#import", { name: "bad.json", mimeType: "application/json",
-    buffer: Buffer.from('{"target": [1, 3], "robots": [[1, 0.3, 0]], "obstacles": [{"polygon": [[0, 0], [1]]}]}') });
-  // The import reads the file asynchronously: wait for its verdict rather than a fixed delay.
-  await page.waitForFunction(() => document.getElementById("dragnote")?.textContent, null, { timeout: 10_000 })
-    .catch(() => {});
-  const importNote = await page.textContent("#dragnote");
-  const afterImport = await page.evaluate(() => window.panelnav.scenario_json(false));
-  check(importNote.includes("obstacles[0].polygon[1]"), `a malformed import names the bad value (${importNote})`);
-  check(afterImport === beforeImport, "a malformed import keeps the current scene");
+    // A malformed import shows what is wrong and keeps the scene.
+    const beforeImport = await page.evaluate(() => window.panelnav.scenario_json(false));
+    await page.evaluate(() => { document.getElementById("dragnote").textContent = ""; });
+    await page.setInputFiles("#import", { name: "bad.json", mimeType: "application/json",
+      buffer: Buffer.from('{"target": [1, 3], "robots": [[1, 0.3, 0]], "obstacles": [{"polygon": [[0, 0], [1]]}]}') });
+    // The import reads the file asynchronously: wait for its verdict rather than a fixed delay.
+    await page.waitForFunction(() => document.getElementById("dragnote")?.textContent, null, { timeout: 10_000 })
+      .catch(() => {});
+    const importNote = await page.textContent("#dragnote");
+    const afterImport = await page.evaluate(() => window.panelnav.scenario_json(false));
+    check(importNote.includes("obstacles[0].polygon[1]"), `a malformed import names the bad value (${importNote})`);
+    check(afterImport === beforeImport, "a malformed import keeps the current scene");
 
-  // The dynamic world: a moving obstacle moves on screen and its motion is saved; a Shift-fling
-  // gives a still obstacle a motion; the motion controls set one; the formation-size control
-  // rebuilds the robots.
-  await page.selectOption("#preset", "crossing");
-  await page.evaluate(() => window.panelnav.set_steps_per_frame(10));
-  await page.waitForTimeout(300);
-  const crossing = await page.evaluate(() => window.panelnav.scenario_json(false));
-  check(crossing.includes('"motion"'), "the crossing scene's JSON keeps its obstacle's motion");
-  const m0 = Array.from(await page.evaluate(() => window.panelnav.obstacleScreenPosition(0)));
-  await page.waitForTimeout(1000);
-  const m1 = Array.from(await page.evaluate(() => window.panelnav.obstacleScreenPosition(0)));
-  const shift = Math.hypot(m1[0] - m0[0], m1[1] - m0[1]);
-  check(shift > 0.5, `the moving obstacle moves on screen (${shift.toFixed(1)} px in 1 s)`);
-  await page.waitForTimeout(400);
-  const hashed = await page.evaluate(() => decodeURIComponent(location.hash));
-  check(hashed.includes('"motion"'), "the address keeps the motion");
+    // The dynamic world: a moving obstacle moves on screen and its motion is saved; a Shift-fling
+    // gives a still obstacle a motion; the motion controls set one; the formation-size control
+    // rebuilds the robots.
+    await page.selectOption("#preset", "crossing");
+    await page.evaluate(() => window.panelnav.set_steps_per_frame(10));
+    await frames(page, 2);
+    const crossing = await page.evaluate(() => window.panelnav.scenario_json(false));
+    check(crossing.includes('"motion"'), "the crossing scene's JSON keeps its obstacle's motion");
+    const m0 = Array.from(await page.evaluate(() => window.panelnav.obstacleScreenPosition(0)));
+    const shift = await until(page, ([x, y]) => {
+      const [x1, y1] = Array.from(window.panelnav.obstacleScreenPosition(0));
+      const d = Math.hypot(x1 - x, y1 - y);
+      return d > 0.5 ? d : 0;
+    }, m0);
+    check(shift > 0.5, `the moving obstacle moves on screen (${shift.toFixed(1)} px)`);
+    await until(page, () => decodeURIComponent(location.hash).includes('"motion"'));
+    const hashed = await page.evaluate(() => decodeURIComponent(location.hash));
+    check(hashed.includes('"motion"'), "the address keeps the motion");
 
-  await page.selectOption("#preset", "paper-fig4");
-  await page.evaluate(() => window.panelnav.set_steps_per_frame(2));
-  await page.waitForTimeout(300);
-  // The fling is dispatched in the page, the last move and the release in one task: on a slow
-  // software renderer a round trip per mouse event would make every fling look like a rest.
-  await page.evaluate(async () => {
-    const cv = document.getElementById("view"), r = cv.getBoundingClientRect();
-    const [x, y] = Array.from(window.panelnav.obstacleScreenPosition(1));
-    const fire = (type, dx) => cv.dispatchEvent(new PointerEvent(type, {
-      bubbles: true, cancelable: true, pointerId: 1, isPrimary: true, shiftKey: true, buttons: type === "pointerup" ? 0 : 1,
-      clientX: r.left + x - dx, clientY: r.top + y,
-    }));
-    fire("pointerdown", 0);
-    for (let k = 1; k <= 3; k++) { await new Promise((ok) => setTimeout(ok, 25)); fire("pointermove", 10 * k); }
-    await new Promise((ok) => setTimeout(ok, 25));
-    fire("pointermove", 40);
-    fire("pointerup", 40);
-  });
-  await page.waitForTimeout(400);
-  const flung = await page.evaluate(() => JSON.parse(window.panelnav.scenario_json(false)).obstacles[1].motion ?? null);
-  check(flung?.velocity?.[0] < 0, `a Shift-fling to the left gives obstacle 1 a velocity (${JSON.stringify(flung)})`);
-  const flungHash = await page.evaluate(() => decodeURIComponent(location.hash));
-  check(flungHash.includes('"velocity"'), "the address keeps the flung motion");
+    await page.selectOption("#preset", "paper-fig4");
+    await page.evaluate(() => window.panelnav.set_steps_per_frame(2));
+    await frames(page, 2);
+    // The fling is dispatched in the page, the last move and the release in one task: on a slow
+    // software renderer a round trip per mouse event would make every fling look like a rest.
+    await page.evaluate(async () => {
+      const cv = document.getElementById("view"), r = cv.getBoundingClientRect();
+      const [x, y] = Array.from(window.panelnav.obstacleScreenPosition(1));
+      const fire = (type, dx) => cv.dispatchEvent(new PointerEvent(type, {
+        bubbles: true, cancelable: true, pointerId: 1, isPrimary: true, shiftKey: true, buttons: type === "pointerup" ? 0 : 1,
+        clientX: r.left + x - dx, clientY: r.top + y,
+      }));
+      fire("pointerdown", 0);
+      for (let k = 1; k <= 3; k++) { await new Promise((ok) => setTimeout(ok, 25)); fire("pointermove", 10 * k); }
+      await new Promise((ok) => setTimeout(ok, 25));
+      fire("pointermove", 40);
+      fire("pointerup", 40);
+    });
+    await until(page, () => JSON.parse(window.panelnav.scenario_json(false)).obstacles[1].motion != null, null, 10_000);
+    const flung = await page.evaluate(() => JSON.parse(window.panelnav.scenario_json(false)).obstacles[1].motion ?? null);
+    check(flung?.velocity?.[0] < 0, `a Shift-fling to the left gives obstacle 1 a velocity (${JSON.stringify(flung)})`);
+    const flungHash = await until(page, () => {
+      const h = decodeURIComponent(location.hash);
+      return h.includes('"velocity"') ? h : "";
+    }, null, 10_000);
+    check(flungHash.includes('"velocity"'), "the address keeps the flung motion");
 
-  await page.evaluate(() => window.panelnav.select_obstacle(0));
-  await page.waitForTimeout(500);
-  await page.fill("#motion-vx", "0.01");
-  await page.fill("#motion-vy", "0");
-  await page.fill("#motion-spin", "0.1");
-  await page.click("#motion-set");
-  const set = await page.evaluate(() => JSON.parse(window.panelnav.scenario_json(false)).obstacles[0].motion ?? null);
-  check(set?.velocity?.[0] === 0.01 && set?.angular_velocity === 0.1, `the motion controls set obstacle 0's motion (${JSON.stringify(set)})`);
-  await page.fill("#motion-vx", "5");
-  await page.click("#motion-set");
-  const tooFast = await page.textContent("#dragnote");
-  check(tooFast.includes("velocity"), `a motion too fast is refused with a reason (${tooFast})`);
-  await page.click("#motion-stop");
-  const stopped = await page.evaluate(() => JSON.parse(window.panelnav.scenario_json(false)).obstacles[0].motion ?? null);
-  check(stopped === null, `Stop removes obstacle 0's motion (${JSON.stringify(stopped)})`);
+    await page.evaluate(() => window.panelnav.select_obstacle(0));
+    await frames(page, 2);
+    await page.fill("#motion-vx", "0.01");
+    await page.fill("#motion-vy", "0");
+    await page.fill("#motion-spin", "0.1");
+    await page.click("#motion-set");
+    const set = await page.evaluate(() => JSON.parse(window.panelnav.scenario_json(false)).obstacles[0].motion ?? null);
+    check(set?.velocity?.[0] === 0.01 && set?.angular_velocity === 0.1, `the motion controls set obstacle 0's motion (${JSON.stringify(set)})`);
+    await page.fill("#motion-vx", "5");
+    await page.click("#motion-set");
+    const tooFast = await page.textContent("#dragnote");
+    check(tooFast.includes("velocity"), `a motion too fast is refused with a reason (${tooFast})`);
+    await page.click("#motion-stop");
+    const stopped = await page.evaluate(() => JSON.parse(window.panelnav.scenario_json(false)).obstacles[0].motion ?? null);
+    check(stopped === null, `Stop removes obstacle 0's motion (${JSON.stringify(stopped)})`);
 
-  await page.fill("#formation-size", "5");
-  await page.dispatchEvent("#formation-size", "change");
-  await page.waitForTimeout(300);
-  const five = await page.evaluate(() => [JSON.parse(window.panelnav.status()).robots, JSON.parse(window.panelnav.scenario_json(false)).robots.length]);
-  check(five[0] === 5 && five[1] === 5, `the formation-size control gives 5 robots (${five})`);
-  await page.evaluate(() => window.panelnav.load_preset("paper-fig4"));
-  await page.waitForTimeout(300);
+    await page.fill("#formation-size", "5");
+    await page.dispatchEvent("#formation-size", "change");
+    await frames(page, 2);
+    const five = await page.evaluate(() => [JSON.parse(window.panelnav.status()).robots, JSON.parse(window.panelnav.scenario_json(false)).robots.length]);
+    check(five[0] === 5 && five[1] === 5, `the formation-size control gives 5 robots (${five})`);
+    await page.evaluate(() => window.panelnav.load_preset("paper-fig4"));
+    await frames(page, 2);
+  }
 
-  // Soak: repeated random drags; GPU buffers and the JS heap stay bounded.
+  // Soak: repeated random drags; GPU buffers and the JS heap stay bounded. It runs for
+  // `soakMs` and at least SOAK_DRAGS drags (a loaded software renderer may take seconds a
+  // drag), up to four times `soakMs`.
   const soakMs = Number(process.env.PANELNAV_SOAK_MS ?? 60000);
+  const SOAK_DRAGS = 12;
   const heap = () => page.evaluate(() => performance.memory?.usedJSHeapSize ?? 0);
   const gpuBytes = () => page.evaluate(() => window.panelnav.gpu_bytes());
   const heap0 = await heap(), gpu0 = await gpuBytes();
@@ -277,7 +303,7 @@ try {
   let drags = 0;
   let seed = 12345;
   const rand = () => ((seed = (seed * 1103515245 + 12345) % 2147483648) / 2147483648);
-  while (Date.now() - tSoak < soakMs) {
+  while ((Date.now() - tSoak < soakMs || drags < SOAK_DRAGS) && Date.now() - tSoak < 4 * soakMs) {
     const k = Math.floor(rand() * 2);
     const p = await page.evaluate((k) => window.panelnav.obstacleScreenPosition(k), k);
     if (!p) break;
@@ -290,46 +316,54 @@ try {
   }
   const heap1 = await heap(), gpu1 = await gpuBytes();
   console.log(`info [${mode}] soak: ${drags} drags in ${((Date.now() - tSoak) / 1000).toFixed(0)} s, JS heap ${(heap0 / 1e6).toFixed(1)} -> ${(heap1 / 1e6).toFixed(1)} MB, GPU buffers ${gpu0} -> ${gpu1} B`);
-  check(drags > 5, `the soak made drags (${drags})`);
+  check(drags >= SOAK_DRAGS, `the soak made ${SOAK_DRAGS} drags or more (${drags})`);
   check(gpu1 <= Math.max(gpu0 * 2, gpu0 + (1 << 20)), `GPU buffers stay bounded (${gpu0} -> ${gpu1} B)`);
   check(heap1 < heap0 + 32e6, `JS heap stays bounded (${(heap0 / 1e6).toFixed(1)} -> ${(heap1 / 1e6).toFixed(1)} MB)`);
   const banner2 = await page.$eval("#error", (e) => (e.hidden ? "" : e.textContent));
   check(!banner2, `no error banner after the soak${banner2 ? `: ${banner2}` : ""}`);
 
-  // Bad input never wedges the page: a panel length of 1e-300 typed into its field is refused
-  // (or, should it crash, recovered from), the refusal is shown, and the simulation goes on.
-  const panelLength = '[data-path="flow.panel_length"]';
-  await page.fill(panelLength, "1e-300");
-  await page.dispatchEvent(panelLength, "change");
-  await page.waitForTimeout(300);
-  const refusal = await page.textContent("#dragnote");
-  check(refusal.includes("panel_length"), `a panel length of 1e-300 is refused with a reason (${refusal})`);
-  const simTime = async () => parseFloat(await page.textContent("#simtime"));
-  const tRefused = await simTime();
-  // Going on, not frozen: the run may also finish meanwhile, wait 2.5 s and restart, so the
-  // time is polled for a change for longer than that pause.
-  let tLater = tRefused;
-  for (let i = 0; i < 24 && tLater === tRefused; i++) {
-    await page.waitForTimeout(250);
-    tLater = await simTime();
+  if (shared) {
+    // Bad input never wedges the page: a panel length of 1e-300 typed into its field is refused
+    // (or, should it crash, recovered from), the refusal is shown, and the simulation goes on.
+    const panelLength = '[data-path="flow.panel_length"]';
+    await page.fill(panelLength, "1e-300");
+    await page.dispatchEvent(panelLength, "change");
+    await until(page, () => document.getElementById("dragnote")?.textContent, null, 10_000);
+    const refusal = await page.textContent("#dragnote");
+    check(refusal.includes("panel_length"), `a panel length of 1e-300 is refused with a reason (${refusal})`);
+    const simTime = async () => parseFloat(await page.textContent("#simtime"));
+    const tRefused = await simTime();
+    // Going on, not frozen: the run may also finish meanwhile, wait 2.5 s and restart, so the
+    // time is polled for a change for longer than that pause.
+    await until(page, (t) => parseFloat(document.getElementById("simtime")?.textContent) !== t, tRefused, 60_000);
+    const tLater = await simTime();
+    check(tLater !== tRefused, `the simulation goes on after the refusal (${tRefused} -> ${tLater} s)`);
+    const calls = await page.evaluate(() => { window.panelnav.set_paused(false); return JSON.parse(window.panelnav.status()).status; });
+    check(calls !== undefined, `later calls answer (status: ${calls})`);
+    const value = await page.inputValue(panelLength);
+    check(value !== "1e-300", `the field shows the panel length in use again (${value})`);
   }
-  check(tLater !== tRefused, `the simulation goes on after the refusal (${tRefused} -> ${tLater} s)`);
-  const calls = await page.evaluate(() => { window.panelnav.set_paused(false); return JSON.parse(window.panelnav.status()).status; });
-  check(calls !== undefined, `later calls answer (status: ${calls})`);
-  const value = await page.inputValue(panelLength);
-  check(value !== "1e-300", `the field shows the panel length in use again (${value})`);
 
-  // Drag re-plans in dense known-map scenes (measured and reported, not asserted): the run
-  // paused, obstacle 0 dragged in separate steps (the pointer goes down, then moves a few pixels
-  // at a time, each move waited for), and after each step status() names the re-plan that step
-  // caused: its solve time and the planner's path (schur: the drag's own path).
-  await page.evaluate(() => window.panelnav.set_param("sensor.known_map", "true"));
+  // Drag re-plans in dense known-map scenes, on both backends (measured and reported, not
+  // asserted): paper-fig4 at 1 000 panels (two bodies, each over a third of the unknowns: the
+  // drag re-plans incrementally) and cluttered at 1 000 (six: the dragged circle's steps take
+  // the Schur path). The run paused, obstacle 1 dragged in separate steps (the pointer goes
+  // down, which announces the drag to the planner, then moves a few pixels at a time), and after
+  // each step status() names the re-plan that step caused: its solve time and the planner's
+  // path. The field layers are off meanwhile: each dense redraw would evaluate every panel per
+  // pixel and queue up a minute of work on a software renderer.
   const status = async () => JSON.parse(await page.evaluate(() => window.panelnav.status()));
-  for (const panelLength of ["0.0063", "0.0043"]) {
+  let fieldLayers = [];
+  for (const [preset, panelLength] of [["paper-fig4", "0.0043"], ["cluttered", "0.0075"]]) {
+    await page.evaluate((name) => window.panelnav.load_preset(name), preset);
+    const layersOn = await page.evaluate(() => window.panelnav.layers_on());
+    fieldLayers = ["speed", "streamlines", "particles"].filter((l) => layersOn.includes(l));
+    await page.evaluate((ls) => ls.forEach((l) => window.panelnav.set_layer(l, false)), fieldLayers);
+    await page.evaluate(() => window.panelnav.set_param("sensor.known_map", "true"));
     await page.evaluate((l) => window.panelnav.set_param("flow.panel_length", l), panelLength);
-    await page.waitForTimeout(1500);
     await page.evaluate(() => window.panelnav.set_paused(true));
-    const p = await page.evaluate(() => window.panelnav.obstacleScreenPosition(0));
+    await frames(page, 2);
+    const p = await page.evaluate(() => window.panelnav.obstacleScreenPosition(1));
     if (!p) continue;
     const sx = box.x + p[0], sy = box.y + p[1];
     await page.mouse.move(sx, sy);
@@ -339,29 +373,30 @@ try {
     for (let s = 1; s <= 12; s++) {
       const before = (await status()).replans;
       await page.mouse.move(sx + 3 * s, sy + 2 * s);
-      let now = await status();
-      for (let i = 0; i < 40 && now.replans === before; i++) {
-        await page.waitForTimeout(25);
-        now = await status();
-      }
+      await until(page, (b) => JSON.parse(window.panelnav.status()).replans !== b, before, 5_000);
+      const now = await status();
       if (now.replans === before) continue;
       steps.push(now.last_replan_ms);
       paths[now.last_replan_path] = (paths[now.last_replan_path] || 0) + 1;
     }
     await page.mouse.up();
     const now = await status();
-    await page.evaluate(() => window.panelnav.set_paused(false));
     if (steps.length === 0) {
-      console.log(`info [${mode}] drag re-plan, ${now.panels} panels: no step re-planned`);
+      console.log(`info [${mode}] drag re-plan, ${preset}, ${now.panels} panels: no step re-planned`);
       continue;
     }
     steps.sort((a, b) => a - b);
     const median = steps[Math.floor(steps.length / 2)];
     const kinds = Object.entries(paths).map(([k, v]) => `${k} ${v}`).join(", ");
-    console.log(`info [${mode}] drag re-plan, ${now.panels} panels: median ${median.toFixed(1)} ms, worst ${steps[steps.length - 1].toFixed(1)} ms over ${steps.length} steps (${kinds}); frame ${await page.textContent("#framems")}`);
+    console.log(`info [${mode}] drag re-plan, ${preset}, ${now.panels} panels: median ${median.toFixed(1)} ms, worst ${steps[steps.length - 1].toFixed(1)} ms over ${steps.length} steps (${kinds})`);
   }
-  await page.evaluate(() => window.panelnav.load_preset("paper-fig4"));
-  await page.waitForTimeout(2000);
+  await page.evaluate((ls) => ls.forEach((l) => window.panelnav.set_layer(l, true)), fieldLayers);
+  await page.evaluate(() => { window.panelnav.load_preset("paper-fig4"); window.panelnav.set_paused(false); });
+  // A dense scene's redraws can queue up GPU work on a software renderer on a loaded machine,
+  // and no animation frame runs until it has drained. Wait for frames to flow again
+  // (page.evaluate waits as long as that takes), then for some simulated time.
+  await frames(page, 3);
+  await until(page, () => parseFloat(document.getElementById("simtime")?.textContent) > 1, null, 120_000);
   await checkTopology(page, { mode, check, decodePng, changedFraction, canvas });
 
   await checkView(page, { check, decodePng, changedFraction, mode });
@@ -370,10 +405,31 @@ try {
   const frame = await page.textContent("#framems");
   const panels = await page.textContent("#panels");
   console.log(`info [${mode}] panels ${panels}, last re-plan ${solve}, frame ${frame}`);
-  await checkLessons(page, { check, mode, outDir });
+  if (shared) await checkLessons(page, { check, mode, outDir });
   const ctx = { browser, url, mode, check, decodePng, stats, outDir, errors };
   await checkRecording(page, ctx);
-  await checkLayout(page, ctx);
+  if (shared) await checkLayout(page, ctx);
+  // The lessons: every lesson's deep link and scene on both backends (loaded afresh on WebGL2,
+  // followed in the page on WebGPU); what reads the DOM and the app's state rather than the
+  // field passes (axe, the phone, reduced motion on WebGL2; the prediction and task flows and
+  // the keyboard lesson, whose focus ring is the overlay pass both backends share, on WebGPU)
+  // runs on one backend only.
+  const gl = mode === "webgl2";
+  await checkLessonScreens({ ...ctx, fresh: gl, flows: !gl, axe: gl ? (p, name) => axeCheck(p, name, check) : null });
+  if (!gl) await checkKeyboard({ ...ctx, changedFraction });
+  if (gl) await checkA11y({ ...ctx, changedFraction });
+} catch (err) {
+  // A check that threw (a time-out, most often): say where the page stood, for the log.
+  failures.push(String(err?.message ?? err).split("\n")[0]);
+  console.error(`FAIL [${mode}] ${err?.stack ?? err}`);
+  if (page) {
+    const state = await page.evaluate(() => ({
+      status: window.panelnav?.status?.(), error: document.getElementById("error")?.textContent,
+      note: document.getElementById("dragnote")?.textContent, frame: document.getElementById("framems")?.textContent,
+    })).catch((e) => `page did not answer: ${e}`);
+    console.error(`info [${mode}] page state at the failure: ${JSON.stringify(state)}`);
+    await page.screenshot({ path: new URL(`${mode}-failure.png`, outDir).pathname }).catch(() => {});
+  }
 } finally {
   await browser.close();
 }

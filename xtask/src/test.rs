@@ -3,9 +3,10 @@
 use crate::core_deps::core_has_no_gpu_deps;
 use crate::dist::dist;
 use crate::e2e::{APT_BROWSER, chromium, e2e};
+use crate::lint::lint_builds;
 use crate::serve::serve_in_background;
-use crate::workspace::{WASM_TARGET, cargo, ensure_wasm_target, in_ci, run};
-use anyhow::{Result, bail};
+use crate::workspace::{cargo, in_ci, run, target_dir};
+use anyhow::{Context, Result, bail};
 use std::process::Command;
 use std::time::Instant;
 
@@ -19,44 +20,64 @@ enum Outcome {
     Skipped(String),
 }
 
+/// CPU seconds (user + system) the finished child processes of xtask have used so far, where
+/// the system says (`/proc/self/stat` on Linux): a step's CPU time does not depend on what else
+/// the machine runs, its wall time does.
+fn children_cpu_s() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // Fields after the command name (which may hold spaces) start at state, field 3.
+    let rest = &stat[stat.rfind(')')? + 2..];
+    let fields: Vec<&str> = rest.split_whitespace().collect();
+    // cutime and cstime are fields 16 and 17, in clock ticks (100 per second on Linux).
+    let ticks: f64 = fields.get(13)?.parse::<f64>().ok()? + fields.get(14)?.parse::<f64>().ok()?;
+    Some(ticks / 100.0)
+}
+
 /// Run every step, print the summary and fail when any step failed.
 pub(crate) fn test() -> Result<()> {
     let t0 = Instant::now();
-    let mut results: Vec<(String, Outcome, f64)> = Vec::new();
+    let cpu0 = children_cpu_s();
+    let mut results: Vec<(String, Outcome, f64, Option<f64>)> = Vec::new();
     let mut step = |name: &str, f: &mut dyn FnMut() -> Result<Outcome>| {
-        let t = Instant::now();
+        let (t, cpu) = (Instant::now(), children_cpu_s());
         let outcome = f().unwrap_or_else(|e| Outcome::Fail(format!("{e:#}")));
-        results.push((name.to_string(), outcome, t.elapsed().as_secs_f64()));
+        let cpu = cpu.zip(children_cpu_s()).map(|(a, b)| b - a);
+        results.push((name.to_string(), outcome, t.elapsed().as_secs_f64(), cpu));
     };
     step("rustfmt", &mut || {
         run(cargo().args(["fmt", "--all", "--check"])).map(|_| Outcome::Pass)
     });
-    step("clippy (native)", &mut || {
+    // One native compile of everything, linted as it builds (see `lint`): the library and
+    // its unit tests, the binary, the test binaries, the examples; then xtask's own tests.
+    // Each package alone: built together, their shared dependencies' features would unify
+    // differently from `cargo xtask` and `cargo run`, and xtask's dependencies (the whole
+    // wasm-bindgen stack) would compile a second time.
+    step("build + clippy (native)", &mut || {
+        lint_builds()?;
+        run(cargo().args(["test", "-p", "panelnav", "--no-run"]))?;
+        run(cargo().args(["test", "-p", "xtask", "--no-run"])).map(|_| Outcome::Pass)
+    });
+    // What a library user with default features off gets: no GPU, window, CLI or plotting
+    // crate in the tree (natively and for wasm32), and a core that builds and runs alone.
+    step("library without default features", &mut || {
+        core_has_no_gpu_deps()?;
         run(cargo().args([
-            "clippy",
-            "--workspace",
-            "--all-targets",
-            "--",
-            "-D",
-            "warnings",
+            "run",
+            "--quiet",
+            "--no-default-features",
+            "--example",
+            "run_preset",
         ]))
         .map(|_| Outcome::Pass)
     });
-    step("clippy (wasm32)", &mut || {
-        ensure_wasm_target()?;
-        run(cargo().args([
-            "clippy",
-            "--lib",
-            "--target",
-            WASM_TARGET,
-            "--",
-            "-D",
-            "warnings",
-        ]))
-        .map(|_| Outcome::Pass)
-    });
+    // The binary the test build made, run as it is: `cargo run` would resolve the
+    // dependencies' features without the test build's dev-dependencies and compile again.
+    let debug = target_dir().join("debug");
     step("gpu adapter", &mut || {
-        let out = cargo().args(["run", "--quiet", "--", "adapter"]).output()?;
+        let out = Command::new(debug.join("panelnav"))
+            .arg("adapter")
+            .output()
+            .context("running the panelnav binary of the test build")?;
         let text = String::from_utf8_lossy(&out.stdout).trim().to_string();
         if out.status.success() {
             eprintln!("adapter: {text}");
@@ -71,27 +92,17 @@ pub(crate) fn test() -> Result<()> {
             )))
         }
     });
-    // The core's tests run once, built without the renderer, the window or the web entry;
-    // the full build then runs what needs those features (targets with `required-features`
-    // and the library's own unit tests).
-    step("core without GPU deps", &mut || {
-        core_has_no_gpu_deps()?;
-        run(cargo().args(["test", "--workspace", "--no-default-features"])).map(|_| Outcome::Pass)
-    });
-    step("cargo test (render, cli)", &mut || {
-        run(cargo().args([
-            "test",
-            "--lib",
-            "--bins",
-            "--test",
-            "render_snapshots",
-            "--test",
-            "cli",
-        ]))
-        .map(|_| Outcome::Pass)
+    // Every test on the builds above: unit tests, the five test binaries (panel, sim,
+    // contracts, cli, render), the doc tests, xtask's; then the second example runs.
+    step("tests", &mut || {
+        run(cargo().args(["test", "-p", "panelnav", "--no-fail-fast"]))?;
+        run(cargo().args(["test", "-p", "xtask"]))?;
+        run(Command::new(debug.join("examples").join("seed_sweep")).args(["0", "2"]))
+            .map(|_| Outcome::Pass)
     });
     let mut site = None;
-    step("dist (wasm build)", &mut || {
+    // The wasm build, linted as it builds: clippy for wasm32 comes with it.
+    step("dist (wasm build + clippy wasm32)", &mut || {
         site = Some(dist()?);
         Ok(Outcome::Pass)
     });
@@ -101,9 +112,11 @@ pub(crate) fn test() -> Result<()> {
         (Some(dir), Some(browser), true) => {
             let port = serve_in_background(dir.clone(), 0)?;
             let url = format!("http://127.0.0.1:{port}/");
-            for mode in ["webgpu", "webgl2"] {
+            // What no backend can change (parameters, the address, imports, edits, the
+            // lessons' simulations, the layout) is checked once, on WebGL2.
+            for (mode, backend_only) in [("webgpu", true), ("webgl2", false)] {
                 step(&format!("browser e2e ({mode})"), &mut || {
-                    e2e(&url, mode, browser).map(|_| Outcome::Pass)
+                    e2e(&url, mode, browser, backend_only).map(|_| Outcome::Pass)
                 });
             }
         }
@@ -121,18 +134,20 @@ pub(crate) fn test() -> Result<()> {
                 } else {
                     Outcome::Skipped(why.clone())
                 };
-                results.push((format!("browser e2e ({mode})"), outcome, 0.0));
+                results.push((format!("browser e2e ({mode})"), outcome, 0.0, None));
             }
         }
     }
+    let cpu = |c: Option<f64>| c.map_or(String::new(), |c| format!(", {c:.0} s CPU"));
     println!(
-        "\n== cargo xtask test summary ({:.0} s) ==",
-        t0.elapsed().as_secs_f64()
+        "\n== cargo xtask test summary ({:.0} s{}) ==",
+        t0.elapsed().as_secs_f64(),
+        cpu(cpu0.zip(children_cpu_s()).map(|(a, b)| b - a))
     );
     let mut failed = 0;
-    for (name, outcome, secs) in &results {
+    for (name, outcome, secs, step_cpu) in &results {
         match outcome {
-            Outcome::Pass => println!("  PASS     {name} ({secs:.0} s)"),
+            Outcome::Pass => println!("  PASS     {name} ({secs:.0} s{})", cpu(*step_cpu)),
             Outcome::Skipped(why) => println!("  SKIPPED  {name}: {why}"),
             Outcome::Fail(why) => {
                 failed += 1;
