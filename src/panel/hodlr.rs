@@ -25,6 +25,10 @@ use faer::{Accum, Mat, MatMut, Par};
 pub const TOLERANCE: f64 = 1e-12;
 
 /// A node of the factorised tree.
+#[allow(
+    clippy::large_enum_variant,
+    reason = "a tree of a few hundred nodes, each already boxed by its parent"
+)]
 enum Node {
     Leaf {
         lu: DenseLu,

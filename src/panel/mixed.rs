@@ -205,7 +205,8 @@ impl MixedLu {
             if residual <= REFINED_RESIDUAL {
                 return Ok((x, sweep));
             }
-            if !(residual < 0.5 * last) {
+            // A residual that is not at least halved (or is not a number) has stalled.
+            if residual.is_nan() || residual >= 0.5 * last {
                 return Err(Fallback::Stalled(residual));
             }
             last = residual;
