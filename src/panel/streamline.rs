@@ -2,13 +2,13 @@
 //!
 //! The tracer follows the raw potential flow, the same field the GPU draws: no wall-layer
 //! correction. With the default linear-vortex panels the flow crosses a wall between control
-//! points by well under 1 % of U (see `tests/panel_accuracy.rs`). The one place where the
+//! points by well under 1 % of U (see `tests/panel/accuracy.rs`). The one place where the
 //! discrete field still points into a wall is the last millimetre or so around a panel
 //! vertex: a straight-panel contour has a real corner there, and a vortex sheet of nonzero
 //! strength turning a corner induces a logarithmically singular velocity. A streamline that
 //! skims a wall that closely (its stream function within about 1e-4 U m of the wall's) would be
 //! caught; when even the smallest step would cross the wall, the tracer instead steps along
-//! the wall ([`Streamline::wall_slides`] counts those steps; `tests/panel_solver.rs` prints them).
+//! the wall ([`Streamline::wall_slides`] counts those steps; `tests/panel/solver.rs` prints them).
 
 use super::flow::Flow;
 use glam::DVec2;

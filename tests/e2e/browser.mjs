@@ -293,7 +293,7 @@ try {
 
   // Soak: repeated random drags; GPU buffers and the JS heap stay bounded. It runs for
   // `soakMs` and at least SOAK_DRAGS drags (a loaded software renderer may take seconds a
-  // drag), up to four times `soakMs`.
+  // drag; 23 s each were seen with three compiles beside it), up to eight times `soakMs`.
   const soakMs = Number(process.env.PANELNAV_SOAK_MS ?? 60000);
   const SOAK_DRAGS = 12;
   const heap = () => page.evaluate(() => performance.memory?.usedJSHeapSize ?? 0);
@@ -303,7 +303,7 @@ try {
   let drags = 0;
   let seed = 12345;
   const rand = () => ((seed = (seed * 1103515245 + 12345) % 2147483648) / 2147483648);
-  while ((Date.now() - tSoak < soakMs || drags < SOAK_DRAGS) && Date.now() - tSoak < 4 * soakMs) {
+  while ((Date.now() - tSoak < soakMs || drags < SOAK_DRAGS) && Date.now() - tSoak < 8 * soakMs) {
     const k = Math.floor(rand() * 2);
     const p = await page.evaluate((k) => window.panelnav.obstacleScreenPosition(k), k);
     if (!p) break;

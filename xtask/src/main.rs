@@ -7,6 +7,7 @@ mod core_deps;
 mod dist;
 mod e2e;
 mod lint;
+mod python;
 mod serve;
 mod test;
 mod wasm_opt;

@@ -4,6 +4,7 @@ use crate::core_deps::core_has_no_gpu_deps;
 use crate::dist::dist;
 use crate::e2e::{APT_BROWSER, chromium, e2e};
 use crate::lint::lint_builds;
+use crate::python::{PythonRun, python_tests};
 use crate::serve::serve_in_background;
 use crate::workspace::{cargo, in_ci, run, target_dir};
 use anyhow::{Context, Result, bail};
@@ -45,7 +46,9 @@ pub(crate) fn test() -> Result<()> {
         results.push((name.to_string(), outcome, t.elapsed().as_secs_f64(), cpu));
     };
     step("rustfmt", &mut || {
-        run(cargo().args(["fmt", "--all", "--check"])).map(|_| Outcome::Pass)
+        run(cargo().args(["fmt", "--all", "--check"]))?;
+        run(cargo().args(["fmt", "--check", "--manifest-path", "python/Cargo.toml"]))
+            .map(|_| Outcome::Pass)
     });
     // One native compile of everything, linted as it builds (see `lint`): the library and
     // its unit tests, the binary, the test binaries, the examples; then xtask's own tests.
@@ -100,6 +103,16 @@ pub(crate) fn test() -> Result<()> {
         run(Command::new(debug.join("examples").join("seed_sweep")).args(["0", "2"]))
             .map(|_| Outcome::Pass)
     });
+    // The Python package: its extension built once (dev profile, the same target directory),
+    // its tests against the binary above.
+    step(
+        "python package (build + pytest)",
+        &mut || match python_tests(&debug.join("panelnav"))? {
+            PythonRun::Tested => Ok(Outcome::Pass),
+            PythonRun::Missing(why) if in_ci() => Ok(Outcome::Fail(why)),
+            PythonRun::Missing(why) => Ok(Outcome::Skipped(why)),
+        },
+    );
     let mut site = None;
     // The wasm build, linted as it builds: clippy for wasm32 comes with it.
     step("dist (wasm build + clippy wasm32)", &mut || {

@@ -3,7 +3,7 @@
 //! question a task or a prediction asks of the simulation's own state ([`Check`], compared
 //! by [`Want`]), and edits a step's worked example makes ([`Edit`]). The page and the tests
 //! read the same definitions through the same code, so a prediction's stated answer is checked
-//! against what the simulation then does (`tests/lessons.rs`).
+//! against what the simulation then does (`tests/sim/lessons.rs`).
 
 mod check;
 mod edit;
