@@ -16,11 +16,18 @@
 
 use super::body::Body;
 use super::elements;
-use super::row_kernel::{BodyGeometry, segment};
+use super::row_kernel::{self, BodyGeometry, segment};
 use super::solver::Method;
 use glam::DVec2;
 
 pub use super::row_kernel::Scratch;
+
+/// Reusable buffers of [`Layout::column`].
+#[derive(Debug, Default)]
+pub struct ColumnScratch {
+    controls: super::row_kernel::Controls,
+    special: Vec<usize>,
+}
 
 /// What a row of the matrix states.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -186,30 +193,170 @@ impl Layout {
                 }
             }
             RowKind::Panel {
-                body: own_body,
+                body,
+                local,
+                control,
+                normal,
+            } => self.fill_panel_row(
+                Some((body, local)),
+                control,
+                normal,
+                row,
+                vortex,
+                only,
+                scratch,
+            ),
+        }
+    }
+
+    /// Fill `row` (length [`Layout::size`]) with the normal velocity along `normal` at the
+    /// field point `p` (on no panel) per unit strength of every unknown, and `vortex` as in
+    /// [`Layout::fill_row`]; with `only` just the columns of the marked bodies. With the unit
+    /// normals `(1, 0)` and `(0, 1)` this is the velocity each unknown induces at `p`.
+    pub fn fill_point(
+        &self,
+        p: DVec2,
+        normal: DVec2,
+        row: &mut [f64],
+        vortex: &mut [f64],
+        only: Option<&[bool]>,
+        scratch: &mut Scratch,
+    ) {
+        scratch.reserve(self.max_vertices);
+        self.fill_panel_row(None, p, normal, row, vortex, only, scratch);
+    }
+
+    /// The panel-row part of [`Layout::fill_row`]: `own` is the row's `(body, local panel)`.
+    #[allow(clippy::too_many_arguments)]
+    fn fill_panel_row(
+        &self,
+        own: Option<(usize, usize)>,
+        control: DVec2,
+        normal: DVec2,
+        row: &mut [f64],
+        vortex: &mut [f64],
+        only: Option<&[bool]>,
+        scratch: &mut Scratch,
+    ) {
+        for (b, g) in self.geometry.iter().enumerate() {
+            if only.is_some_and(|mask| !mask[b]) {
+                continue;
+            }
+            let own_panel = own.and_then(|(ob, local)| (ob == b).then_some(local));
+            let offset = self.offsets[b];
+            let m = self.counts[b];
+            let out = &mut row[offset..offset + m];
+            let vortex_entry = segment(self.method, g, control, normal, own_panel, out, scratch);
+            if self.method == Method::SourceVortex {
+                vortex[b] = vortex_entry;
+            }
+            if self.method.has_body_unknowns() {
+                row[self.panels + b] = elements::point_source(control, g.interior, 1.0)
+                    .0
+                    .dot(normal);
+            }
+        }
+    }
+
+    /// The body and local index of unknown `j` (`local == counts[body]` for a body's extra
+    /// unknown).
+    pub fn column_owner(&self, j: usize) -> (usize, usize) {
+        if j >= self.panels {
+            let b = j - self.panels;
+            return (b, self.counts[b]);
+        }
+        let b = self.offsets.partition_point(|&o| o <= j) - 1;
+        (b, j - self.offsets[b])
+    }
+
+    /// Entry `(i, j)` of the matrix: the value [`Layout::fill_row`] writes there, computed alone
+    /// (for compressed solvers that sample single columns).
+    pub fn entry(&self, i: usize, j: usize) -> f64 {
+        let (b, k) = self.column_owner(j);
+        let extra = k == self.counts[b];
+        match self.rows[i] {
+            RowKind::Circulation { body } => {
+                if body != b || extra {
+                    0.0
+                } else {
+                    let g = &self.geometry[b];
+                    let m = self.counts[b];
+                    match self.method {
+                        Method::LinearVortex => 0.5 * (g.len[(k + m - 1) % m] + g.len[k]),
+                        _ => 1.0,
+                    }
+                }
+            }
+            RowKind::Panel {
+                body,
                 local,
                 control,
                 normal,
             } => {
-                for (b, g) in self.geometry.iter().enumerate() {
-                    if only.is_some_and(|mask| !mask[b]) {
-                        continue;
-                    }
-                    let own = (b == own_body).then_some(local);
-                    let offset = self.offsets[b];
-                    let m = self.counts[b];
-                    let out = &mut row[offset..offset + m];
-                    let vortex_entry = segment(self.method, g, control, normal, own, out, scratch);
-                    if self.method == Method::SourceVortex {
-                        vortex[b] = vortex_entry;
-                    }
-                    if self.method.has_body_unknowns() {
-                        row[self.panels + b] = elements::point_source(control, g.interior, 1.0)
-                            .0
-                            .dot(normal);
-                    }
+                let g = &self.geometry[b];
+                if extra {
+                    elements::point_source(control, g.interior, 1.0)
+                        .0
+                        .dot(normal)
+                } else {
+                    let own = (body == b).then_some(local);
+                    row_kernel::entry(self.method, g, control, normal, own, k)
                 }
             }
+        }
+    }
+
+    /// Column `j` at the rows `rows`, written to `out`: the values [`Layout::entry`] gives, many
+    /// rows at a time (vectorised; the rows on the column's own panels and circulation rows one
+    /// by one).
+    pub fn column(&self, j: usize, rows: &[usize], out: &mut [f64], scratch: &mut ColumnScratch) {
+        let (b, k) = self.column_owner(j);
+        let controls = &mut scratch.controls;
+        controls.clear();
+        scratch.special.clear();
+        for (r, &i) in rows.iter().enumerate() {
+            match self.rows[i] {
+                RowKind::Panel {
+                    body,
+                    local,
+                    control,
+                    normal,
+                } => {
+                    let m = self.counts[b];
+                    if body == b && k < m && (local == k || (local + 1) % m == k) {
+                        scratch.special.push(r);
+                    }
+                    controls.push(control, normal);
+                }
+                RowKind::Circulation { .. } => {
+                    scratch.special.push(r);
+                    // Placeholder geometry: the entry is set one by one below.
+                    controls.push(DVec2::new(1e3, 1e3), DVec2::X);
+                }
+            }
+        }
+        let g = &self.geometry[b];
+        if k == self.counts[b] {
+            for (r, o) in out.iter_mut().enumerate() {
+                let c = DVec2::new(controls.cx[r], controls.cy[r]);
+                let n = DVec2::new(controls.nx[r], controls.ny[r]);
+                *o = elements::point_source(c, g.interior, 1.0).0.dot(n);
+            }
+        } else {
+            row_kernel::column(self.method, g, k, controls, out);
+        }
+        for &r in &scratch.special {
+            out[r] = self.entry(rows[r], j);
+        }
+    }
+
+    /// Control point and outward normal of row `i` (`None` for a circulation row).
+    pub fn row_control(&self, i: usize) -> Option<(DVec2, DVec2)> {
+        match self.rows[i] {
+            RowKind::Panel {
+                control, normal, ..
+            } => Some((control, normal)),
+            RowKind::Circulation { .. } => None,
         }
     }
 }
@@ -282,6 +429,20 @@ pub fn fill_rows(
     }
 }
 
+/// The source-vortex columns alone (`size x bodies`, row-major): the normal velocity of each
+/// body's unit vortex sheet at every control point (the right-hand side's circulation terms),
+/// for a solver that assembles no matrix. Costs a full pass of the kernels.
+pub fn vortex_columns(layout: &Layout) -> Vec<f64> {
+    let (size, nb) = (layout.size, layout.bodies());
+    let mut vortex = vec![0.0; size * nb];
+    let mut row = vec![0.0; size];
+    let mut scratch = Scratch::default();
+    for (i, v) in vortex.chunks_mut(nb.max(1)).enumerate() {
+        layout.fill_row(i, &mut row, v, None, &mut scratch);
+    }
+    vortex
+}
+
 /// The full row-major matrix of `layout` and its source-vortex columns (empty for the other
 /// methods).
 pub fn assemble_rows(layout: &Layout) -> (Vec<f64>, Vec<f64>) {
@@ -294,4 +455,62 @@ pub fn assemble_rows(layout: &Layout) -> (Vec<f64>, Vec<f64>) {
     };
     fill_rows(layout, &mut matrix, &mut vortex, None, None);
     (matrix, vortex)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry;
+
+    #[test]
+    fn single_entries_are_the_filled_rows_bit_for_bit() {
+        let bodies = vec![
+            Body {
+                name: "a".into(),
+                sources: Vec::new(),
+                interior: DVec2::new(0.1, 0.0),
+                contour: geometry::circle_polygon(DVec2::new(0.1, 0.0), 0.3, 23, 0.1),
+            },
+            Body {
+                name: "b".into(),
+                sources: Vec::new(),
+                interior: DVec2::new(1.0, 0.5),
+                contour: vec![
+                    DVec2::new(0.8, 0.3),
+                    DVec2::new(1.2, 0.35),
+                    DVec2::new(1.15, 0.7),
+                    DVec2::new(0.85, 0.65),
+                ],
+            },
+        ];
+        for method in Method::ALL {
+            let layout = Layout::new(method, &bodies);
+            let n = layout.size();
+            let (matrix, _) = assemble_rows(&layout);
+            let rows: Vec<usize> = (0..n).collect();
+            let mut column = vec![0.0; n];
+            let mut scratch = ColumnScratch::default();
+            for j in 0..n {
+                layout.column(j, &rows, &mut column, &mut scratch);
+                for i in 0..n {
+                    assert_eq!(
+                        column[i].to_bits(),
+                        matrix[i * n + j].to_bits(),
+                        "{}: column ({i}, {j})",
+                        method.name()
+                    );
+                }
+            }
+            for i in 0..n {
+                for j in 0..n {
+                    assert_eq!(
+                        layout.entry(i, j).to_bits(),
+                        matrix[i * n + j].to_bits(),
+                        "{}: ({i}, {j})",
+                        method.name()
+                    );
+                }
+            }
+        }
+    }
 }

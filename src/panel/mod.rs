@@ -6,7 +6,10 @@
 //! [`Flow`] that evaluates velocity and stream function anywhere. [`Planner`] does the same for
 //! a changing geometry, re-using the blocks of the bodies that did not change
 //! ([`planner`]: matrix rows refilled by the assembly through the row kernels, GMRES on the
-//! dense matrix-vector products, LU in [`dense`]; those internals are `pub(crate)`).
+//! dense matrix-vector products, LU in [`dense`]; a drag re-plans on the Schur complement of
+//! the moving bodies, its far couplings compressed by multipole expansions; full re-plans
+//! factorise in `f32` and refine in `f64`; above a few thousand unknowns a hierarchical
+//! (HODLR) factorisation replaces the dense one; those internals are `pub(crate)`).
 //!
 //! On its own, for any polygons and discs:
 //!
@@ -42,18 +45,26 @@ pub mod accuracy;
 pub(crate) mod assembly;
 pub mod body;
 pub mod circulation;
+pub(crate) mod cluster;
 pub mod dense;
+pub(crate) mod direct;
 pub mod elements;
+pub(crate) mod expansion;
 pub(crate) mod fastmath;
 pub mod flow;
 pub(crate) mod gmres;
+pub(crate) mod hodlr;
+pub(crate) mod lowrank;
 pub(crate) mod matvec;
+pub(crate) mod mixed;
 pub mod motion;
 pub mod parts;
 pub mod planner;
 pub(crate) mod row_kernel;
+pub(crate) mod schur;
 pub mod solver;
 pub mod stagnation;
+pub(crate) mod static_block;
 pub mod streamline;
 pub mod topology;
 

@@ -17,21 +17,27 @@
 use super::assembly::{self, Layout};
 use super::body::Body;
 use super::dense::DenseLu;
+use super::direct::{self, Direct};
 use super::flow::Flow;
 use super::gmres::{self, GmresReport};
+use super::hodlr::Hodlr;
 use super::matvec::product;
 use super::motion::rigid_match;
+use super::schur::SchurDrag;
 use super::solver::{self, FlowConditions, Method};
 use crate::error::{Error, Result};
 use glam::DVec2;
+use std::borrow::Cow;
 
 /// Relative residual `||b - A x|| / ||b||` an iterative solve must reach: a decade inside the
 /// 1e-10 to which its solution must agree with a fresh factorisation.
 pub const RESIDUAL_BOUND: f64 = 1e-11;
 /// Below this many unknowns a full factorisation is cheap enough to always use.
 pub const INCREMENTAL_MIN_SIZE: usize = 300;
-/// Above this many unknowns the planner keeps no assembled matrix (memory) and factorises.
+/// Above this many unknowns the planner keeps no assembled matrix (memory): it factorises
+/// hierarchically (`panel/hodlr.rs`) and drags on that factorisation.
 pub const INCREMENTAL_MAX_SIZE: usize = 3000;
+pub use super::direct::MIXED_MIN_SIZE;
 /// Matrix-vector products one iterative solve may spend before falling back.
 const MAX_PRODUCTS: usize = 80;
 /// Krylov basis length between restarts.
@@ -39,6 +45,8 @@ const RESTART: usize = 40;
 /// A factorisation costs about `size / FACTOR_PAYBACK` products: after that many iterative
 /// products on one unchanged geometry the planner factorises.
 const FACTOR_PAYBACK: usize = 25;
+/// An `f64` factorisation costs about `size / MIXED_PAYBACK` refined solves on a mixed one.
+const MIXED_PAYBACK: usize = 75;
 
 /// How a plan's strengths were found.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -52,6 +60,12 @@ pub enum SolvePath {
     Factorised,
     /// GMRES on the updated matrix with the body-block preconditioner.
     Incremental,
+    /// The Schur complement of the moving bodies on the static block's factorisation
+    /// (`panel/schur.rs`).
+    Schur,
+    /// The compressed hierarchical factorisation (`panel/hodlr.rs`), above
+    /// [`INCREMENTAL_MAX_SIZE`] unknowns.
+    Hierarchical,
 }
 
 impl SolvePath {
@@ -62,6 +76,8 @@ impl SolvePath {
             SolvePath::Reused => "reused",
             SolvePath::Factorised => "factorised",
             SolvePath::Incremental => "incremental",
+            SolvePath::Schur => "schur",
+            SolvePath::Hierarchical => "hierarchical",
         }
     }
 }
@@ -79,6 +95,8 @@ pub struct PlanStats {
     pub entries_filled: usize,
     /// Body blocks factorised anew (the others were re-used).
     pub blocks_factorised: usize,
+    /// Why a faster path was not taken or gave up (`None`: it was taken, or none applied).
+    pub fallback: Option<&'static str>,
 }
 
 /// One body's self-influence block and its factorisation, with the shape it was built for.
@@ -98,13 +116,22 @@ struct State {
     matrix: Vec<f64>,
     vortex: Vec<f64>,
     /// Factorisation of the current geometry, when there is one.
-    direct: Option<DenseLu>,
+    direct: Option<Direct>,
+    /// Right-hand sides solved by refinement on a mixed-precision factorisation of this
+    /// geometry (after enough an `f64` factorisation pays for itself).
+    mixed_solves: usize,
     /// Per-body block factorisations (empty until an iterative solve needs them).
     blocks: Vec<Block>,
     /// The last solution (the warm start of the next solve).
     solution: Vec<f64>,
     /// Iterative products spent on this geometry.
     products_on_geometry: usize,
+    /// The drag in progress, when the geometry was last solved by it (or prepared for one).
+    schur: Option<SchurDrag>,
+    /// The bodies the last re-plan moved (a second re-plan moving the same ones starts a drag).
+    last_moved: Vec<usize>,
+    /// Above [`INCREMENTAL_MAX_SIZE`]: the hierarchical factorisation of this geometry.
+    hier: Option<Hodlr>,
 }
 
 /// Plans flows for a changing geometry, re-using factorisations where they still hold.
@@ -117,8 +144,14 @@ pub struct Planner {
     pub solves: usize,
     /// Geometry changes solved incrementally.
     pub incremental: usize,
+    /// Geometry changes solved on the Schur path of a drag.
+    pub schur: usize,
+    /// Static blocks factorised for drags.
+    pub static_factorizations: usize,
     /// What the last plan did.
     pub last: PlanStats,
+    /// Bodies announced to move next ([`Planner::prepare_motion`]).
+    motion_hint: Vec<usize>,
 }
 
 impl std::fmt::Debug for Planner {
@@ -127,6 +160,7 @@ impl std::fmt::Debug for Planner {
             .field("factorizations", &self.factorizations)
             .field("solves", &self.solves)
             .field("incremental", &self.incremental)
+            .field("schur", &self.schur)
             .field("last", &self.last)
             .finish()
     }
@@ -142,10 +176,20 @@ impl State {
             matrix,
             vortex,
             direct: None,
+            mixed_solves: 0,
             blocks: Vec::new(),
             solution: Vec::new(),
             products_on_geometry: 0,
+            schur: None,
+            last_moved: Vec::new(),
+            hier: None,
         }
+    }
+
+    /// The Schur drag's solve of `rhs` on the current geometry, when it has one.
+    fn schur_solve(&self, rhs: &[f64]) -> Option<Vec<f64>> {
+        let drag = self.schur.as_ref().filter(|d| d.current(&self.bodies))?;
+        drag.solve(rhs).ok().map(|(x, _)| x)
     }
 
     /// Block-Jacobi preconditioner: each body's unknowns through its own block's LU.
@@ -176,12 +220,15 @@ impl State {
         (x, report)
     }
 
-    /// Factorise the current matrix (kept) and solve `rhs` with it.
-    fn factorise(&mut self, rhs: &mut [f64]) -> Result<()> {
-        let (lu, _) = solver::factor_checked(self.matrix.clone(), self.layout.size())?;
-        lu.solve(rhs);
-        self.direct = Some(lu);
-        Ok(())
+    /// Factorise the current matrix (kept) and solve `rhs` with it; returns why the
+    /// mixed-precision factorisation was not used, if it was not.
+    fn factorise(&mut self, rhs: &mut [f64]) -> Result<Option<&'static str>> {
+        let factored = direct::factor(Cow::Borrowed(&self.matrix), self.layout.size(), true)?;
+        let (x, refined) = factored.direct.solve(&self.matrix, rhs)?;
+        rhs.copy_from_slice(&x);
+        self.direct = Some(factored.direct);
+        self.mixed_solves = 0;
+        Ok(factored.fallback.or(refined))
     }
 
     /// (Re)build the body blocks, keeping those whose body only moved rigidly.
@@ -225,6 +272,223 @@ impl Planner {
         Self::default()
     }
 
+    /// Announce that the bodies `moving` (indices into the current plan's bodies) are about
+    /// to move, as when a drag starts: the static bodies' block is factorised now, so that
+    /// each step of the move costs only the moving bodies' couplings and their small Schur
+    /// complement (`panel/schur.rs`; above [`INCREMENTAL_MAX_SIZE`] unknowns on the
+    /// hierarchical factorisation). Returns whether a drag was prepared; it is not for systems
+    /// below [`INCREMENTAL_MIN_SIZE`] unknowns, nor when the moving bodies hold more than a
+    /// third of the unknowns (the next re-plan that moves just them starts one where it can).
+    pub fn prepare_motion(&mut self, moving: &[usize]) -> bool {
+        let mut moving = moving.to_vec();
+        moving.sort_unstable();
+        moving.dedup();
+        self.motion_hint.clone_from(&moving);
+        let Some(state) = self.state.as_mut() else {
+            return false;
+        };
+        if moving.iter().any(|&b| b >= state.bodies.len()) {
+            return false;
+        }
+        if state.layout.size() > INCREMENTAL_MAX_SIZE {
+            return Self::prepare_large(state, &moving, &mut self.static_factorizations, true);
+        }
+        if state.matrix.is_empty() {
+            return false;
+        }
+        if state
+            .schur
+            .as_ref()
+            .is_some_and(|d| d.moving() == moving.as_slice() && d.covers(&state.bodies))
+        {
+            return true;
+        }
+        let unknowns: usize = moving
+            .iter()
+            .map(|&b| state.layout.body_indices(b).len())
+            .sum();
+        if moving.is_empty() || unknowns * 3 > state.layout.size() {
+            return false;
+        }
+        state.schur = Some(SchurDrag::dense(
+            &state.layout,
+            &state.bodies,
+            &moving,
+            &state.matrix,
+        ));
+        self.static_factorizations += 1;
+        true
+    }
+
+    /// [`Planner::prepare_motion`] above [`INCREMENTAL_MAX_SIZE`]: a drag on the hierarchical
+    /// factorisation of the current geometry, or on the base of the drag in progress with the
+    /// moving set grown (no new factorisation either way), stepped once on the current
+    /// geometry so that it solves it.
+    fn prepare_large(state: &mut State, moving: &[usize], count: &mut usize, step: bool) -> bool {
+        if state
+            .schur
+            .as_ref()
+            .is_some_and(|d| moving.iter().all(|b| d.moving().contains(b)))
+        {
+            return true;
+        }
+        let (base, mut set) = match (state.hier.take(), state.schur.take()) {
+            (Some(h), _) => (Some(h), Vec::new()),
+            (None, Some(d)) => {
+                let set = d.moving().to_vec();
+                (d.into_base(), set)
+            }
+            (None, None) => (None, Vec::new()),
+        };
+        let Some(base) = base else {
+            return false;
+        };
+        set.extend_from_slice(moving);
+        set.sort_unstable();
+        set.dedup();
+        let unknowns: usize = set
+            .iter()
+            .map(|&b| state.layout.body_indices(b).len())
+            .sum();
+        if unknowns * 3 > state.layout.size() {
+            state.hier = Some(base);
+            return false;
+        }
+        let mut drag = SchurDrag::hierarchical(&state.layout, &state.bodies, &set, base);
+        *count += 1;
+        if !step {
+            state.schur = Some(drag);
+            return true;
+        }
+        match drag.step_computed(&state.layout, &state.bodies, &mut state.vortex) {
+            Ok(()) => {
+                state.schur = Some(drag);
+                true
+            }
+            Err(_) => {
+                state.hier = drag.into_base();
+                false
+            }
+        }
+    }
+
+    /// A re-plan above [`INCREMENTAL_MAX_SIZE`]: on the Schur path when only bodies of a drag
+    /// moved (or a drag starts), else a new hierarchical factorisation (dense in place if its
+    /// compression misses the tolerance).
+    fn plan_large(
+        &mut self,
+        layout: Layout,
+        bodies: &[Body],
+        conditions: &FlowConditions,
+    ) -> Result<Flow> {
+        let mut old = self.state.take();
+        let moved: Vec<usize> = match &old {
+            Some(o) if o.method == layout.method() && o.layout.counts() == layout.counts() => (0
+                ..bodies.len())
+                .filter(|&b| o.bodies[b] != bodies[b])
+                .collect(),
+            _ => Vec::new(),
+        };
+        let mut fallback = None;
+        if let Some(o) = old.as_mut().filter(|_| !moved.is_empty()) {
+            let covered = o
+                .schur
+                .as_ref()
+                .is_some_and(|d| d.covers(bodies) && moved.iter().all(|b| d.moving().contains(b)));
+            if !covered && self.starts_drag(&moved, &o.last_moved, &layout) {
+                // A new drag on the current factorisation, or on the base of the last drag
+                // with its moving set grown by these bodies.
+                Self::prepare_large(o, &moved, &mut self.static_factorizations, false);
+            }
+            let usable = o
+                .schur
+                .as_ref()
+                .is_some_and(|d| d.covers(bodies) && moved.iter().all(|b| d.moving().contains(b)));
+            if let (true, Some(mut drag)) = (usable, o.schur.take()) {
+                let mut vortex = std::mem::take(&mut o.vortex);
+                let solved = drag
+                    .step_computed(&layout, bodies, &mut vortex)
+                    .and_then(|()| {
+                        solver::right_hand_side(&layout, bodies, &vortex, conditions)
+                            .map_err(|_| super::schur::Refusal::NonFinite)
+                            .and_then(|rhs| drag.solve(&rhs))
+                    });
+                match solved {
+                    Ok((x, report)) => {
+                        let entries = drag.moving_unknowns() * layout.size() * 2;
+                        let mut state = State::new(layout, bodies, Vec::new(), vortex);
+                        state.schur = Some(drag);
+                        state.last_moved = moved;
+                        state.solution.clone_from(&x);
+                        self.schur += 1;
+                        self.last = PlanStats {
+                            path: SolvePath::Schur,
+                            products: report.sweeps,
+                            relative_residual: report.relative_residual,
+                            entries_filled: entries,
+                            blocks_factorised: 0,
+                            fallback: None,
+                        };
+                        let flow = solver::flow_from_strengths(
+                            state.method,
+                            &state.bodies,
+                            &x,
+                            conditions,
+                        );
+                        self.state = Some(state);
+                        return flow;
+                    }
+                    Err(refusal) => fallback = Some(refusal.name()),
+                }
+            }
+        }
+        let last_moved = moved;
+        drop(old);
+        let hodlr = Hodlr::new(&layout, bodies);
+        if hodlr.stats.unconverged > 0 {
+            drop(hodlr);
+            let flow = self.plan_direct(layout, bodies, conditions)?;
+            self.last.fallback = Some("compressed blocks missed the tolerance");
+            return Ok(flow);
+        }
+        let vortex = if layout.method() == Method::SourceVortex {
+            assembly::vortex_columns(&layout)
+        } else {
+            Vec::new()
+        };
+        let mut state = State::new(layout, bodies, Vec::new(), vortex);
+        let mut x =
+            solver::right_hand_side(&state.layout, &state.bodies, &state.vortex, conditions)?;
+        hodlr.solve(&mut x);
+        self.factorizations += 1;
+        self.last = PlanStats {
+            path: SolvePath::Hierarchical,
+            entries_filled: hodlr.stats.entries,
+            fallback,
+            ..PlanStats::default()
+        };
+        state.hier = Some(hodlr);
+        state.last_moved = last_moved;
+        state.solution.clone_from(&x);
+        let flow = solver::flow_from_strengths(state.method, &state.bodies, &x, conditions);
+        self.state = Some(state);
+        flow
+    }
+
+    /// The announced motion is over ([`Planner::prepare_motion`]); a drag's factorisation is
+    /// kept while it still solves the current geometry.
+    pub fn end_motion(&mut self) {
+        self.motion_hint.clear();
+    }
+
+    /// Whether a re-plan that moved `moved` should start a drag: announced, or the same bodies
+    /// as the last re-plan, and at most a third of the unknowns.
+    fn starts_drag(&self, moved: &[usize], last_moved: &[usize], layout: &Layout) -> bool {
+        let unknowns: usize = moved.iter().map(|&b| layout.body_indices(b).len()).sum();
+        unknowns * 3 <= layout.size()
+            && (moved.iter().all(|b| self.motion_hint.contains(b)) || moved == last_moved)
+    }
+
     /// The bodies of the current plan.
     pub fn bodies(&self) -> Option<&[Body]> {
         self.state.as_ref().map(|s| s.bodies.as_slice())
@@ -252,7 +516,9 @@ impl Planner {
         let size = layout.size();
         let incremental = (INCREMENTAL_MIN_SIZE..=INCREMENTAL_MAX_SIZE).contains(&size)
             && self.state.as_ref().is_some_and(|s| s.method == method);
-        let flow = if incremental {
+        let flow = if size > INCREMENTAL_MAX_SIZE {
+            self.plan_large(layout, bodies, conditions)?
+        } else if incremental {
             self.plan_incremental(layout, bodies, conditions)?
         } else {
             self.plan_direct(layout, bodies, conditions)?
@@ -272,23 +538,24 @@ impl Planner {
                 Error::InvalidArgument("no panel system for the current bodies".into())
             })?;
         let rhs = solver::right_hand_side(&state.layout, &state.bodies, &state.vortex, conditions)?;
-        let x = match &state.direct {
-            Some(lu) => {
-                let mut x = rhs;
-                lu.solve(&mut x);
-                x
+        let x = if let Some(direct) = &state.direct {
+            direct.solve(&state.matrix, &rhs)?.0
+        } else if let Some(h) = &state.hier {
+            let mut x = rhs;
+            h.solve(&mut x);
+            x
+        } else if let Some(x) = state.schur_solve(&rhs) {
+            x
+        } else {
+            let (x, report) = state.iterate(&rhs, &state.solution);
+            if !report.converged {
+                return Err(Error::NotConverged {
+                    unknowns: rhs.len(),
+                    residual: report.relative_residual,
+                    products: report.iterations,
+                });
             }
-            None => {
-                let (x, report) = state.iterate(&rhs, &state.solution);
-                if !report.converged {
-                    return Err(Error::NotConverged {
-                        unknowns: rhs.len(),
-                        residual: report.relative_residual,
-                        products: report.iterations,
-                    });
-                }
-                x
-            }
+            x
         };
         solver::flow_from_strengths(state.method, &state.bodies, &x, conditions)
     }
@@ -304,8 +571,33 @@ impl Planner {
             path: SolvePath::Reused,
             ..PlanStats::default()
         };
-        if let Some(lu) = &state.direct {
-            lu.solve(&mut rhs);
+        // Refinement costs a few products a solve: once enough solves on this geometry would
+        // pay for it, factorise in f64.
+        let mixed = state.direct.as_ref().is_some_and(Direct::is_mixed);
+        if mixed && state.mixed_solves * MIXED_PAYBACK > state.layout.size() {
+            let size = state.layout.size();
+            let factored = direct::factor(Cow::Borrowed(&state.matrix), size, false)?;
+            state.direct = Some(factored.direct);
+            self.factorizations += 1;
+            stats.path = SolvePath::Factorised;
+        }
+        if let Some(direct) = &state.direct {
+            if direct.is_mixed() {
+                state.mixed_solves += 1;
+            }
+            let (x, refined) = direct.solve(&state.matrix, &rhs)?;
+            rhs = x;
+            stats.fallback = refined;
+        } else if let Some(h) = &state.hier {
+            h.solve(&mut rhs);
+            stats.path = SolvePath::Hierarchical;
+        } else if let Some(x) = state.schur_solve(&rhs) {
+            rhs = x;
+            stats.path = SolvePath::Schur;
+        } else if state.matrix.is_empty() {
+            return Err(Error::InvalidArgument(
+                "no factorisation of the current geometry".into(),
+            ));
         } else {
             let (x, report) = state.iterate(&rhs, &state.solution);
             state.products_on_geometry += report.iterations;
@@ -315,7 +607,7 @@ impl Planner {
                 stats.products = report.iterations;
                 stats.relative_residual = report.relative_residual;
             } else {
-                state.factorise(&mut rhs)?;
+                stats.fallback = state.factorise(&mut rhs)?;
                 self.factorizations += 1;
                 stats.path = SolvePath::Factorised;
             }
@@ -334,25 +626,25 @@ impl Planner {
         self.state = None;
         let size = layout.size();
         let (matrix, vortex) = assembly::assemble_rows(&layout);
-        // The matrix is kept (for later incremental re-plans) only in the range they run in.
+        // The matrix is kept (for later incremental re-plans and the mixed-precision
+        // refinement) only in the range they run in.
         let keep = (INCREMENTAL_MIN_SIZE..=INCREMENTAL_MAX_SIZE).contains(&size);
-        let (kept, lu) = if keep {
-            let (lu, _) = solver::factor_checked(matrix.clone(), size)?;
-            (matrix, lu)
+        let (kept, factored) = if keep {
+            let factored = direct::factor(Cow::Borrowed(&matrix), size, true)?;
+            (matrix, factored)
         } else {
-            let (lu, _) = solver::factor_checked(matrix, size)?;
-            (Vec::new(), lu)
+            (Vec::new(), direct::factor(Cow::Owned(matrix), size, false)?)
         };
         self.factorizations += 1;
         let mut state = State::new(layout, bodies, kept, vortex);
-        let mut x =
-            solver::right_hand_side(&state.layout, &state.bodies, &state.vortex, conditions)?;
-        lu.solve(&mut x);
-        state.direct = Some(lu);
+        let rhs = solver::right_hand_side(&state.layout, &state.bodies, &state.vortex, conditions)?;
+        let (x, refined) = factored.direct.solve(&state.matrix, &rhs)?;
+        state.direct = Some(factored.direct);
         state.solution.clone_from(&x);
         self.last = PlanStats {
             path: SolvePath::Factorised,
             entries_filled: size * size,
+            fallback: factored.fallback.or(refined),
             ..PlanStats::default()
         };
         let flow = solver::flow_from_strengths(state.method, &state.bodies, &x, conditions);
@@ -372,8 +664,10 @@ impl Planner {
         let size = layout.size();
         let same_layout = old.layout.counts() == layout.counts() && !old.matrix.is_empty();
         let mut entries_filled = size * size;
+        let mut moved = Vec::new();
         let (matrix, vortex, start) = if same_layout {
             let changed: Vec<bool> = old.bodies.iter().zip(bodies).map(|(a, b)| a != b).collect();
+            moved = (0..changed.len()).filter(|&b| changed[b]).collect();
             let own_rows: Vec<bool> = (0..size).map(|i| changed[layout.row_body(i)]).collect();
             let other_rows: Vec<bool> = own_rows.iter().map(|r| !r).collect();
             let (mut matrix, mut vortex) = (
@@ -414,10 +708,62 @@ impl Planner {
             (matrix, vortex, start)
         };
         let mut state = State::new(layout, bodies, matrix, vortex);
-        let blocks_factorised = state.refresh_blocks(std::mem::take(&mut old.blocks));
+        let old_blocks = std::mem::take(&mut old.blocks);
+        let drag = old.schur.take();
+        let last_moved = std::mem::take(&mut old.last_moved);
         drop(old);
         let mut rhs =
             solver::right_hand_side(&state.layout, &state.bodies, &state.vortex, conditions)?;
+        let mut fallback = None;
+        if !moved.is_empty() {
+            // The drag in progress if it covers this move, else a new one for bodies announced
+            // to move or moved twice in a row.
+            let mut drag =
+                drag.filter(|d| d.covers(bodies) && moved.iter().all(|b| d.moving().contains(b)));
+            if drag.is_none() && self.starts_drag(&moved, &last_moved, &state.layout) {
+                drag = Some(SchurDrag::dense(
+                    &state.layout,
+                    bodies,
+                    &moved,
+                    &state.matrix,
+                ));
+                self.static_factorizations += 1;
+            }
+            if let Some(mut d) = drag {
+                let solved = d
+                    .step(&state.layout, bodies, &state.matrix)
+                    .and_then(|()| d.solve(&rhs));
+                match solved {
+                    Ok((x, report)) => {
+                        // The body blocks stay for a later GMRES (refreshed there).
+                        state.blocks = old_blocks;
+                        state.schur = Some(d);
+                        state.last_moved = moved;
+                        state.solution.clone_from(&x);
+                        self.schur += 1;
+                        self.last = PlanStats {
+                            path: SolvePath::Schur,
+                            products: report.sweeps,
+                            relative_residual: report.relative_residual,
+                            entries_filled,
+                            blocks_factorised: 0,
+                            fallback: None,
+                        };
+                        let flow = solver::flow_from_strengths(
+                            state.method,
+                            &state.bodies,
+                            &x,
+                            conditions,
+                        );
+                        self.state = Some(state);
+                        return flow;
+                    }
+                    Err(refusal) => fallback = Some(refusal.name()),
+                }
+            }
+        }
+        state.last_moved = moved;
+        let blocks_factorised = state.refresh_blocks(old_blocks);
         let (x, report) = state.iterate(&rhs, &start);
         let mut stats = PlanStats {
             path: SolvePath::Incremental,
@@ -425,6 +771,7 @@ impl Planner {
             relative_residual: report.relative_residual,
             entries_filled,
             blocks_factorised,
+            fallback,
         };
         if report.converged {
             rhs = x;
@@ -433,7 +780,7 @@ impl Planner {
         } else {
             // The iteration missed the bound (strong coupling or a near-singular system):
             // factorise; an ill-conditioned system is refused here with its condition number.
-            state.factorise(&mut rhs)?;
+            stats.fallback = state.factorise(&mut rhs)?.or(stats.fallback);
             self.factorizations += 1;
             stats.path = SolvePath::Factorised;
         }

@@ -67,7 +67,9 @@ impl Session {
         self.pick(p).map(DragTarget::Obstacle)
     }
 
-    /// Start a drag at `p`; returns whether something was picked.
+    /// Start a drag at `p`; returns whether something was picked. An obstacle's drag is
+    /// announced to the planner, which factorises the other bodies' block now, so the steps
+    /// that follow re-plan at the cost of the dragged obstacle alone.
     pub fn begin_drag(&mut self, p: DVec2) -> bool {
         let what = self.pick_drag(p);
         if let Some(w) = what {
@@ -77,6 +79,9 @@ impl Session {
                 DragTarget::Target => super::Focus::Target,
                 DragTarget::Robot(k) => super::Focus::Robot(k),
             }));
+            if let DragTarget::Obstacle(k) = w {
+                self.sim.prepare_obstacle_drag(k);
+            }
         }
         self.drag = what.map(|what| Drag {
             what,
@@ -127,6 +132,12 @@ impl Session {
 
     /// End the drag.
     pub fn end_drag(&mut self) {
+        if matches!(
+            self.drag.as_ref().map(|d| d.what),
+            Some(DragTarget::Obstacle(_))
+        ) {
+            self.sim.end_obstacle_drag();
+        }
         self.drag = None;
     }
 }

@@ -317,6 +317,18 @@ impl Simulation {
         Ok(())
     }
 
+    /// Obstacle `k` is about to be dragged (a pointer went down on it): the re-planner prepares
+    /// the move, so each drag step re-plans at the cost of that obstacle alone. Returns whether
+    /// a drag was prepared (not for small systems, nor without a known map).
+    pub fn prepare_obstacle_drag(&mut self, k: usize) -> bool {
+        self.plan.prepare_obstacle_motion(k)
+    }
+
+    /// The drag of [`Simulation::prepare_obstacle_drag`] ended.
+    pub fn end_obstacle_drag(&mut self) {
+        self.plan.end_obstacle_motion();
+    }
+
     /// Replace obstacle `k` (see [`Simulation::edit_world`]).
     pub fn set_obstacle(&mut self, k: usize, obstacle: scenario::ObstacleSpec) -> Result<()> {
         self.edit_named(&format!("change obstacle {k}"), |sc, _| {
@@ -593,6 +605,11 @@ impl Simulation {
     /// The planner counters.
     pub fn planner(&self) -> &panel::Planner {
         self.plan.planner()
+    }
+
+    /// What the planner did at the last re-plan (path, products, fallback).
+    pub fn last_replan(&self) -> panel::PlanStats {
+        self.plan.last_replan()
     }
 
     /// Each follower's goal this step (`None` for the leader): its formation slot, or its

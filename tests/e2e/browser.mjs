@@ -342,35 +342,59 @@ try {
     check(calls !== undefined, `later calls answer (status: ${calls})`);
     const value = await page.inputValue(panelLength);
     check(value !== "1e-300", `the field shows the panel length in use again (${value})`);
-
-    // Drag re-plans in dense known-map scenes (measured and reported, not asserted): the
-    // "Last solve" read-out after each step of a drag of obstacle 0.
-    await page.evaluate(() => window.panelnav.set_param("sensor.known_map", "true"));
-    for (const panelLength of ["0.0063", "0.0043"]) {
-      await page.evaluate((l) => window.panelnav.set_param("flow.panel_length", l), panelLength);
-      await page.waitForTimeout(1500);
-      const p = await page.evaluate(() => window.panelnav.obstacleScreenPosition(0));
-      if (!p) continue;
-      const sx = box.x + p[0], sy = box.y + p[1];
-      await page.mouse.move(sx, sy);
-      await page.mouse.down();
-      const steps = [];
-      for (let s = 1; s <= 8; s++) {
-        await page.mouse.move(sx + 3 * s, sy + 2 * s);
-        await page.waitForTimeout(60);
-        steps.push(parseFloat(await page.textContent("#solvems")));
-      }
-      await page.mouse.up();
-      steps.sort((a, b) => a - b);
-      const median = steps[Math.floor(steps.length / 2)];
-      console.log(`info [${mode}] drag re-plan, ${await page.textContent("#panels")} panels: median ${median.toFixed(1)} ms, worst ${steps[steps.length - 1].toFixed(1)} ms over ${steps.length} steps; frame ${await page.textContent("#framems")}`);
-    }
   }
+
+  // Drag re-plans in dense known-map scenes, on both backends (measured and reported, not
+  // asserted): paper-fig4 at 1 000 panels (two bodies, each over a third of the unknowns: the
+  // drag re-plans incrementally) and cluttered at 1 000 (six: the dragged circle's steps take
+  // the Schur path). The run paused, obstacle 1 dragged in separate steps (the pointer goes
+  // down, which announces the drag to the planner, then moves a few pixels at a time), and after
+  // each step status() names the re-plan that step caused: its solve time and the planner's
+  // path. The field layers are off meanwhile: each dense redraw would evaluate every panel per
+  // pixel and queue up a minute of work on a software renderer.
+  const status = async () => JSON.parse(await page.evaluate(() => window.panelnav.status()));
+  let fieldLayers = [];
+  for (const [preset, panelLength] of [["paper-fig4", "0.0043"], ["cluttered", "0.0075"]]) {
+    await page.evaluate((name) => window.panelnav.load_preset(name), preset);
+    const layersOn = await page.evaluate(() => window.panelnav.layers_on());
+    fieldLayers = ["speed", "streamlines", "particles"].filter((l) => layersOn.includes(l));
+    await page.evaluate((ls) => ls.forEach((l) => window.panelnav.set_layer(l, false)), fieldLayers);
+    await page.evaluate(() => window.panelnav.set_param("sensor.known_map", "true"));
+    await page.evaluate((l) => window.panelnav.set_param("flow.panel_length", l), panelLength);
+    await page.evaluate(() => window.panelnav.set_paused(true));
+    await frames(page, 2);
+    const p = await page.evaluate(() => window.panelnav.obstacleScreenPosition(1));
+    if (!p) continue;
+    const sx = box.x + p[0], sy = box.y + p[1];
+    await page.mouse.move(sx, sy);
+    await page.mouse.down();
+    const steps = [];
+    const paths = {};
+    for (let s = 1; s <= 12; s++) {
+      const before = (await status()).replans;
+      await page.mouse.move(sx + 3 * s, sy + 2 * s);
+      await until(page, (b) => JSON.parse(window.panelnav.status()).replans !== b, before, 5_000);
+      const now = await status();
+      if (now.replans === before) continue;
+      steps.push(now.last_replan_ms);
+      paths[now.last_replan_path] = (paths[now.last_replan_path] || 0) + 1;
+    }
+    await page.mouse.up();
+    const now = await status();
+    if (steps.length === 0) {
+      console.log(`info [${mode}] drag re-plan, ${preset}, ${now.panels} panels: no step re-planned`);
+      continue;
+    }
+    steps.sort((a, b) => a - b);
+    const median = steps[Math.floor(steps.length / 2)];
+    const kinds = Object.entries(paths).map(([k, v]) => `${k} ${v}`).join(", ");
+    console.log(`info [${mode}] drag re-plan, ${preset}, ${now.panels} panels: median ${median.toFixed(1)} ms, worst ${steps[steps.length - 1].toFixed(1)} ms over ${steps.length} steps (${kinds})`);
+  }
+  await page.evaluate((ls) => ls.forEach((l) => window.panelnav.set_layer(l, true)), fieldLayers);
   await page.evaluate(() => { window.panelnav.load_preset("paper-fig4"); window.panelnav.set_paused(false); });
-  // Each dense drag above redrew the field for every pixel against every panel: on a software
-  // renderer on a loaded machine that queues up to a minute of GPU work, and no animation
-  // frame runs until it has drained. Wait for frames to flow again (page.evaluate waits as
-  // long as that takes), then for some simulated time.
+  // A dense scene's redraws can queue up GPU work on a software renderer on a loaded machine,
+  // and no animation frame runs until it has drained. Wait for frames to flow again
+  // (page.evaluate waits as long as that takes), then for some simulated time.
   await frames(page, 3);
   await until(page, () => parseFloat(document.getElementById("simtime")?.textContent) > 1, null, 120_000);
   await checkTopology(page, { mode, check, decodePng, changedFraction, canvas });

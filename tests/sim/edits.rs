@@ -3,6 +3,7 @@
 
 use glam::DVec2;
 use panelnav::Error;
+use panelnav::panel::SolvePath;
 use panelnav::sim::scenario::{CircleSpec, ObstacleSpec, P2};
 use panelnav::sim::{PlannerKind, ReplanReason, Simulation, presets};
 
@@ -98,4 +99,41 @@ fn an_edit_may_change_the_scene_only() {
         "{e:?}"
     );
     assert_eq!(s.scenario(), &before);
+}
+
+/// A drag announced before it starts (as a pointer going down on an obstacle does) re-plans
+/// each step on the Schur path, and every step's flow is the one a fresh simulation of the
+/// same world plans, to 1e-9 relative in the velocity.
+#[test]
+fn an_announced_obstacle_drag_replans_on_the_schur_path_as_a_fresh_plan_would() {
+    let mut sc = presets::preset("cluttered").expect("preset");
+    sc.sensor.known_map = true;
+    sc.flow.panel_length = 0.0075;
+    let mut s = Simulation::new(sc, PlannerKind::Flow).expect("valid");
+    let panels: usize = s.bodies().iter().map(|b| b.panel_count()).sum();
+    assert!(panels > 800, "{panels} panels: too few for the drag path");
+    // Obstacle 1, a circle with about a seventh of the unknowns (a body with over a third of
+    // them, as either of paper-fig4's two, re-plans incrementally instead).
+    assert!(s.prepare_obstacle_drag(1), "the drag is prepared");
+    let probes = [
+        DVec2::new(0.3, 0.5),
+        DVec2::new(2.0, 0.8),
+        DVec2::new(1.1, 1.3),
+        DVec2::new(0.5, 2.8),
+    ];
+    for _ in 0..4 {
+        let mut moved = s.scenario().obstacles[1].clone();
+        moved.translate(DVec2::new(0.01, 0.004));
+        s.set_obstacle(1, moved).expect("the obstacle moves");
+        assert_eq!(s.last_replan().path, SolvePath::Schur);
+        let fresh = Simulation::new(s.scenario().clone(), PlannerKind::Flow).expect("valid");
+        for p in probes {
+            let (a, b) = (s.flow().velocity(p), fresh.flow().velocity(p));
+            assert!(
+                (a - b).length() <= 1e-9 * b.length().max(1.0),
+                "at {p}: drag {a} against fresh {b}"
+            );
+        }
+    }
+    s.end_obstacle_drag();
 }
