@@ -157,7 +157,7 @@ impl Description {
             state,
             distance_m: leader.distance(sc.target.0),
             passing,
-            replans: sim.events.len(),
+            replans: sim.events().len(),
             time_s: sim.time_s(),
             ghost: session.ghost().map(|g| g.readout().state),
         }

@@ -8,7 +8,7 @@ use crate::session::Session;
 use crate::session::elements::ElementKind;
 use crate::session::superposition::FieldParts;
 use crate::sim::Status;
-use crate::sim::accuracy::{cylinder_case, scene_panels};
+use crate::sim::cylinder_case::{cylinder_case, scene_panels};
 use glam::DVec2;
 use serde_json::Value;
 
@@ -309,7 +309,7 @@ impl Session {
         Ok(match check {
             Check::LeaderSide { obstacle: k } => {
                 let shape = obstacle(*k)?.shape();
-                let trail = sim.trails.first().map_or(&[][..], Vec::as_slice);
+                let trail = sim.trails().first().map_or(&[][..], Vec::as_slice);
                 // The trail thinned to about 5 cm, then the predicted path ahead.
                 let mut path: Vec<DVec2> = Vec::new();
                 for &p in trail.iter().chain(self.predicted()) {
@@ -322,7 +322,7 @@ impl Session {
             }
             Check::Status => Value::from(status_name(sim.status())),
             Check::GhostState => Value::from(self.ghost().map_or("off", |g| g.readout().state)),
-            Check::Replans => Value::from(sim.events.len()),
+            Check::Replans => Value::from(sim.events().len()),
             Check::Bodies => Value::from(sim.bodies().len()),
             Check::ObstacleSeen { obstacle: k } => {
                 obstacle(*k)?;
@@ -471,14 +471,14 @@ impl Session {
                 Value::from(closed)
             }
             Check::Side { pair } => sim
-                .log
+                .log()
                 .last()
                 .and_then(|r| r.distances_m.get(*pair).copied())
                 .map_or(Value::Null, Value::from),
             Check::Robots => Value::from(sim.robots().len()),
             Check::MinClearance => {
                 let min = sim
-                    .log
+                    .log()
                     .iter()
                     .map(|r| r.clearance_m)
                     .fold(f64::INFINITY, f64::min);
@@ -490,7 +490,7 @@ impl Session {
             }
             Check::SpreadAt { y } => {
                 let xs: Vec<f64> = sim
-                    .trails
+                    .trails()
                     .iter()
                     .filter_map(|t| {
                         t.windows(2)
@@ -501,7 +501,7 @@ impl Session {
                             })
                     })
                     .collect();
-                if xs.len() < sim.trails.len() {
+                if xs.len() < sim.trails().len() {
                     Value::Null
                 } else {
                     let (lo, hi) = xs
