@@ -1,8 +1,10 @@
-//! Robots (paper section IV): unicycle dynamics, the leader and follower controllers, and the
-//! formation potential of section III.
+//! Robots (paper section IV): unicycle dynamics, the leader and follower controllers, the
+//! formation potential of section III, and the backup-horizon safety filter every robot's
+//! command goes through ([`safety`]).
 
 pub mod control;
 pub mod formation;
+pub mod safety;
 pub mod unicycle;
 
 pub use control::{Command, safe_speed, slide, steer, steer_either_way};

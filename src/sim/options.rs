@@ -40,6 +40,9 @@ pub struct Options {
     pub record: bool,
     /// Wall clock (ms) that times every re-plan and every stage of a step; `None`: untimed.
     pub clock: Option<Clock>,
+    /// Run without the safety filter (to measure what it does; every robot's command is then
+    /// the guard's and the steering law's alone).
+    pub without_safety_filter: bool,
 }
 
 impl Options {
@@ -52,6 +55,12 @@ impl Options {
     /// These options keeping (or not) a per-step log.
     pub fn with_record(mut self, record: bool) -> Self {
         self.record = record;
+        self
+    }
+
+    /// These options with the safety filter on (the default) or off.
+    pub fn with_safety_filter(mut self, on: bool) -> Self {
+        self.without_safety_filter = !on;
         self
     }
 

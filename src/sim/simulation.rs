@@ -11,10 +11,11 @@ use super::scenario::{self, Scenario};
 use super::status::Status;
 use super::step::context::{StepContext, contour_motions, true_motions};
 use super::step::stage::{Stage, StageClock, StageTimes};
-use super::step::{goals, guard, integrate, intents, measure, replan, status};
+use super::step::{goals, guard, integrate, intents, measure, replan, safety, status};
 use super::world::World;
 use crate::error::{Error, Result};
 use crate::panel::{self, Body, CirculationName, CirculationPolicy, Flow};
+use crate::robot::safety::Plan;
 use crate::robot::{Command, FormationPotential, Unicycle};
 use crate::sensor::{Scan, Sensing};
 use glam::DVec2;
@@ -43,6 +44,8 @@ pub struct Simulation {
     stall: StallDetector,
     /// Latest commands, one per robot.
     commands: Vec<Command>,
+    /// Each robot's plan from the safety filter's last step (`None` before the first).
+    safety_plans: Vec<Option<Plan>>,
     step_index: u64,
     time_s: f64,
     status: Status,
@@ -86,6 +89,7 @@ impl Simulation {
             totals: MetricsAccumulator::new(n),
             stall,
             commands: vec![Command::default(); n],
+            safety_plans: vec![None; n],
             step_index: 0,
             time_s: 0.0,
             status: Status::Running,
@@ -153,6 +157,12 @@ impl Simulation {
             &self.world.scenario.control,
         );
         clock.lap(Stage::Guard, times);
+        let commands = if self.options.without_safety_filter {
+            commands
+        } else {
+            safety::run(&self.world, &commands, &mut self.safety_plans)
+        };
+        clock.lap(Stage::Safety, times);
         let dt = self.world.scenario.sim.dt;
         let travel = integrate::run(&mut self.world, &commands, dt);
         self.commands = commands;
@@ -189,6 +199,7 @@ impl Simulation {
         let measured = measure::run(
             &mut self.totals,
             &self.world,
+            &self.commands,
             &self.goals,
             &positions,
             self.time_s,
@@ -442,6 +453,8 @@ impl Simulation {
             steps: self.step_index,
             collisions: self.totals.collisions(),
             robot_collisions: self.totals.robot_collisions(),
+            collisions_at_fault: self.totals.collisions_at_fault(),
+            passive_collisions: self.totals.passive_collisions(),
             min_robot_separation_m: self.totals.min_robot_separation_m().unwrap_or(-1.0),
             min_clearance_m: self.totals.min_clearance_m().unwrap_or(-1.0),
             formation_rms_error_m: self.totals.formation_rms_error_m(),
@@ -568,6 +581,12 @@ impl Simulation {
     /// The sensed contours before inflation (convex hulls of the remembered clusters).
     pub fn sensed_hulls(&self) -> &[Vec<DVec2>] {
         self.sensing.perception().sensed_hulls()
+    }
+
+    /// The tracker's latest velocity of each sensed contour, in [`Simulation::sensed_hulls`]'s
+    /// order (m/s; empty unless the sensing tracks a sensed world's motion).
+    pub fn contour_velocities(&self) -> &[DVec2] {
+        self.sensing.contour_velocities()
     }
 
     /// Points perception remembers.

@@ -71,6 +71,8 @@ fn the_summary_has_a_status_and_the_json_keys_of_old() {
             "min_clearance_m",
             "robot_collisions",
             "min_robot_separation_m",
+            "collisions_at_fault",
+            "passive_collisions",
             "formation_rms_error_m",
             "replans",
             "replans_new_obstacle",

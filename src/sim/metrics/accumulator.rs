@@ -1,12 +1,27 @@
-//! The run's running totals: contacts, clearance, formation error, leader path length and the
-//! followers' recent distance from their goals, folded in one step at a time.
+//! The run's running totals: contacts (each classified at fault or passive, see
+//! [`contact_at_fault`]), clearance, formation error, leader path length and the followers'
+//! recent distance from their goals, folded in one step at a time.
 
 use super::time_window::TimeWindow;
+use glam::DVec2;
 
 /// Transient excluded from the formation error (s).
 pub const FORMATION_TRANSIENT_S: f64 = 20.0;
 /// Window at the end of a run over which `max_follower_gap_m` is taken (s).
 pub const FOLLOWER_GAP_WINDOW_S: f64 = 10.0;
+/// Speed into a surface above which a robot's contact is its own fault (m/s): below it the
+/// robot was braked (or slid along the surface, or retreated) when the surface reached it.
+/// Far below any commanded speed, far above rounding.
+pub const AT_FAULT_SPEED_MPS: f64 = 1e-4;
+
+/// The contact classification rule: a contact that begins while the robot's own velocity
+/// `velocity_mps` points into the touched surface (whose outward normal at the robot is
+/// `outward`) faster than [`AT_FAULT_SPEED_MPS`] is *at fault*; any other (a robot standing,
+/// sliding along the surface or driving away from it, reached by a moving surface) is
+/// *passive*.
+pub fn contact_at_fault(velocity_mps: DVec2, outward: DVec2) -> bool {
+    -velocity_mps.dot(outward) > AT_FAULT_SPEED_MPS
+}
 
 /// What one step contributes to the totals.
 #[derive(Clone, Copy, Debug)]
@@ -15,6 +30,13 @@ pub struct StepSample<'a> {
     pub time_s: f64,
     /// Each robot body's clearance to the nearest true obstacle (m; negative in contact).
     pub clearances_m: &'a [f64],
+    /// The outward normal of that nearest obstacle's surface at each robot (unit; zero
+    /// without obstacles).
+    pub normals: &'a [DVec2],
+    /// Each robot's position (m).
+    pub positions_m: &'a [DVec2],
+    /// Each robot's own velocity at the end of the step (m/s).
+    pub velocities_mps: &'a [DVec2],
     /// The gap between every two robot bodies, pairs in order `(0,1), (0,2), .., (1,2), ..`
     /// (m; negative when they overlap).
     pub robot_gaps_m: &'a [f64],
@@ -30,6 +52,7 @@ pub struct StepSample<'a> {
 #[derive(Clone, Debug)]
 pub struct MetricsAccumulator {
     collisions: u32,
+    at_fault: u32,
     in_contact: Vec<bool>,
     min_clearance_m: f64,
     robot_collisions: u32,
@@ -46,6 +69,7 @@ impl MetricsAccumulator {
     pub fn new(robots: usize) -> Self {
         MetricsAccumulator {
             collisions: 0,
+            at_fault: 0,
             in_contact: vec![false; robots],
             min_clearance_m: f64::INFINITY,
             robot_collisions: 0,
@@ -66,21 +90,34 @@ impl MetricsAccumulator {
     /// Fold in one step; returns the step's smallest clearance (m).
     pub fn observe(&mut self, s: &StepSample) -> f64 {
         let mut step_clearance = f64::INFINITY;
-        for (touching_before, &c) in self.in_contact.iter_mut().zip(s.clearances_m) {
+        for (i, (touching_before, &c)) in self.in_contact.iter_mut().zip(s.clearances_m).enumerate()
+        {
             step_clearance = step_clearance.min(c);
             let touching = c < 0.0;
-            // A contact counts once, when it begins.
+            // A contact counts once, when it begins, and is classified then.
             if touching && !*touching_before {
                 self.collisions += 1;
+                let velocity = s.velocities_mps.get(i).copied().unwrap_or_default();
+                let outward = s.normals.get(i).copied().unwrap_or_default();
+                if contact_at_fault(velocity, outward) {
+                    self.at_fault += 1;
+                }
             }
             *touching_before = touching;
         }
         self.min_clearance_m = self.min_clearance_m.min(step_clearance);
+        let n = s.positions_m.len();
+        let mut pairs = (0..n).flat_map(|i| (i + 1..n).map(move |j| (i, j)));
         for (touching_before, &gap) in self.pairs_in_contact.iter_mut().zip(s.robot_gaps_m) {
+            let pair = pairs.next();
             self.min_robot_gap_m = self.min_robot_gap_m.min(gap);
             let touching = gap < 0.0;
             if touching && !*touching_before {
                 self.robot_collisions += 1;
+                // At fault when either robot drove into the other.
+                if pair.is_some_and(|(i, j)| pair_at_fault(s, i, j)) {
+                    self.at_fault += 1;
+                }
             }
             *touching_before = touching;
         }
@@ -99,6 +136,18 @@ impl MetricsAccumulator {
     /// Contacts begun so far.
     pub fn collisions(&self) -> u32 {
         self.collisions
+    }
+
+    /// Contacts of either kind (robot-obstacle and robot-robot) begun at fault so far (see
+    /// [`contact_at_fault`]; for two robots: either drove into the other).
+    pub fn collisions_at_fault(&self) -> u32 {
+        self.at_fault
+    }
+
+    /// Contacts of either kind begun so far that were not at fault: the robot(s) braked,
+    /// sliding or retreating when the surface reached them.
+    pub fn passive_collisions(&self) -> u32 {
+        self.collisions + self.robot_collisions - self.at_fault
     }
 
     /// Smallest clearance seen (m; `None` before any step or without obstacles).
@@ -140,6 +189,17 @@ impl MetricsAccumulator {
     }
 }
 
+/// Whether robots `i` and `j` of `s` began their contact at fault: either one's velocity
+/// pointed into the other.
+fn pair_at_fault(s: &StepSample, i: usize, j: usize) -> bool {
+    let (Some(&pi), Some(&pj)) = (s.positions_m.get(i), s.positions_m.get(j)) else {
+        return false;
+    };
+    let v = |k: usize| s.velocities_mps.get(k).copied().unwrap_or_default();
+    let from_j_to_i = (pi - pj).normalize_or_zero();
+    contact_at_fault(v(i), from_j_to_i) || contact_at_fault(v(j), -from_j_to_i)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -148,6 +208,9 @@ mod tests {
         StepSample {
             time_s: t,
             clearances_m: clear,
+            normals: &[],
+            positions_m: &[],
+            velocities_mps: &[],
             robot_gaps_m: &[],
             follower_gap_m: gap,
             sides_m: sides,
@@ -189,6 +252,67 @@ mod tests {
         assert_eq!(m.robot_collisions(), 2);
         assert_eq!(m.min_robot_separation_m(), Some(-0.02));
         assert_eq!(MetricsAccumulator::new(1).min_robot_separation_m(), None);
+    }
+
+    #[test]
+    fn a_contact_is_at_fault_when_the_robot_drove_into_the_surface() {
+        let up = DVec2::Y;
+        assert!(contact_at_fault(DVec2::new(0.01, -0.02), up));
+        assert!(
+            !contact_at_fault(DVec2::new(0.03, 0.0), up),
+            "sliding along"
+        );
+        assert!(!contact_at_fault(DVec2::ZERO, up), "braked");
+        assert!(!contact_at_fault(DVec2::new(0.0, 0.05), up), "retreating");
+        // Two robots: the first driven into, the second touching while it retreats.
+        let mut m = MetricsAccumulator::new(2);
+        let positions = [DVec2::ZERO, DVec2::new(0.3, 0.0)];
+        let step = |m: &mut MetricsAccumulator, t: f64, clear: [f64; 2], v: [DVec2; 2], gap| {
+            m.observe(&StepSample {
+                normals: &[up, up],
+                positions_m: &positions,
+                velocities_mps: &v,
+                robot_gaps_m: &[gap],
+                ..sample(t, &clear, 0.0, &[])
+            });
+        };
+        let still = DVec2::ZERO;
+        step(
+            &mut m,
+            0.1,
+            [-0.01, 0.1],
+            [DVec2::new(0.0, -0.03), still],
+            0.1,
+        );
+        step(
+            &mut m,
+            0.2,
+            [0.1, -0.01],
+            [still, DVec2::new(0.0, 0.05)],
+            0.1,
+        );
+        assert_eq!((m.collisions(), m.collisions_at_fault()), (2, 1));
+        assert_eq!(m.passive_collisions(), 1);
+        // A pair: the second robot drives toward the first (along -x): its fault.
+        step(
+            &mut m,
+            0.3,
+            [0.1, 0.1],
+            [still, DVec2::new(-0.02, 0.0)],
+            -0.001,
+        );
+        assert_eq!((m.robot_collisions(), m.collisions_at_fault()), (1, 2));
+        // Next contact of the pair with both backing apart: passive.
+        step(&mut m, 0.4, [0.1, 0.1], [still, still], 0.01);
+        step(
+            &mut m,
+            0.5,
+            [0.1, 0.1],
+            [DVec2::new(-0.02, 0.0), DVec2::new(0.02, 0.0)],
+            -0.001,
+        );
+        assert_eq!((m.robot_collisions(), m.collisions_at_fault()), (2, 2));
+        assert_eq!(m.passive_collisions(), 2);
     }
 
     #[test]

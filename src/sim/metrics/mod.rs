@@ -7,7 +7,9 @@ mod step_record;
 mod summary;
 pub(crate) mod time_window;
 
-pub use accumulator::{FOLLOWER_GAP_WINDOW_S, FORMATION_TRANSIENT_S};
+pub use accumulator::{
+    AT_FAULT_SPEED_MPS, FOLLOWER_GAP_WINDOW_S, FORMATION_TRANSIENT_S, contact_at_fault,
+};
 pub(crate) use accumulator::{MetricsAccumulator, StepSample};
 pub(crate) use stall::StallDetector;
 pub use stall::{STALL_DISTANCE_M, STALL_WINDOW_S};

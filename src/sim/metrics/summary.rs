@@ -7,8 +7,8 @@ use serde::{Serialize, Serializer};
 ///
 /// Its JSON (`panelnav sim --json`) has the keys `scenario, planner, seed, reached,
 /// leader_reached, robots_reached, max_follower_gap_m, stalled, end_reason, time_s, steps,
-/// collisions, min_clearance_m, robot_collisions, min_robot_separation_m,
-/// formation_rms_error_m, replans, replans_new_obstacle, rhs_solves, path_length_m,
+/// collisions, min_clearance_m, robot_collisions, min_robot_separation_m, collisions_at_fault,
+/// passive_collisions, formation_rms_error_m, replans, replans_new_obstacle, rhs_solves, path_length_m,
 /// max_panels`, in that order: `reached`, `stalled` and `end_reason` spell out [`Summary::status`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct Summary {
@@ -40,6 +40,15 @@ pub struct Summary {
     pub robot_collisions: u32,
     /// Smallest gap between two robot bodies over the run (m; -1 with a single robot).
     pub min_robot_separation_m: f64,
+    /// Contacts of either kind (of `collisions` and `robot_collisions`) that began while the
+    /// robot's own velocity pointed into the surface it touched (for two robots: either's
+    /// into the other), faster than
+    /// [`AT_FAULT_SPEED_MPS`](crate::sim::metrics::AT_FAULT_SPEED_MPS).
+    pub collisions_at_fault: u32,
+    /// The rest of the contacts: the robot stood, slid along the surface or drove away from
+    /// it when a moving surface (or robot) reached it. `collisions_at_fault +
+    /// passive_collisions = collisions + robot_collisions`.
+    pub passive_collisions: u32,
     /// RMS error of the formation sides from 20 s until the leader arrives (m).
     pub formation_rms_error_m: f64,
     /// Re-plans with refactorisation.
@@ -92,6 +101,8 @@ struct SummaryJson<'a> {
     min_clearance_m: f64,
     robot_collisions: u32,
     min_robot_separation_m: f64,
+    collisions_at_fault: u32,
+    passive_collisions: u32,
     formation_rms_error_m: f64,
     replans: u32,
     replans_new_obstacle: u32,
@@ -118,6 +129,8 @@ impl Serialize for Summary {
             min_clearance_m: self.min_clearance_m,
             robot_collisions: self.robot_collisions,
             min_robot_separation_m: self.min_robot_separation_m,
+            collisions_at_fault: self.collisions_at_fault,
+            passive_collisions: self.passive_collisions,
             formation_rms_error_m: self.formation_rms_error_m,
             replans: self.replans,
             replans_new_obstacle: self.replans_new_obstacle,

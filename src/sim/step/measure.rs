@@ -15,10 +15,12 @@ pub(crate) struct Measured {
     pub clearance_m: f64,
 }
 
-/// Fold the step that ended at `time_s` (robots at `positions`) into `totals`.
+/// Fold the step that ended at `time_s` (robots at `positions`, driven by `commands`) into
+/// `totals`.
 pub(crate) fn run(
     totals: &mut MetricsAccumulator,
     world: &World,
+    commands: &[Command],
     goals: &FollowerGoals,
     positions: &[DVec2],
     time_s: f64,
@@ -26,6 +28,13 @@ pub(crate) fn run(
 ) -> Measured {
     let sc = &world.scenario;
     let clearances: Vec<f64> = positions.iter().map(|&p| world.clearance(p)).collect();
+    let normals: Vec<DVec2> = positions.iter().map(|&p| world.outward_normal(p)).collect();
+    let velocities: Vec<DVec2> = world
+        .robots
+        .iter()
+        .zip(commands)
+        .map(|(r, c)| c.v_mps * r.heading())
+        .collect();
     let sides: Vec<(f64, f64)> = sc
         .formation
         .distances
@@ -40,6 +49,9 @@ pub(crate) fn run(
     let clearance_m = totals.observe(&StepSample {
         time_s,
         clearances_m: &clearances,
+        normals: &normals,
+        positions_m: positions,
+        velocities_mps: &velocities,
         robot_gaps_m: &robot_gaps,
         follower_gap_m: goals.gap_m(positions),
         sides_m: &sides,

@@ -6,12 +6,14 @@
 //! 2. [`intents`]: what each robot wants (the leader's planner, the followers' law with their
 //!    own-flow solves);
 //! 3. [`guard`]: the proximity guard and the steering law turn intents into commands (a pure
-//!    function; a filter of the commands would go right after it);
-//! 4. [`integrate`]: unicycle dynamics and the obstacles' motion;
-//! 5. [`replan`]: sense (when a scan is due) and re-plan;
-//! 6. [`goals`]: the followers' goals for the leader's new pose;
-//! 7. [`measure`]: the metrics and the per-step log;
-//! 8. [`status`]: arrival, stall, time-out.
+//!    function);
+//! 4. [`safety`]: the backup-horizon safety filter changes each command as little as keeps
+//!    it safe (`docs/safety.md`);
+//! 5. [`integrate`]: unicycle dynamics and the obstacles' motion;
+//! 6. [`replan`]: sense (when a scan is due) and re-plan;
+//! 7. [`goals`]: the followers' goals for the leader's new pose;
+//! 8. [`measure`]: the metrics and the per-step log;
+//! 9. [`status`]: arrival, stall, time-out.
 //!
 //! [`Simulation::step`](super::Simulation::step) runs them in that order and times each with
 //! the caller's clock ([`StageTimes`]).
@@ -23,6 +25,7 @@ pub(crate) mod integrate;
 pub(crate) mod intents;
 pub(crate) mod measure;
 pub(crate) mod replan;
+pub(crate) mod safety;
 pub mod stage;
 pub(crate) mod status;
 

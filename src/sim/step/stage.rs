@@ -17,6 +17,8 @@ pub enum Stage {
     Intents,
     /// The proximity guard and the steering law turn each intent into a command.
     Guard,
+    /// The backup-horizon safety filter changes the commands as little as keeps them safe.
+    Safety,
     /// Unicycle dynamics and the obstacles' motion over `dt`.
     Integrate,
     /// Sense (when a scan is due) and re-plan the leader's flow.
@@ -31,10 +33,11 @@ pub enum Stage {
 
 impl Stage {
     /// Every stage, in the order a step runs them.
-    pub const ALL: [Stage; 8] = [
+    pub const ALL: [Stage; 9] = [
         Stage::Context,
         Stage::Intents,
         Stage::Guard,
+        Stage::Safety,
         Stage::Integrate,
         Stage::Replan,
         Stage::Goals,
@@ -48,6 +51,7 @@ impl Stage {
             Stage::Context => "context",
             Stage::Intents => "intents",
             Stage::Guard => "guard",
+            Stage::Safety => "safety",
             Stage::Integrate => "integrate",
             Stage::Replan => "replan",
             Stage::Goals => "goals",

@@ -154,6 +154,20 @@ impl World {
             .fold(f64::INFINITY, f64::min)
     }
 
+    /// The outward normal of the nearest true obstacle's surface at `p` (unit; zero without
+    /// obstacles): the direction a robot there moves to get away from it.
+    pub fn outward_normal(&self, p: DVec2) -> DVec2 {
+        let nearest = self
+            .scenario
+            .obstacles
+            .iter()
+            .map(|o| o.shape().nearest_surface(p))
+            .min_by(|a, b| a.1.total_cmp(&b.1));
+        nearest.map_or(DVec2::ZERO, |(closest, dist)| {
+            (p - closest).normalize_or_zero() * dist.signum()
+        })
+    }
+
     /// True when a moving obstacle covers the target or lies within the inflation of it: the
     /// robots wait for it to pass.
     pub fn target_covered_by_moving_obstacle(&self) -> bool {
