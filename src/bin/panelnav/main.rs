@@ -116,6 +116,20 @@ enum Cmd {
         /// Dynamic scenes (nav): moving obstacles, one to seven robots.
         #[arg(long)]
         dynamic: bool,
+        /// Laser range noise for every scene (nav; m, one standard deviation; e.g. 0.01).
+        #[arg(long)]
+        noise: Option<f64>,
+        /// Fastest moving obstacle of the dynamic scenes (nav), as a fraction of the leader's
+        /// speed cap.
+        #[arg(long, default_value_t = panelnav::sim::random::DYNAMIC_SPEED_FRACTION, requires = "dynamic")]
+        speed_max: f64,
+        /// Formation sizes of the dynamic scenes (nav), one drawn per scene, e.g. 3,5,7
+        /// (default: 1 to 7).
+        #[arg(long, value_delimiter = ',', requires = "dynamic")]
+        robots: Vec<usize>,
+        /// Also run the flow and APF planners without the safety filter (nav).
+        #[arg(long)]
+        unfiltered: bool,
         /// Frame size WxH (render).
         #[arg(long, default_value = "1280x720")]
         size: String,
@@ -215,6 +229,10 @@ fn main() -> Result<()> {
             seed,
             hard,
             dynamic,
+            noise,
+            speed_max,
+            robots,
+            unfiltered,
             size,
             json,
         } => match what.as_str() {
@@ -225,7 +243,12 @@ fn main() -> Result<()> {
                     (_, true) => bench::nav::Scenes::Dynamic,
                     _ => bench::nav::Scenes::Easy,
                 };
-                bench::nav::run(count, seed, scenes, json)?
+                let options = bench::nav::NavOptions {
+                    noise,
+                    dynamic: panelnav::sim::random::DynamicScenes { speed_max, robots },
+                    unfiltered,
+                };
+                bench::nav::run(count, seed, scenes, &options, json)?
             }
             "render" => {
                 let (w, h) = cli::parse_image_size(&size)?;

@@ -256,8 +256,43 @@ pub const DYNAMIC_SPEED_FRACTION: f64 = 0.5;
 /// some of them spinning) no faster than [`DYNAMIC_SPEED_FRACTION`] of the leader's speed cap.
 /// Obstacles start apart as in [`random_scenario`], and clear of the robots and the target.
 pub fn random_dynamic_scenario(seed: u64) -> Scenario {
+    random_dynamic_scenario_with(seed, &DynamicScenes::default())
+}
+
+/// What varies between families of random dynamic scenes ([`random_dynamic_scenario_with`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct DynamicScenes {
+    /// Fastest obstacle, as a fraction of the leader's speed cap (each moving one draws its
+    /// speed from 0.3-1.0 times it).
+    pub speed_max: f64,
+    /// The formation sizes drawn from (one of them per scene); empty: 1 to 7 robots.
+    pub robots: Vec<usize>,
+}
+
+impl Default for DynamicScenes {
+    /// [`random_dynamic_scenario`]'s family: obstacles up to [`DYNAMIC_SPEED_FRACTION`], 1-7
+    /// robots.
+    fn default() -> Self {
+        DynamicScenes {
+            speed_max: DYNAMIC_SPEED_FRACTION,
+            robots: Vec::new(),
+        }
+    }
+}
+
+/// A random dynamic scene of the family `family`, a pure function of `seed` and the family:
+/// [`random_dynamic_scenario`] with the obstacles' top speed and the formation sizes the
+/// family says (the same draws, so a family's scenes differ from the default's in those
+/// alone).
+pub fn random_dynamic_scenario_with(seed: u64, family: &DynamicScenes) -> Scenario {
     let mut rng = Rng::new(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ 0x5A5A);
-    let robots = 1 + (rng.uniform() * 7.0) as usize;
+    let draw = rng.uniform();
+    let robots = if family.robots.is_empty() {
+        1 + (draw * 7.0) as usize
+    } else {
+        let k = ((draw * family.robots.len() as f64) as usize).min(family.robots.len() - 1);
+        family.robots[k].clamp(1, 7)
+    };
     let leader = DVec2::new(rng.range(0.9, 1.5), 1.15);
     let target = DVec2::new(rng.range(0.4, 2.0), 4.05);
     let mut sc = wedge_base(seed, robots.min(7), leader, target);
@@ -270,7 +305,7 @@ pub fn random_dynamic_scenario(seed: u64) -> Scenario {
     };
     sc.sensor.cone_deg = 120.0;
     let cap = sc.control.max_speed * sc.control.leader_speed_fraction.min(1.0);
-    let top_speed = DYNAMIC_SPEED_FRACTION * cap;
+    let top_speed = family.speed_max * cap;
     let clearance = 2.0 * sc.inflation() + 2.0 * sc.robot_radius + 0.05;
     let count = 2 + (rng.uniform() * 4.0) as usize;
     let scattered = scatter(&mut rng, count, (0.08, 0.22), (1.9, 3.6), clearance);

@@ -5,10 +5,12 @@ use crate::wall_ms;
 use anyhow::{Result, bail};
 use glam::DVec2;
 use panelnav::panel;
-use panelnav::sim::random::{random_dynamic_scenario, random_hard_scenario, random_scenario};
+use panelnav::sim::random::{
+    DynamicScenes, random_dynamic_scenario_with, random_hard_scenario, random_scenario,
+};
 use panelnav::sim::scenario::FollowerLaw;
 use panelnav::sim::shortest_path::shortest_path_length;
-use panelnav::sim::{Options, PlannerKind, Simulation, Stage, StageTimes, Summary};
+use panelnav::sim::{Options, PlannerKind, Simulation, Stage, StageTimes, Status, Summary};
 use rayon::prelude::*;
 
 /// Most scenarios one `bench nav` runs.
@@ -19,6 +21,56 @@ struct NavRun {
     summary: Summary,
     wall_ms: f64,
     stages: StageTimes,
+    /// Error of the tracker's velocity estimates (m/s), sampled every step: of contours on
+    /// a moving obstacle, and of contours on a still one.
+    velocity_errors: VelocityErrors,
+}
+
+/// The tracker's velocity errors over a run (m/s).
+#[derive(Default)]
+struct VelocityErrors {
+    moving: Vec<f64>,
+    still: Vec<f64>,
+}
+
+impl VelocityErrors {
+    /// Sample `sim`'s estimates: each sensed contour against the true obstacle under its
+    /// centroid (the true velocity of that obstacle's wall at the centroid; none when no
+    /// obstacle lies within 5 cm of it).
+    fn sample(&mut self, sim: &Simulation) {
+        let world = sim.world();
+        let shapes = world.true_shapes();
+        for (hull, &estimate) in sim.sensed_hulls().iter().zip(sim.contour_velocities()) {
+            if hull.is_empty() {
+                continue;
+            }
+            let c = panelnav::geometry::centroid(hull);
+            let nearest = shapes
+                .iter()
+                .enumerate()
+                .map(|(k, s)| (k, s.signed_distance(c)))
+                .min_by(|a, b| a.1.total_cmp(&b.1));
+            let Some((k, d)) = nearest else { continue };
+            if d > 0.05 {
+                continue;
+            }
+            match world.obstacle_motion(k) {
+                Some(m) => self.moving.push((estimate - m.wall_velocity(c)).length()),
+                None => self.still.push(estimate.length()),
+            }
+        }
+    }
+}
+
+/// What varies between `bench nav` runs besides the scene kind.
+#[derive(Clone, Debug, Default)]
+pub struct NavOptions {
+    /// Laser range noise (m, one standard deviation) for every scene; `None`: the scenes' own.
+    pub noise: Option<f64>,
+    /// The dynamic scenes' family (the obstacles' top speed, the formation sizes).
+    pub dynamic: DynamicScenes,
+    /// Also run the flow and APF planners without the safety filter.
+    pub unfiltered: bool,
 }
 
 /// The value at fraction `q` of `values` (sorted copy, nearest rank); NaN when empty.
@@ -60,20 +112,34 @@ struct Row {
     leader_pct: f64,
     collisions: u32,
     robot_collisions: u32,
+    collisions_at_fault: u32,
+    passive_collisions: u32,
     stalls: usize,
     path_over_shortest: f64,
     formation_rms_p50_mm: f64,
     formation_rms_p90_mm: f64,
     min_clearance_min_mm: f64,
     min_clearance_p10_mm: f64,
+    /// The tracker's velocity error on moving obstacles' contours, p50 and p90 (mm/s).
+    velocity_error_moving_p50_mmps: f64,
+    velocity_error_moving_p90_mmps: f64,
+    /// The velocity the tracker gives still obstacles' contours, p90 (mm/s).
+    velocity_error_still_p90_mmps: f64,
     wall_ms_per_run: f64,
     /// Mean wall time of each stage per simulated step, over every run (µs).
     stage_us_per_step: StageTimes,
 }
 
 /// `panelnav bench nav`: random solvable scenarios; the flow planner with each follower law
-/// against the APF baseline. `json`: one JSON object per planner instead of the table.
-pub fn run(count: usize, seed: u64, scenes: Scenes, json: bool) -> Result<()> {
+/// against the APF baseline, with `options`. `json`: one JSON object per planner instead of the
+/// table.
+pub fn run(
+    count: usize,
+    seed: u64,
+    scenes: Scenes,
+    options: &NavOptions,
+    json: bool,
+) -> Result<()> {
     if count > MAX_COUNT {
         bail!("--count {count}: at most {MAX_COUNT} scenarios");
     }
@@ -84,19 +150,46 @@ pub fn run(count: usize, seed: u64, scenes: Scenes, json: bool) -> Result<()> {
         );
     }
     let t0 = wall_ms();
-    let configs = [
-        ("flow", PlannerKind::Flow, FollowerLaw::SlotFlow),
-        ("flow/paper", PlannerKind::Flow, FollowerLaw::Paper),
-        ("apf", PlannerKind::Apf, FollowerLaw::SlotFlow),
+    if let Some(noise) = options.noise
+        && !(noise.is_finite() && (0.0..=0.5).contains(&noise))
+    {
+        bail!("--noise {noise}: a laser range noise from 0 to 0.5 m");
+    }
+    let family = &options.dynamic;
+    if !(family.speed_max.is_finite() && (0.0..=2.0).contains(&family.speed_max)) {
+        bail!(
+            "--speed-max {}: a fraction of the leader's speed cap from 0 to 2",
+            family.speed_max
+        );
+    }
+    if let Some(bad) = family.robots.iter().find(|&&n| !(1..=7).contains(&n)) {
+        bail!("--robots {bad}: formations of 1 to 7 robots");
+    }
+    let mut configs = vec![
+        ("flow", PlannerKind::Flow, FollowerLaw::SlotFlow, true),
+        ("flow/paper", PlannerKind::Flow, FollowerLaw::Paper, true),
+        ("apf", PlannerKind::Apf, FollowerLaw::SlotFlow, true),
     ];
+    if options.unfiltered {
+        configs.push((
+            "flow/nofilt",
+            PlannerKind::Flow,
+            FollowerLaw::SlotFlow,
+            false,
+        ));
+        configs.push(("apf/nofilt", PlannerKind::Apf, FollowerLaw::SlotFlow, false));
+    }
     let results: Vec<(Option<f64>, Vec<NavRun>)> = (0..count as u64)
         .into_par_iter()
         .map(|i| -> Result<_> {
-            let sc = match scenes {
+            let mut sc = match scenes {
                 Scenes::Easy => random_scenario(seed + i),
                 Scenes::Hard => random_hard_scenario(seed + i),
-                Scenes::Dynamic => random_dynamic_scenario(seed + i),
+                Scenes::Dynamic => random_dynamic_scenario_with(seed + i, family),
             };
+            if let Some(noise) = options.noise {
+                sc.sensor.noise_std = noise;
+            }
             let inflated: Vec<Vec<DVec2>> =
                 panel::build_bodies(&sc.shapes(), sc.inflation() * 0.999, 0.05)?
                     .into_iter()
@@ -105,17 +198,25 @@ pub fn run(count: usize, seed: u64, scenes: Scenes, json: bool) -> Result<()> {
             let shortest = shortest_path_length(sc.robots[0].position, sc.target.0, &inflated);
             let runs = configs
                 .iter()
-                .map(|&(_, kind, law)| -> Result<NavRun> {
+                .map(|&(_, kind, law, filtered)| -> Result<NavRun> {
                     let mut sc = sc.clone();
                     sc.control.follower_law = law;
                     let t = wall_ms();
-                    let options = Options::default().with_planner(kind).with_clock(wall_ms);
+                    let options = Options::default()
+                        .with_planner(kind)
+                        .with_safety_filter(filtered)
+                        .with_clock(wall_ms);
                     let mut sim = Simulation::new(sc, options)?;
-                    let summary = sim.run()?;
+                    let mut velocity_errors = VelocityErrors::default();
+                    while sim.step()? == Status::Running {
+                        velocity_errors.sample(&sim);
+                    }
+                    let summary = sim.summary();
                     Ok(NavRun {
                         summary,
                         wall_ms: wall_ms() - t,
                         stages: sim.stage_times().clone(),
+                        velocity_errors,
                     })
                 })
                 .collect::<Result<Vec<_>>>()?;
@@ -125,7 +226,7 @@ pub fn run(count: usize, seed: u64, scenes: Scenes, json: bool) -> Result<()> {
     let rows: Vec<Row> = configs
         .iter()
         .enumerate()
-        .map(|(k, &(name, _, _))| {
+        .map(|(k, &(name, _, _, _))| {
             let runs: Vec<(&NavRun, Option<f64>)> =
                 results.iter().map(|(s, r)| (&r[k], *s)).collect();
             row(name, &runs, count)
@@ -145,47 +246,76 @@ pub fn run(count: usize, seed: u64, scenes: Scenes, json: bool) -> Result<()> {
             "navigation benchmark: {count} random scenarios from seed {seed} (3-robot formation, 2-6 obstacles)"
         ),
         Scenes::Dynamic => println!(
-            "navigation benchmark: {count} random dynamic scenes from seed {seed} (2.4 x 4.4 m; 1-7 robots; 2-5 obstacles, at least one moving at up to half the leader's speed cap)"
+            "navigation benchmark: {count} random dynamic scenes from seed {seed} (2.4 x 4.4 m; {} robots; 2-5 obstacles, at least one moving at up to {:.2} x the leader's speed cap)",
+            if family.robots.is_empty() {
+                "1-7".to_string()
+            } else {
+                family
+                    .robots
+                    .iter()
+                    .map(|n| n.to_string())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            },
+            family.speed_max
         ),
     }
     println!(
-        "{:>10} {:>8} {:>8} {:>10} {:>10} {:>6} {:>13} {:>19} {:>21} {:>11}",
+        "laser range noise: {}",
+        options
+            .noise
+            .map_or("the scenes' own (0 m)".to_string(), |n| format!(
+                "{:.1} mm (1 sigma)",
+                1e3 * n
+            ))
+    );
+    println!(
+        "{:>11} {:>7} {:>7} {:>10} {:>10} {:>8} {:>7} {:>6} {:>13} {:>19} {:>21} {:>19} {:>10} {:>11}",
         "planner",
         "whole",
         "leader",
         "collisions",
         "robot coll",
+        "at fault",
+        "passive",
         "stalls",
         "path/shortest",
         "formation rms p50/p90",
         "min clearance min/p10",
+        "vel err moving p50/p90",
+        "still p90",
         "wall ms/run"
     );
     for r in &rows {
         println!(
-            "{:>10} {:>7.1}% {:>7.1}% {:>10} {:>10} {:>6} {:>13.3} {:>9.1}/{:>6.1} mm {:>11.1}/{:>6.1} mm {:>11.1}",
+            "{:>11} {:>6.1}% {:>6.1}% {:>10} {:>10} {:>8} {:>7} {:>6} {:>13.3} {:>9.1}/{:>6.1} mm {:>11.1}/{:>6.1} mm {:>9.1}/{:>6.1} mm/s {:>5.1} mm/s {:>11.1}",
             r.planner,
             r.whole_pct,
             r.leader_pct,
             r.collisions,
             r.robot_collisions,
+            r.collisions_at_fault,
+            r.passive_collisions,
             r.stalls,
             r.path_over_shortest,
             r.formation_rms_p50_mm,
             r.formation_rms_p90_mm,
             r.min_clearance_min_mm,
             r.min_clearance_p10_mm,
+            r.velocity_error_moving_p50_mmps,
+            r.velocity_error_moving_p90_mmps,
+            r.velocity_error_still_p90_mmps,
             r.wall_ms_per_run,
         );
     }
     println!("\nstage times, µs per simulated step (mean over every step of every run):");
-    print!("{:>10}", "planner");
+    print!("{:>11}", "planner");
     for stage in Stage::ALL {
         print!(" {:>9}", stage.name());
     }
     println!(" {:>9}", "total");
     for r in &rows {
-        print!("{:>10}", r.planner);
+        print!("{:>11}", r.planner);
         let mut total = 0.0;
         for stage in Stage::ALL {
             let us = r.stage_us_per_step.per_step_us(stage);
@@ -198,10 +328,13 @@ pub fn run(count: usize, seed: u64, scenes: Scenes, json: bool) -> Result<()> {
         "\nwhole: the leader at the target and every follower within 0.1 m of its slot; leader: the leader alone"
     );
     println!(
-        "flow: slot-flow followers (default); flow/paper: eq. (20) followers; apf: APF leader, slot-flow followers"
+        "flow: slot-flow followers (default); flow/paper: eq. (20) followers; apf: APF leader, slot-flow followers; /nofilt: without the safety filter (every other row has it)"
     );
     println!(
-        "collisions: robot-obstacle contacts (moving obstacles included); robot coll: robot-robot contacts"
+        "collisions: robot-obstacle contacts (moving obstacles included); robot coll: robot-robot contacts; at fault: contacts of either kind begun with the robot's own velocity into the surface, passive: the rest"
+    );
+    println!(
+        "vel err: the tracker's velocity estimate of each sensed contour against the true wall velocity at its centroid, every step (moving obstacles), and the speed it gives still ones (p90)"
     );
     println!(
         "path/shortest: leader path over the visibility-graph shortest path around the inflated obstacles where they start (runs the leader finished); total wall {:.1} s on {} threads",
@@ -209,7 +342,7 @@ pub fn run(count: usize, seed: u64, scenes: Scenes, json: bool) -> Result<()> {
         rayon::current_num_threads()
     );
     println!(
-        "stages: context (positions, delayed flow, wall motions, evasions, guard contacts), intents (leader planner, follower laws with their own-flow solves), guard (guard and steering), integrate, replan (sensing and re-plan), goals, measure, status"
+        "stages: context (positions, delayed flow, wall motions, evasions, guard contacts), intents (leader planner, follower laws with their own-flow solves), guard (guard and steering), safety (the safety filter), integrate, replan (sensing and re-plan), goals, measure, status"
     );
     Ok(())
 }
@@ -230,6 +363,14 @@ fn row(name: &'static str, runs: &[(&NavRun, Option<f64>)], count: usize) -> Row
         .map(|r| r.0.summary.formation_rms_error_m)
         .collect();
     let clearance: Vec<f64> = runs.iter().map(|r| r.0.summary.min_clearance_m).collect();
+    let moving: Vec<f64> = runs
+        .iter()
+        .flat_map(|r| r.0.velocity_errors.moving.iter().copied())
+        .collect();
+    let still: Vec<f64> = runs
+        .iter()
+        .flat_map(|r| r.0.velocity_errors.still.iter().copied())
+        .collect();
     let mut stages = StageTimes::default();
     for r in runs {
         stages.add(&r.0.stages);
@@ -241,12 +382,17 @@ fn row(name: &'static str, runs: &[(&NavRun, Option<f64>)], count: usize) -> Row
         leader_pct: share(&|s| s.leader_reached),
         collisions: runs.iter().map(|r| r.0.summary.collisions).sum(),
         robot_collisions: runs.iter().map(|r| r.0.summary.robot_collisions).sum(),
+        collisions_at_fault: runs.iter().map(|r| r.0.summary.collisions_at_fault).sum(),
+        passive_collisions: runs.iter().map(|r| r.0.summary.passive_collisions).sum(),
         stalls: runs.iter().filter(|r| r.0.summary.stalled()).count(),
         path_over_shortest: mean(&ratios),
         formation_rms_p50_mm: 1e3 * quantile(&formation, 0.5),
         formation_rms_p90_mm: 1e3 * quantile(&formation, 0.9),
         min_clearance_min_mm: 1e3 * quantile(&clearance, 0.0),
         min_clearance_p10_mm: 1e3 * quantile(&clearance, 0.1),
+        velocity_error_moving_p50_mmps: 1e3 * quantile(&moving, 0.5),
+        velocity_error_moving_p90_mmps: 1e3 * quantile(&moving, 0.9),
+        velocity_error_still_p90_mmps: 1e3 * quantile(&still, 0.9),
         wall_ms_per_run: mean(&runs.iter().map(|r| r.0.wall_ms).collect::<Vec<_>>()),
         stage_us_per_step: stages,
     }
