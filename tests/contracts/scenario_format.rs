@@ -518,3 +518,21 @@ fn a_vanishing_panel_length_is_refused_at_once_naming_the_field() {
         assert!(mib < 100.0, "peak memory {mib:.0} MiB");
     }
 }
+
+/// A scenario written as JSON and read back is the same scenario, bit for bit: an exported
+/// file, a `#s=` link or a Python dict reproduces the run exactly. (serde_json's default float
+/// parser may land one unit in the last place away; the `float_roundtrip` feature is exact.)
+#[test]
+fn a_scenario_round_trips_through_json_bit_for_bit() {
+    use panelnav::sim::random::{random_dynamic_scenario, random_hard_scenario, random_scenario};
+    for seed in 0..40 {
+        for sc in [
+            random_scenario(seed),
+            random_hard_scenario(seed),
+            random_dynamic_scenario(seed),
+        ] {
+            let back = panelnav::Scenario::from_json(&sc.to_json()).expect("its own JSON parses");
+            assert!(back == sc, "{} changed in a JSON round trip", sc.name);
+        }
+    }
+}
