@@ -353,12 +353,12 @@ try {
   // path. The field layers are off meanwhile: each dense redraw would evaluate every panel per
   // pixel and queue up a minute of work on a software renderer.
   const status = async () => JSON.parse(await page.evaluate(() => window.panelnav.status()));
-  let fieldLayers = [];
+  // The layers are the page's, not the scene's: read once, off for both scenes, restored after.
+  const layersOn = await page.evaluate(() => window.panelnav.layers_on());
+  const fieldLayers = ["speed", "streamlines", "particles"].filter((l) => layersOn.includes(l));
+  await page.evaluate((ls) => ls.forEach((l) => window.panelnav.set_layer(l, false)), fieldLayers);
   for (const [preset, panelLength] of [["paper-fig4", "0.0043"], ["cluttered", "0.0075"]]) {
     await page.evaluate((name) => window.panelnav.load_preset(name), preset);
-    const layersOn = await page.evaluate(() => window.panelnav.layers_on());
-    fieldLayers = ["speed", "streamlines", "particles"].filter((l) => layersOn.includes(l));
-    await page.evaluate((ls) => ls.forEach((l) => window.panelnav.set_layer(l, false)), fieldLayers);
     await page.evaluate(() => window.panelnav.set_param("sensor.known_map", "true"));
     await page.evaluate((l) => window.panelnav.set_param("flow.panel_length", l), panelLength);
     await page.evaluate(() => window.panelnav.set_paused(true));
