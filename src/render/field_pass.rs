@@ -340,6 +340,12 @@ impl FieldPass {
         self.dirty = true;
     }
 
+    /// Whether the field texture lags the last uploaded flow or view (the next
+    /// [`FieldPass::render`] evaluates it).
+    pub fn out_of_date(&self) -> bool {
+        self.dirty
+    }
+
     /// Evaluate the field into the field texture if it is out of date.
     pub fn render(&mut self, encoder: &mut wgpu::CommandEncoder) {
         if !self.dirty {

@@ -113,7 +113,9 @@ impl HeadlessGpu {
         })
     }
 
-    fn renderer(&self, width: u32, height: u32, path: FieldPath) -> Result<Renderer> {
+    /// A renderer on this device for `width` x `height` targets whose field is filled by `path`
+    /// (particles where the adapter can run them); pipeline errors are returned, not logged.
+    pub fn renderer(&self, width: u32, height: u32, path: FieldPath) -> Result<Renderer> {
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let particles = super::particle_pass::particles_supported(&self.wgpu_adapter, path);
         let renderer = Renderer::new(

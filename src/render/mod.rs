@@ -31,7 +31,7 @@ pub use field_pass::FieldPath;
 use field_pass::{CompositePass, FieldPass};
 use overlay_pass::OverlayPass;
 use particle_pass::ParticlePass;
-use scene::{Frame, Layers};
+use scene::{Frame, Layer, Layers};
 use view::View;
 
 /// Background colour behind everything (sRGB).
@@ -51,6 +51,8 @@ pub struct Renderer {
     field_divisor: u32,
     /// The particles stand still (the last frame's [`Frame::particles_paused`]).
     particles_paused: bool,
+    /// A layer on in the last frame reads the field texture (speed, isolines, particles).
+    field_read: bool,
 }
 
 /// Steps a paused particle layer takes at once after its trail image was cleared, so that the
@@ -79,6 +81,7 @@ impl Renderer {
             particles: particles.then(|| ParticlePass::new(device, format, size, path)),
             field_divisor,
             particles_paused: false,
+            field_read: true,
         }
     }
 
@@ -110,6 +113,10 @@ impl Renderer {
             p.update(device, queue, frame, view, layers, &self.field);
         }
         self.particles_paused = frame.particles_paused;
+        self.field_read = [Layer::Speed, Layer::Streamlines]
+            .into_iter()
+            .any(|l| layers.contains(l))
+            || (self.particles.is_some() && layers.contains(Layer::Particles));
         let verts = scene::overlay(frame, view, layers);
         self.overlay.update(device, queue, &verts, view);
     }
@@ -136,7 +143,12 @@ impl Renderer {
 
     /// Record the frame into `encoder`, drawing into `target`.
     pub fn render(&mut self, encoder: &mut wgpu::CommandEncoder, target: &wgpu::TextureView) {
-        self.field.render(encoder);
+        // With no layer reading it the field stays out of date until one is switched on: one
+        // panel sum per texel is most of a dense frame's GPU work (tens of seconds a re-plan on
+        // a software renderer), wasted on a picture nobody draws.
+        if self.field_read {
+            self.field.render(encoder);
+        }
         if let Some(p) = &mut self.particles {
             if !self.particles_paused {
                 p.step(encoder);

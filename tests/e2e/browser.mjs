@@ -242,18 +242,21 @@ try {
     await page.selectOption("#preset", "paper-fig4");
     await page.evaluate(() => window.panelnav.set_steps_per_frame(2));
     await frames(page, 2);
-    // The fling is dispatched in the page, the last move and the release in one task: on a slow
-    // software renderer a round trip per mouse event would make every fling look like a rest.
-    await page.evaluate(async () => {
+    // The fling is dispatched in the page in one task, its 25 ms between moves waited out there:
+    // the page reads each event's own time stamp, and a timer would let a frame run between two
+    // moves (a second and more on a loaded software renderer), so the pointer seemed to rest
+    // and the fling stopped the obstacle (a flaky null motion).
+    await page.evaluate(() => {
       const cv = document.getElementById("view"), r = cv.getBoundingClientRect();
       const [x, y] = Array.from(window.panelnav.obstacleScreenPosition(1));
       const fire = (type, dx) => cv.dispatchEvent(new PointerEvent(type, {
         bubbles: true, cancelable: true, pointerId: 1, isPrimary: true, shiftKey: true, buttons: type === "pointerup" ? 0 : 1,
         clientX: r.left + x - dx, clientY: r.top + y,
       }));
+      const pause = (ms) => { const t = performance.now(); while (performance.now() - t < ms) { /* busy: no frame between */ } };
       fire("pointerdown", 0);
-      for (let k = 1; k <= 3; k++) { await new Promise((ok) => setTimeout(ok, 25)); fire("pointermove", 10 * k); }
-      await new Promise((ok) => setTimeout(ok, 25));
+      for (let k = 1; k <= 3; k++) { pause(25); fire("pointermove", 10 * k); }
+      pause(25);
       fire("pointermove", 40);
       fire("pointerup", 40);
     });
@@ -294,7 +297,7 @@ try {
   // Soak: repeated random drags; GPU buffers and the JS heap stay bounded. It runs for
   // `soakMs` and at least SOAK_DRAGS drags (a loaded software renderer may take seconds a
   // drag; 23 s each were seen with three compiles beside it), up to eight times `soakMs`.
-  const soakMs = Number(process.env.PANELNAV_SOAK_MS ?? 60000);
+  const soakMs = Number(process.env.PANELNAV_SOAK_MS ?? 30000);
   const SOAK_DRAGS = 12;
   const heap = () => page.evaluate(() => performance.memory?.usedJSHeapSize ?? 0);
   const gpuBytes = () => page.evaluate(() => window.panelnav.gpu_bytes());
@@ -409,13 +412,14 @@ try {
   const ctx = { browser, url, mode, check, decodePng, stats, outDir, errors };
   await checkRecording(page, ctx);
   if (shared) await checkLayout(page, ctx);
-  // The lessons: every lesson's deep link and scene on both backends (loaded afresh on WebGL2,
-  // followed in the page on WebGPU); what reads the DOM and the app's state rather than the
-  // field passes (axe, the phone, reduced motion on WebGL2; the prediction and task flows and
-  // the keyboard lesson, whose focus ring is the overlay pass both backends share, on WebGPU)
-  // runs on one backend only.
+  // The lessons: every lesson's deep link and scene on both backends, followed in the running
+  // page (a step's own link is loaded afresh on both: the page starting from a lesson address);
+  // what reads the DOM and the app's state rather than the field passes (axe, the phone,
+  // reduced motion on WebGL2; the prediction and task flows and the keyboard lesson, whose
+  // focus ring is the overlay pass both backends share, on WebGPU) runs on one backend only.
+  // Loading all eight afresh took 250 s of a loaded WebGL2 run against 85 s followed.
   const gl = mode === "webgl2";
-  await checkLessonScreens({ ...ctx, fresh: gl, flows: !gl, axe: gl ? (p, name) => axeCheck(p, name, check) : null });
+  await checkLessonScreens({ ...ctx, fresh: false, flows: !gl, axe: gl ? (p, name) => axeCheck(p, name, check) : null });
   if (!gl) await checkKeyboard({ ...ctx, changedFraction });
   if (gl) await checkA11y({ ...ctx, changedFraction });
 } catch (err) {

@@ -365,5 +365,7 @@ fn rendered_frame_is_not_blank_and_shows_the_obstacle() {
     );
 }
 
+/// The field is evaluated only for frames that draw it.
+mod field_layers;
 /// The superposition view on the GPU against the CPU flow, part by part.
 mod superposition;

@@ -61,18 +61,13 @@ pub(crate) fn test() -> Result<()> {
         run(cargo().args(["test", "-p", "xtask", "--no-run"])).map(|_| Outcome::Pass)
     });
     // What a library user with default features off gets: no GPU, window, CLI or plotting
-    // crate in the tree (natively and for wasm32), and a core that builds and runs alone.
-    step("library without default features", &mut || {
-        core_has_no_gpu_deps()?;
-        run(cargo().args([
-            "run",
-            "--quiet",
-            "--no-default-features",
-            "--example",
-            "run_preset",
-        ]))
-        .map(|_| Outcome::Pass)
-    });
+    // crate in the tree (natively and for wasm32). The core's own build without default
+    // features is the Python package's (its dependency on panelnav turns them off), so it is
+    // compiled once, in that step, and run there by pytest.
+    step(
+        "core without default features (dependency tree)",
+        &mut || core_has_no_gpu_deps().map(|_| Outcome::Pass),
+    );
     // The binary the test build made, run as it is: `cargo run` would resolve the
     // dependencies' features without the test build's dev-dependencies and compile again.
     let debug = target_dir().join("debug");
@@ -96,17 +91,18 @@ pub(crate) fn test() -> Result<()> {
         }
     });
     // Every test on the builds above: unit tests, the five test binaries (panel, sim,
-    // contracts, cli, render), the doc tests, xtask's; then the second example runs.
+    // contracts, cli, render), the doc tests, xtask's; then the examples run.
     step("tests", &mut || {
         run(cargo().args(["test", "-p", "panelnav", "--no-fail-fast"]))?;
         run(cargo().args(["test", "-p", "xtask"]))?;
-        run(Command::new(debug.join("examples").join("seed_sweep")).args(["0", "2"]))
-            .map(|_| Outcome::Pass)
+        let examples = debug.join("examples");
+        run(&mut Command::new(examples.join("run_preset")))?;
+        run(Command::new(examples.join("seed_sweep")).args(["0", "2"])).map(|_| Outcome::Pass)
     });
-    // The Python package: its extension built once (dev profile, the same target directory),
-    // its tests against the binary above.
+    // The Python package: its extension built once (dev profile, the same target directory)
+    // on the core without default features, its tests against the binary above.
     step(
-        "python package (build + pytest)",
+        "python package (core without default features: build + pytest)",
         &mut || match python_tests(&debug.join("panelnav"))? {
             PythonRun::Tested => Ok(Outcome::Pass),
             PythonRun::Missing(why) if in_ci() => Ok(Outcome::Fail(why)),
