@@ -419,7 +419,7 @@ try {
   // focus ring is the overlay pass both backends share, on WebGPU) runs on one backend only.
   // Loading all eight afresh took 250 s of a loaded WebGL2 run against 85 s followed.
   const gl = mode === "webgl2";
-  await checkLessonScreens({ ...ctx, fresh: false, flows: !gl, axe: gl ? (p, name) => axeCheck(p, name, check) : null });
+  await checkLessonScreens({ ...ctx, flows: !gl, axe: gl ? (p, name) => axeCheck(p, name, check) : null });
   if (!gl) await checkKeyboard({ ...ctx, changedFraction });
   if (gl) await checkA11y({ ...ctx, changedFraction });
 } catch (err) {

@@ -1,10 +1,10 @@
 // The lesson screens in the page: every lesson opens from its deep link with no console error
-// and its scene drawn (`fresh`: each link loaded in a new page load; otherwise followed by the
-// running page), with `flows` each prediction shows the right feedback for a right and for a
-// wrong answer (and only then reveals), each task is unmet at its start and met by its worked
+// and its scene drawn (each link followed by the running page; a step's own link loaded
+// afresh), with `flows` each prediction shows the right feedback for a right and for a wrong
+// answer (and only then reveals), each task is unmet at its start and met by its worked
 // example, progress is kept, the embed mode shows only the arena and the lesson and gives its
 // iframe code, and window.panelnav.lessons() lists them all; `axe(page, name)` runs on every
-// screen. `ctx`: { browser, url, mode, check, decodePng, stats, fresh, flows, axe }.
+// screen. `ctx`: { browser, url, mode, check, decodePng, stats, flows, axe }.
 
 import { until } from "./wait.mjs";
 
@@ -36,7 +36,7 @@ export async function openPage(browser, address, errors, options = {}) {
 const banner = (page) => page.$eval("#error", (e) => (e.hidden ? "" : e.textContent));
 
 export async function checkLessonScreens(ctx) {
-  const { browser, url, mode, check, axe, fresh, flows: runFlows, decodePng, stats } = ctx;
+  const { browser, url, mode, check, axe, flows: runFlows, decodePng, stats } = ctx;
   const t0 = Date.now();
   const data = await (await fetch(new URL("lessons.json", url))).json();
   const errors = [];
@@ -44,14 +44,9 @@ export async function checkLessonScreens(ctx) {
   const { context, page } = await openPage(browser, `${url}#lab`, errors, { viewport: { width: 1000, height: 700 } });
   try {
     if (axe) await axe(page, "Lab");
-    // --- every lesson from its deep link: loaded afresh (`fresh`), or followed by the page ---
+    // --- every lesson from its deep link, followed by the page ---
     for (const l of data.lessons) {
-      if (fresh) {
-        await page.goto("about:blank");
-        await page.goto(`${url}#lesson=${l.id}`);
-      } else {
-        await page.evaluate((id) => { location.hash = `lesson=${id}`; }, l.id);
-      }
+      await page.evaluate((id) => { location.hash = `lesson=${id}`; }, l.id);
       await until(page, (id) => window.panelnav?.lesson_state?.()?.lesson === id || !document.getElementById("error").hidden, l.id, 90_000);
       await page.evaluate(() => new Promise((ok) => requestAnimationFrame(() => requestAnimationFrame(ok))));
       const shown = await page.evaluate(() => ({
@@ -70,7 +65,7 @@ export async function checkLessonScreens(ctx) {
       const luma = stats(decodePng(await page.screenshot({ clip }))).std;
       check(!b && shown.title === l.title && shown.step === l.steps[0].text && shown.state?.step === 1
         && shown.lessonMode === (l.id !== "lab") && shown.controls === l.controls.length && shown.controls <= 6 && luma > 5,
-      `#lesson=${l.id} ${fresh ? "loads" : "followed"}: "${l.title}" at step 1, its scene drawn (luma std ${luma.toFixed(1)}; ${shown.controls} controls; address ${shown.hash.slice(0, 40)})${b ? `; banner: ${b}` : ""}`);
+      `#lesson=${l.id} followed: "${l.title}" at step 1, its scene drawn (luma std ${luma.toFixed(1)}; ${shown.controls} controls; address ${shown.hash.slice(0, 40)})${b ? `; banner: ${b}` : ""}`);
       if (axe) await axe(page, l.title);
     }
     // A step's own link opens that step, its scene set up as the step says.
@@ -83,7 +78,7 @@ export async function checkLessonScreens(ctx) {
     check(s3[0] === circulation.steps[2].text && s3[1] === true && s3[2] === 2,
       `#lesson=circulation&step=3 loads step 3 with its scene (paused ${s3[1]}, circulation ${s3[2]})`);
     check(errors.length === 0, `the lessons open with no console error${errors.length ? `: ${errors.join(" | ")}` : ""}`);
-    console.log(`info [${mode}] ${data.lessons.length} lessons opened from their links (${fresh ? "each loaded afresh" : "followed in the page"}) in ${((Date.now() - t0) / 1000).toFixed(1)} s`);
+    console.log(`info [${mode}] ${data.lessons.length} lessons opened from their links (followed in the page) in ${((Date.now() - t0) / 1000).toFixed(1)} s`);
     if (runFlows) await flows(page, data, ctx, errors);
   } finally {
     await context.close();
