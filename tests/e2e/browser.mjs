@@ -14,7 +14,7 @@ import { checkLessons } from "./lessons.mjs";
 import { checkLayout } from "./layout.mjs";
 import { checkRecording } from "./recording.mjs";
 import { checkView } from "./view.mjs";
-import { frames, until } from "./wait.mjs";
+import { DESKTOP, frames, until } from "./wait.mjs";
 import { checkLessonScreens } from "./lesson_screens.mjs";
 import { checkKeyboard } from "./keyboard.mjs";
 import { axeCheck, checkA11y } from "./a11y.mjs";
@@ -103,7 +103,7 @@ const browser = await chromium.launch({ executablePath, headless: true, args });
 const errors = [];
 let page = null;
 try {
-  page = await browser.newPage({ viewport: { width: 1100, height: 800 } });
+  page = await browser.newPage({ viewport: DESKTOP });
   page.on("console", (m) => { if (m.type() === "error") errors.push(m.text()); });
   page.on("pageerror", (e) => errors.push(String(e)));
   const t0 = Date.now();
@@ -196,7 +196,7 @@ try {
       && decodeURIComponent(location.hash.slice(3)) === window.panelnav.scenario_json(false));
     const sharedUrl = await page.evaluate(() => location.href);
     const edited = await page.evaluate(() => JSON.parse(window.panelnav.scenario_json(false)));
-    const page2 = await browser.newPage({ viewport: { width: 1100, height: 800 } });
+    const page2 = await browser.newPage({ viewport: DESKTOP });
     page2.on("console", (m) => { if (m.type() === "error") errors.push(`(reload) ${m.text()}`); });
     await page2.goto(sharedUrl);
     await page2.waitForFunction(() => window.panelnav !== undefined, null, { timeout: 90_000 });
@@ -295,8 +295,9 @@ try {
   }
 
   // Soak: repeated random drags; GPU buffers and the JS heap stay bounded. It runs for
-  // `soakMs` and at least SOAK_DRAGS drags (a loaded software renderer may take seconds a
-  // drag; 23 s each were seen with three compiles beside it), up to eight times `soakMs`.
+  // `soakMs` and for SOAK_DRAGS drags at the least, however long those take: a loaded software
+  // renderer may take seconds a drag (23 s each were seen with three compiles beside it, and a
+  // cap of eight times `soakMs` once ended a loaded WebGPU soak at 11 drags in 247 s).
   const soakMs = Number(process.env.PANELNAV_SOAK_MS ?? 30000);
   const SOAK_DRAGS = 12;
   const heap = () => page.evaluate(() => performance.memory?.usedJSHeapSize ?? 0);
@@ -306,7 +307,7 @@ try {
   let drags = 0;
   let seed = 12345;
   const rand = () => ((seed = (seed * 1103515245 + 12345) % 2147483648) / 2147483648);
-  while ((Date.now() - tSoak < soakMs || drags < SOAK_DRAGS) && Date.now() - tSoak < 8 * soakMs) {
+  while (Date.now() - tSoak < soakMs || drags < SOAK_DRAGS) {
     const k = Math.floor(rand() * 2);
     const p = await page.evaluate((k) => window.panelnav.obstacleScreenPosition(k), k);
     if (!p) break;

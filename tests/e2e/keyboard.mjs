@@ -21,8 +21,8 @@ export async function checkKeyboard(ctx) {
   const { browser, url, mode, check, decodePng, changedFraction } = ctx;
   const t0 = Date.now();
   const errors = [];
-  // A small page: a software GPU draws it faster, and every key waits for the page.
-  const { context, page } = await openPage(browser, `${url}#lesson=circulation`, errors, { viewport: { width: 900, height: 640 } });
+  // Every key waits for the page: the desktop viewport is small for that (see DESKTOP).
+  const { context, page } = await openPage(browser, `${url}#lesson=circulation`, errors);
   const state = () => page.evaluate(() => window.panelnav.lesson_state());
   const said = () => page.evaluate(() => window.__said.at(-1) ?? "");
   try {

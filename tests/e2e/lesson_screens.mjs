@@ -6,11 +6,11 @@
 // iframe code, and window.panelnav.lessons() lists them all; `axe(page, name)` runs on every
 // screen. `ctx`: { browser, url, mode, check, decodePng, stats, flows, axe }.
 
-import { until } from "./wait.mjs";
+import { DESKTOP, until } from "./wait.mjs";
 
 /** A fresh page (its own context, as axe needs) on `address`, started; console errors go to `errors`. */
 export async function openPage(browser, address, errors, options = {}) {
-  const context = await browser.newContext({ viewport: { width: 1280, height: 800 }, ...options });
+  const context = await browser.newContext({ viewport: DESKTOP, ...options });
   // Everything the live region says, in order (window.__said), for the checks.
   await context.addInitScript(() => {
     window.__said = [];
@@ -41,7 +41,7 @@ export async function checkLessonScreens(ctx) {
   const data = await (await fetch(new URL("lessons.json", url))).json();
   const errors = [];
   // One context for every page: the browser keeps the compiled wasm between loads.
-  const { context, page } = await openPage(browser, `${url}#lab`, errors, { viewport: { width: 1000, height: 700 } });
+  const { context, page } = await openPage(browser, `${url}#lab`, errors);
   try {
     if (axe) await axe(page, "Lab");
     // --- every lesson from its deep link, followed by the page ---

@@ -21,3 +21,11 @@ export async function until(page, f, arg = null, timeoutMs = 30_000) {
   return page.waitForFunction(f, arg, { timeout: timeoutMs, polling: "raf" })
     .then((h) => h.jsonValue(), async () => page.evaluate(f, arg));
 }
+
+/**
+ * The desktop viewport every desktop page of the e2e opens at: just wider than the phone
+ * layout's 760 px. Headless Chromium draws and composites the canvas on the CPU, about 100 ms
+ * a frame at 1100x800 on WebGPU whatever the layers, so the pixels set how long every wait
+ * for frames takes: at 820x600 a frame costs about half as much.
+ */
+export const DESKTOP = { width: 820, height: 600 };

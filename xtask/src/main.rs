@@ -1,4 +1,4 @@
-//! Project tasks: `cargo xtask dist | serve [--port P] | test | bench`.
+//! Project tasks: `cargo xtask dist | serve [--port P] | test [--lane build|site] | bench`.
 
 use anyhow::{Context, Result};
 
@@ -6,9 +6,11 @@ mod budget;
 mod core_deps;
 mod dist;
 mod e2e;
+mod lane;
 mod lint;
 mod python;
 mod serve;
+mod steps;
 mod test;
 mod wasm_opt;
 mod wasm_tables;
@@ -33,10 +35,12 @@ fn main() -> Result<()> {
             };
             serve::serve(port)?;
         }
-        Some("test") => test::test()?,
+        Some("test") => test::test(&args[1..])?,
         Some("bench") => run(cargo().args(["run", "--release", "--", "bench", "solve"]))?,
         _ => {
-            eprintln!("usage: cargo xtask <dist | serve [--port P] | test | bench>");
+            eprintln!(
+                "usage: cargo xtask <dist | serve [--port P] | test [--lane build|site] | bench>"
+            );
             std::process::exit(2);
         }
     }
