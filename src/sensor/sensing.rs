@@ -9,7 +9,7 @@ use super::observation::{ContourSource, Observation, Surroundings};
 use super::perception::Perception;
 use super::proximity;
 use super::spec::SensorSpec;
-use super::tracker::ContourTracker;
+use super::tracker::{ContourTracker, TrackedMotion};
 use crate::rng::Rng;
 use glam::DVec2;
 
@@ -27,8 +27,8 @@ pub struct Sensing {
     ring_reach_m: f64,
     perception: Perception,
     tracker: ContourTracker,
-    /// Latest velocity estimate of each sensed contour, in perception's order (m/s).
-    velocities_mps: Vec<DVec2>,
+    /// Latest motion estimate of each sensed contour, in perception's order.
+    motions: Vec<TrackedMotion>,
     /// Some obstacle moves: track the sensed contours, forget what is seen through.
     tracking: bool,
     /// The laser's noise stream.
@@ -56,7 +56,7 @@ impl Sensing {
             ring_reach_m: robot_radius_m + GUARD_RANGE_M,
             perception: Perception::new(spec.memory, inflation_m, arc_step_m),
             tracker: ContourTracker::new(),
-            velocities_mps: Vec::new(),
+            motions: Vec::new(),
             // Switched on by the first scan in a world where something moves.
             tracking: false,
             rng: Rng::new(seed),
@@ -93,7 +93,7 @@ impl Sensing {
             self.tracking = around.moving;
             self.perception.set_forgetting_seen_through(around.moving);
             self.tracker.clear();
-            self.velocities_mps.clear();
+            self.motions.clear();
         }
         if self.known_map {
             return Some(Observation::known_map(
@@ -134,11 +134,11 @@ impl Sensing {
             let contours = self
                 .perception
                 .update_with_motion(&scan, &touch, time_s, &moving_hits);
-            self.velocities_mps = self
+            self.motions = self
                 .perception
                 .sensed_hulls()
                 .iter()
-                .map(|h| self.tracker.velocity_of(h))
+                .map(|h| self.tracker.motion_of(h))
                 .collect();
             contours
         } else {
@@ -163,10 +163,10 @@ impl Sensing {
         self.tracking
     }
 
-    /// The tracker's latest velocity of each sensed contour, in perception's order (m/s;
-    /// empty unless [`Sensing::tracking`] a sensed world).
-    pub fn contour_velocities(&self) -> &[DVec2] {
-        &self.velocities_mps
+    /// The tracker's latest motion of each sensed contour (a velocity and a spin about a
+    /// centre), in perception's order (empty unless [`Sensing::tracking`] a sensed world).
+    pub fn contour_motions(&self) -> &[TrackedMotion] {
+        &self.motions
     }
 
     /// Latest laser scan.

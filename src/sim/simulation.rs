@@ -17,7 +17,7 @@ use crate::error::{Error, Result};
 use crate::panel::{self, Body, CirculationName, CirculationPolicy, Flow};
 use crate::robot::safety::Plan;
 use crate::robot::{Command, FormationPotential, Unicycle};
-use crate::sensor::{Scan, Sensing};
+use crate::sensor::{Scan, Sensing, TrackedMotion};
 use glam::DVec2;
 
 /// A running simulation of a scenario: the true [`World`], the robots' [`Sensing`], the
@@ -595,10 +595,11 @@ impl Simulation {
         self.sensing.perception().sensed_hulls()
     }
 
-    /// The tracker's latest velocity of each sensed contour, in [`Simulation::sensed_hulls`]'s
-    /// order (m/s; empty unless the sensing tracks a sensed world's motion).
-    pub fn contour_velocities(&self) -> &[DVec2] {
-        self.sensing.contour_velocities()
+    /// The tracker's latest motion of each sensed contour (a velocity and a spin about a
+    /// centre), in [`Simulation::sensed_hulls`]'s order (empty unless the sensing tracks a
+    /// sensed world's motion).
+    pub fn contour_motions(&self) -> &[TrackedMotion] {
+        self.sensing.contour_motions()
     }
 
     /// Points perception remembers.

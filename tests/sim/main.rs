@@ -9,3 +9,4 @@ mod formation;
 mod front_door;
 mod lessons;
 mod simulation;
+mod tracking;

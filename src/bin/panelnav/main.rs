@@ -127,6 +127,10 @@ enum Cmd {
         /// (default: 1 to 7).
         #[arg(long, value_delimiter = ',', requires = "dynamic")]
         robots: Vec<usize>,
+        /// Fastest spin of the dynamic scenes' spinning obstacles (nav; rad/s): three in ten
+        /// moving obstacles spin, at a rate drawn uniform in +-this.
+        #[arg(long, value_name = "RAD_S", default_value_t = panelnav::sim::random::DYNAMIC_SPIN_MAX_RADPS, requires = "dynamic")]
+        spin_max: f64,
         /// Also run the flow and APF planners without the safety filter (nav).
         #[arg(long)]
         unfiltered: bool,
@@ -232,6 +236,7 @@ fn main() -> Result<()> {
             noise,
             speed_max,
             robots,
+            spin_max,
             unfiltered,
             size,
             json,
@@ -245,7 +250,11 @@ fn main() -> Result<()> {
                 };
                 let options = bench::nav::NavOptions {
                     noise,
-                    dynamic: panelnav::sim::random::DynamicScenes { speed_max, robots },
+                    dynamic: panelnav::sim::random::DynamicScenes {
+                        speed_max,
+                        robots,
+                        spin_max_radps: spin_max,
+                    },
                     unfiltered,
                 };
                 bench::nav::run(count, seed, scenes, &options, json)?

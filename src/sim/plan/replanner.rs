@@ -12,7 +12,7 @@ use super::shape_change::compare_shapes;
 use crate::error::Result;
 use crate::geometry::Shape;
 use crate::panel::{self, Body, Flow, FlowConditions, PlanStats, Planner, RigidMotion, Sink};
-use crate::sensor::{ContourSource, Observation};
+use crate::sensor::{ContourSource, Observation, TrackedMotion};
 use crate::sim::Clock;
 use crate::sim::scenario::Scenario;
 use glam::DVec2;
@@ -25,8 +25,9 @@ pub enum ContourMotions<'a> {
     Still,
     /// A known map: each obstacle's true motion, in the scenario's order (m/s, rad/s).
     Known(&'a [RigidMotion]),
-    /// Sensed contours: the tracker's velocity of each, in perception's order (m/s).
-    Tracked(&'a [DVec2]),
+    /// Sensed contours: the tracker's motion of each (a velocity and a spin about a centre),
+    /// in perception's order.
+    Tracked(&'a [TrackedMotion]),
 }
 
 /// Planning state of a run.
@@ -115,9 +116,10 @@ impl Replanner {
     }
 
     /// The wall motion of every current body, in the flow's units, from `motions`: the true
-    /// motion of the obstacles it stands for with a known map, the tracked velocity of its
-    /// sensed contours otherwise; a body merged from parts that move differently is taken as
-    /// still. Empty in a still world.
+    /// motion of the obstacles it stands for with a known map, the tracked rigid motion of its
+    /// sensed contours otherwise (their velocity, and their spin about the track's centre, so
+    /// each panel's wall moves at `v + omega x (p - c)`); a body merged from parts that move
+    /// differently is taken as still. Empty in a still world.
     ///
     /// Robots move at `speed_gain` times the flow, so a wall that moves at `V` m/s moves at
     /// `V / speed_gain` in the flow: then a robot riding the flow beside it keeps pace with it
@@ -154,10 +156,19 @@ impl Replanner {
                     .iter()
                     .map(|&k| {
                         if sensed {
-                            let v = tracked.get(k).copied().unwrap_or_default() * to_flow;
-                            RigidMotion {
-                                center: body.interior,
-                                ..RigidMotion::translation(v)
+                            let m = tracked.get(k).copied().unwrap_or_default();
+                            let v = m.velocity_mps * to_flow;
+                            if m.angular_velocity_radps == 0.0 {
+                                RigidMotion {
+                                    center: body.interior,
+                                    ..RigidMotion::translation(v)
+                                }
+                            } else {
+                                RigidMotion {
+                                    velocity_mps: v,
+                                    angular_velocity_radps: m.angular_velocity_radps * to_flow,
+                                    center: m.center,
+                                }
                             }
                         } else {
                             truth.get(k).copied().unwrap_or(RigidMotion::STILL)

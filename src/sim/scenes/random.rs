@@ -249,6 +249,9 @@ fn hard_layout(seed: u64, attempt: u64, robots: usize) -> Option<Scenario> {
 
 /// Fastest obstacle of a random dynamic scene, as a fraction of the leader's speed cap.
 pub const DYNAMIC_SPEED_FRACTION: f64 = 0.5;
+/// Fastest spin of a random dynamic scene's moving obstacles (rad/s; drawn uniform in
+/// +-this for the three in ten that spin).
+pub const DYNAMIC_SPIN_MAX_RADPS: f64 = 0.2;
 
 /// A random dynamic scene, a pure function of `seed`: a 2.4 x 4.4 m arena, a wedge of 1 to 7
 /// robots at the bottom, the target at the top, and 2-5 obstacles between them of which at
@@ -267,22 +270,26 @@ pub struct DynamicScenes {
     pub speed_max: f64,
     /// The formation sizes drawn from (one of them per scene); empty: 1 to 7 robots.
     pub robots: Vec<usize>,
+    /// Fastest spin (rad/s): the three in ten moving obstacles that spin draw their angular
+    /// velocity uniform in +-this.
+    pub spin_max_radps: f64,
 }
 
 impl Default for DynamicScenes {
     /// [`random_dynamic_scenario`]'s family: obstacles up to [`DYNAMIC_SPEED_FRACTION`], 1-7
-    /// robots.
+    /// robots, spins up to [`DYNAMIC_SPIN_MAX_RADPS`].
     fn default() -> Self {
         DynamicScenes {
             speed_max: DYNAMIC_SPEED_FRACTION,
             robots: Vec::new(),
+            spin_max_radps: DYNAMIC_SPIN_MAX_RADPS,
         }
     }
 }
 
 /// A random dynamic scene of the family `family`, a pure function of `seed` and the family:
-/// [`random_dynamic_scenario`] with the obstacles' top speed and the formation sizes the
-/// family says (the same draws, so a family's scenes differ from the default's in those
+/// [`random_dynamic_scenario`] with the obstacles' top speed and spin and the formation sizes
+/// the family says (the same draws, so a family's scenes differ from the default's in those
 /// alone).
 pub fn random_dynamic_scenario_with(seed: u64, family: &DynamicScenes) -> Scenario {
     let mut rng = Rng::new(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ 0x5A5A);
@@ -315,7 +322,7 @@ pub fn random_dynamic_scenario_with(seed: u64, family: &DynamicScenes) -> Scenar
             let speed = rng.range(0.3, 1.0) * top_speed;
             let heading = rng.range(0.0, std::f64::consts::TAU);
             let spin = if rng.uniform() < 0.3 {
-                rng.range(-0.2, 0.2)
+                rng.range(-family.spin_max_radps, family.spin_max_radps)
             } else {
                 0.0
             };

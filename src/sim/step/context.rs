@@ -84,6 +84,6 @@ pub(crate) fn contour_motions<'a>(
     } else if sensing.known_map() {
         ContourMotions::Known(truth)
     } else {
-        ContourMotions::Tracked(sensing.contour_velocities())
+        ContourMotions::Tracked(sensing.contour_motions())
     }
 }

@@ -26,21 +26,25 @@ struct NavRun {
     velocity_errors: VelocityErrors,
 }
 
-/// The tracker's velocity errors over a run (m/s).
+/// The tracker's velocity errors over a run (m/s) and its angular velocity errors (rad/s).
 #[derive(Default)]
 struct VelocityErrors {
     moving: Vec<f64>,
     still: Vec<f64>,
+    /// Angular velocity errors of contours on spinning obstacles.
+    spinning: Vec<f64>,
+    /// The spin given contours on obstacles that do not spin (moving or still).
+    not_spinning: Vec<f64>,
 }
 
 impl VelocityErrors {
     /// Sample `sim`'s estimates: each sensed contour against the true obstacle under its
-    /// centroid (the true velocity of that obstacle's wall at the centroid; none when no
-    /// obstacle lies within 5 cm of it).
+    /// centroid (the true velocity of that obstacle's wall at the centroid, and its angular
+    /// velocity; none when no obstacle lies within 5 cm of it).
     fn sample(&mut self, sim: &Simulation) {
         let world = sim.world();
         let shapes = world.true_shapes();
-        for (hull, &estimate) in sim.sensed_hulls().iter().zip(sim.contour_velocities()) {
+        for (hull, estimate) in sim.sensed_hulls().iter().zip(sim.contour_motions()) {
             if hull.is_empty() {
                 continue;
             }
@@ -54,9 +58,21 @@ impl VelocityErrors {
             if d > 0.05 {
                 continue;
             }
+            let omega = estimate.angular_velocity_radps;
             match world.obstacle_motion(k) {
-                Some(m) => self.moving.push((estimate - m.wall_velocity(c)).length()),
-                None => self.still.push(estimate.length()),
+                Some(m) => {
+                    self.moving
+                        .push((estimate.wall_velocity(c) - m.wall_velocity(c)).length());
+                    if m.angular_velocity_radps != 0.0 {
+                        self.spinning.push((omega - m.angular_velocity_radps).abs());
+                    } else {
+                        self.not_spinning.push(omega.abs());
+                    }
+                }
+                None => {
+                    self.still.push(estimate.wall_velocity(c).length());
+                    self.not_spinning.push(omega.abs());
+                }
             }
         }
     }
@@ -125,6 +141,12 @@ struct Row {
     velocity_error_moving_p90_mmps: f64,
     /// The velocity the tracker gives still obstacles' contours, p90 (mm/s).
     velocity_error_still_p90_mmps: f64,
+    /// The tracker's angular velocity error on spinning obstacles' contours, p50 and p90
+    /// (deg/s).
+    angular_velocity_error_spinning_p50_degps: f64,
+    angular_velocity_error_spinning_p90_degps: f64,
+    /// The spin the tracker gives contours of obstacles that do not spin, p90 (deg/s).
+    angular_velocity_error_not_spinning_p90_degps: f64,
     wall_ms_per_run: f64,
     /// Mean wall time of each stage per simulated step, over every run (µs).
     stage_us_per_step: StageTimes,
@@ -160,6 +182,12 @@ pub fn run(
         bail!(
             "--speed-max {}: a fraction of the leader's speed cap from 0 to 2",
             family.speed_max
+        );
+    }
+    if !(family.spin_max_radps.is_finite() && (0.0..=10.0).contains(&family.spin_max_radps)) {
+        bail!(
+            "--spin-max {}: a spin from 0 to 10 rad/s (the scenario format's bound)",
+            family.spin_max_radps
         );
     }
     if let Some(bad) = family.robots.iter().find(|&&n| !(1..=7).contains(&n)) {
@@ -246,7 +274,7 @@ pub fn run(
             "navigation benchmark: {count} random scenarios from seed {seed} (3-robot formation, 2-6 obstacles)"
         ),
         Scenes::Dynamic => println!(
-            "navigation benchmark: {count} random dynamic scenes from seed {seed} (2.4 x 4.4 m; {} robots; 2-5 obstacles, at least one moving at up to {:.2} x the leader's speed cap)",
+            "navigation benchmark: {count} random dynamic scenes from seed {seed} (2.4 x 4.4 m; {} robots; 2-5 obstacles, at least one moving at up to {:.2} x the leader's speed cap, three in ten movers spinning at up to {:.2} rad/s)",
             if family.robots.is_empty() {
                 "1-7".to_string()
             } else {
@@ -257,7 +285,8 @@ pub fn run(
                     .collect::<Vec<_>>()
                     .join(", ")
             },
-            family.speed_max
+            family.speed_max,
+            family.spin_max_radps
         ),
     }
     println!(
@@ -270,7 +299,7 @@ pub fn run(
             ))
     );
     println!(
-        "{:>11} {:>7} {:>7} {:>10} {:>10} {:>8} {:>7} {:>6} {:>13} {:>19} {:>21} {:>19} {:>10} {:>11}",
+        "{:>11} {:>7} {:>7} {:>10} {:>10} {:>8} {:>7} {:>6} {:>13} {:>19} {:>21} {:>19} {:>10} {:>23} {:>16} {:>11}",
         "planner",
         "whole",
         "leader",
@@ -284,11 +313,13 @@ pub fn run(
         "min clearance min/p10",
         "vel err moving p50/p90",
         "still p90",
+        "spin err spinning p50/p90",
+        "not spinning p90",
         "wall ms/run"
     );
     for r in &rows {
         println!(
-            "{:>11} {:>6.1}% {:>6.1}% {:>10} {:>10} {:>8} {:>7} {:>6} {:>13.3} {:>9.1}/{:>6.1} mm {:>11.1}/{:>6.1} mm {:>9.1}/{:>6.1} mm/s {:>5.1} mm/s {:>11.1}",
+            "{:>11} {:>6.1}% {:>6.1}% {:>10} {:>10} {:>8} {:>7} {:>6} {:>13.3} {:>9.1}/{:>6.1} mm {:>11.1}/{:>6.1} mm {:>9.1}/{:>6.1} mm/s {:>5.1} mm/s {:>11.2}/{:>5.2} deg/s {:>10.2} deg/s {:>11.1}",
             r.planner,
             r.whole_pct,
             r.leader_pct,
@@ -305,6 +336,9 @@ pub fn run(
             r.velocity_error_moving_p50_mmps,
             r.velocity_error_moving_p90_mmps,
             r.velocity_error_still_p90_mmps,
+            r.angular_velocity_error_spinning_p50_degps,
+            r.angular_velocity_error_spinning_p90_degps,
+            r.angular_velocity_error_not_spinning_p90_degps,
             r.wall_ms_per_run,
         );
     }
@@ -335,6 +369,9 @@ pub fn run(
     );
     println!(
         "vel err: the tracker's velocity estimate of each sensed contour against the true wall velocity at its centroid, every step (moving obstacles), and the speed it gives still ones (p90)"
+    );
+    println!(
+        "spin err: the tracker's angular velocity estimate of each sensed contour against the true obstacle's, every step: on spinning obstacles (p50/p90), and the spin it gives the others, moving or still (p90); n/a (NaN) where no contour was of that kind"
     );
     println!(
         "path/shortest: leader path over the visibility-graph shortest path around the inflated obstacles where they start (runs the leader finished); total wall {:.1} s on {} threads",
@@ -371,6 +408,14 @@ fn row(name: &'static str, runs: &[(&NavRun, Option<f64>)], count: usize) -> Row
         .iter()
         .flat_map(|r| r.0.velocity_errors.still.iter().copied())
         .collect();
+    let spinning: Vec<f64> = runs
+        .iter()
+        .flat_map(|r| r.0.velocity_errors.spinning.iter().copied())
+        .collect();
+    let not_spinning: Vec<f64> = runs
+        .iter()
+        .flat_map(|r| r.0.velocity_errors.not_spinning.iter().copied())
+        .collect();
     let mut stages = StageTimes::default();
     for r in runs {
         stages.add(&r.0.stages);
@@ -393,6 +438,9 @@ fn row(name: &'static str, runs: &[(&NavRun, Option<f64>)], count: usize) -> Row
         velocity_error_moving_p50_mmps: 1e3 * quantile(&moving, 0.5),
         velocity_error_moving_p90_mmps: 1e3 * quantile(&moving, 0.9),
         velocity_error_still_p90_mmps: 1e3 * quantile(&still, 0.9),
+        angular_velocity_error_spinning_p50_degps: quantile(&spinning, 0.5).to_degrees(),
+        angular_velocity_error_spinning_p90_degps: quantile(&spinning, 0.9).to_degrees(),
+        angular_velocity_error_not_spinning_p90_degps: quantile(&not_spinning, 0.9).to_degrees(),
         wall_ms_per_run: mean(&runs.iter().map(|r| r.0.wall_ms).collect::<Vec<_>>()),
         stage_us_per_step: stages,
     }
