@@ -1,15 +1,16 @@
 //! Registration of one scan's hits on an obstacle onto the previous scan's: the translation
-//! ([`register`]) and the rigid motion, a rotation about the old hits' centroid plus a
-//! translation ([`register_rigid`]), both by point-to-line ICP (each new hit against the line
-//! through its nearest old hit, along the old surface's normal there), iterated; pairs farther
-//! than [`MATCH_DISTANCE_M`] are left out. Both lists are in scan order, so neighbours give the
-//! old surface's direction.
+//! ([`register`]: each new hit against the line through its nearest old hit and that hit's
+//! scan-order neighbours) and the rigid motion, a rotation about the old hits' centroid plus a
+//! translation ([`register_rigid`]: each new hit against a parabola fitted to its nearest old
+//! hit's nearest neighbours, [`Surface`]), both linearised ICP iterated to convergence; pairs
+//! farther than [`MATCH_DISTANCE_M`] are left out.
 //!
-//! A rotation is only seen where the surface is not round about some point: a rotation of a
-//! disc about its centre moves none of its hits, and a rotation about any other point looks
-//! like a translation. [`register_rigid`] measures how much of the rotation's signal no
-//! translation can mimic and gives up below [`ROTATION_OBSERVABLE_MIN`]; the tracker then
-//! keeps the translation alone.
+//! A rotation is only seen where the surface is not round: a rotation of a disc about its
+//! centre moves none of its hits, and a rotation about any other point looks like a
+//! translation. [`Surface`] measures how far the hits stray from their best circle beside
+//! their scatter, and [`is_round`] decides over a track's scans; [`register_rigid`] also gives
+//! up where its normal matrix leaves the rotation too little information of its own. The
+//! tracker then keeps the translation alone.
 
 use crate::geometry;
 use glam::DVec2;

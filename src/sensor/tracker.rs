@@ -9,23 +9,35 @@
 //! flow only feels a wall's normal velocity.
 //!
 //! Each track keeps two chains of registrations from its first scan:
-//! - the translation alone ([`register`]), summed into a position whose least-squares slope is
-//!   the velocity of a track that does not spin;
+//! - the translation alone ([`register`], point-to-line), summed into a position whose
+//!   least-squares slope is the velocity of a track that does not spin;
 //! - the rigid motion ([`register_rigid`]: a rotation about the old hits' centroid and a
-//!   translation; the translation alone where the rotation cannot be seen, as on a disc),
-//!   composed into a pose (an angle and an offset). The slope of the angle is the track's
-//!   angular velocity, zero below [`STILL_BELOW_RADPS`].
+//!   translation, each new hit against a parabola fitted round its nearest old hit), composed
+//!   into a placement (an angle and an offset). The slope of the angle is the track's angular
+//!   velocity, zero below [`STILL_BELOW_RADPS`].
 //!
-//! A track whose spin is zero moves as the translation chain says, exactly as a tracker without
-//! rotation would: a spin below the noise is not a model worth its extra unknown. A spinning
+//! A rotation shows only where the surface is not round: a disc's spin moves none of its
+//! hits. Each scan's hits are fitted with a circle, and where over the track's recent scans
+//! they stray from it by no more than [`ROUND_WITHIN_NOISE`](super::registration::ROUND_WITHIN_NOISE)
+//! times their own scatter (the laser's noise), or the track is younger than
+//! [`ROUND_MIN_SCANS`](super::registration::ROUND_MIN_SCANS), the rigid chain takes the
+//! translation alone. The rigid registration also gives up where the normal matrix leaves the
+//! rotation too little information of its own once the translation is solved for
+//! ([`ROTATION_OBSERVABLE_MIN`](super::registration::ROTATION_OBSERVABLE_MIN)), or on fewer
+//! than [`MIN_RIGID_PAIRS`](super::registration::MIN_RIGID_PAIRS) pairs. That share alone
+//! cannot tell a disc under noise: the noisy normals give a disc's rotation column 0.07-0.38
+//! of its own, a square's 0.4-0.6.
+//!
+//! A track whose spin is zero moves as the translation chain says, exactly as the tracker did
+//! before it saw rotation: a spin below the noise is not worth its extra unknown. A spinning
 //! track moves rigidly: the velocity is that of the material point under this scan's centroid,
-//! the slope of that point's positions back through the poses, and the wall velocity at `p` is
-//! `v + omega x (p - c)` with `c` the centroid ([`TrackedMotion::wall_velocity`]).
+//! the slope of that point's positions back through the placements, and the wall velocity at
+//! `p` is `v + omega x (p - c)` with `c` the centroid ([`TrackedMotion::wall_velocity`]).
 //!
 //! The slope is the point's mean velocity over the window, which for a body spinning about
-//! another point has turned since by about `omega` times half the window (0.05 rad at
-//! 0.2 rad/s with scans every 0.5 s): an error of that share of the point's rotational speed,
-//! small beside the noise.
+//! another point has turned since by `omega` times half the window (0.25 rad at 0.2 rad/s
+//! with six scans 0.5 s apart): an error of up to a quarter of that point's rotational speed
+//! about the body's own centre, a few mm/s for the centroid of a visible side.
 
 use super::perception::cluster;
 pub use super::registration::{

@@ -136,6 +136,16 @@ fn size_flags_are_bounded_and_named() {
         "18446744073709551615",
     ]);
     assert!(!ok && err.contains("--seed"), "{err}");
+    let (ok, _, err) = panelnav(&[
+        "bench",
+        "nav",
+        "--dynamic",
+        "--count",
+        "1",
+        "--spin-max",
+        "11",
+    ]);
+    assert!(!ok && err.contains("--spin-max"), "{err}");
     // 2^32 x 2^32 overflows a 64-bit product: refused, not wrapped.
     let (ok, _, err) = panelnav(&["field", "paper-fig4", "--grid", "4294967296x4294967296"]);
     assert!(!ok && err.contains("--grid"), "{err}");
