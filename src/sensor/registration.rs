@@ -19,12 +19,14 @@ use glam::DVec2;
 pub const MATCH_DISTANCE_M: f64 = 0.06;
 /// Iterations of a registration.
 const REGISTRATION_STEPS: usize = 12;
-/// Hits (itself included) whose principal line stands for the surface at an old hit in
+/// Hits (itself included) a [`Patch`] of the surface at an old hit is fitted to in
 /// [`register_rigid`]: its nearest ones, by distance rather than by index because a cluster
 /// lists the laser's hits in scan order and then the proximity ring's points in outline order.
-/// Seven: with 1 cm range noise two neighbours' chord points anywhere (tens of degrees off),
-/// a line through seven hits 5-10 mm apart is within about ten; and the neighbourhood stays a
-/// few centimetres across, so the lines that a corner bends are few.
+/// Eleven: with 1 cm range noise two neighbours' chord points anywhere (tens of degrees off);
+/// through eleven hits 5-10 mm apart the spin a translating square gets from the noise fell
+/// from sd 0.02 rad/s (seven) to 0.012; and the neighbourhood stays a few centimetres across,
+/// so the patches a corner bends are few (with all hits within 3 cm instead, a slow slide along
+/// a long bar turned it steadily, 0.04 rad/s in the `moving-gate` preset; now below 0.006).
 const LINE_NEIGHBOURS: usize = 11;
 
 /// How far, as a multiple of the hits' scatter about their patches, the hits must stray from
@@ -55,15 +57,16 @@ pub const ROUND_FLOOR_M: f64 = 0.0003;
 /// neighbour, a new hit may lie and still be paired in [`register_rigid`]. Inside the old
 /// hits' span a new hit lies within about half a spacing of the nearest (one with noise);
 /// beyond its end, up to [`MATCH_DISTANCE_M`], where a curved surface has left the end's
-/// line (1.5 mm at 2 cm along a 0.1 m radius, a tenth of a scan's motion at 0.15 rad/s).
+/// patch.
 const LINE_REACH_GAPS: f64 = 2.0;
 
 /// Least share of the rotation's information that is left once the translation is solved for
 /// (the Schur complement of the translation block in the normal matrix, over the rotation's
 /// own diagonal entry), below which the rotation is taken as unobservable: a guard against a
-/// numerically singular system. Measured: 0.4-1 for a square's corner, 0.02-0.25 for a 2:1
-/// ellipse (the least near its tips, which look like a small disc), below 0.002 for a
-/// noiseless disc.
+/// numerically singular system. Measured while tuning (with line patches): 0.4-1 for a
+/// square's corner, 0.02-0.25 for a noiseless 2:1 ellipse (the least near its tips, which look
+/// like a small disc), below 0.01 for a noiseless disc; but 0.07-0.38 for a disc at 1 cm noise,
+/// whose noisy normals give its rotation column a part of its own: hence [`is_round`].
 pub const ROTATION_OBSERVABLE_MIN: f64 = 0.01;
 
 /// Fewest pairs a rigid registration stands on. Fewer hits are a fragment of a surface (a
@@ -240,11 +243,7 @@ impl Patch {
         let slope = b + 2.0 * c * x;
         let norm = (1.0 + slope * slope).sqrt();
         let on_curve = origin + x * tangent + f * normal;
-        (
-            (on_curve),
-            (normal - slope * tangent) / norm,
-            (y - f) / norm,
-        )
+        (on_curve, (normal - slope * tangent) / norm, (y - f) / norm)
     }
 }
 
