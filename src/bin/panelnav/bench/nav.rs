@@ -4,6 +4,7 @@
 use crate::wall_ms;
 use anyhow::{Result, bail};
 use glam::DVec2;
+use panelnav::geometry::Shape;
 use panelnav::panel;
 use panelnav::sim::random::{
     DynamicScenes, random_dynamic_scenario_with, random_hard_scenario, random_scenario,
@@ -31,9 +32,10 @@ struct NavRun {
 struct VelocityErrors {
     moving: Vec<f64>,
     still: Vec<f64>,
-    /// Angular velocity errors of contours on spinning obstacles.
+    /// Angular velocity errors of contours on spinning obstacles (polygons: a disc's spin
+    /// cannot be seen, nor felt by the flow).
     spinning: Vec<f64>,
-    /// The spin given contours on obstacles that do not spin (moving or still).
+    /// The spin given contours on polygons that do not spin (moving or still).
     not_spinning: Vec<f64>,
 }
 
@@ -59,19 +61,26 @@ impl VelocityErrors {
                 continue;
             }
             let omega = estimate.angular_velocity_radps;
+            // A disc's spin moves none of its wall along its normal: the flow cannot feel it
+            // and the laser cannot see it, so only its velocity is scored.
+            let disc = matches!(shapes[k], Shape::Circle { .. });
             match world.obstacle_motion(k) {
                 Some(m) => {
                     self.moving
                         .push((estimate.wall_velocity(c) - m.wall_velocity(c)).length());
-                    if m.angular_velocity_radps != 0.0 {
-                        self.spinning.push((omega - m.angular_velocity_radps).abs());
-                    } else {
-                        self.not_spinning.push(omega.abs());
+                    if !disc {
+                        if m.angular_velocity_radps != 0.0 {
+                            self.spinning.push((omega - m.angular_velocity_radps).abs());
+                        } else {
+                            self.not_spinning.push(omega.abs());
+                        }
                     }
                 }
                 None => {
                     self.still.push(estimate.wall_velocity(c).length());
-                    self.not_spinning.push(omega.abs());
+                    if !disc {
+                        self.not_spinning.push(omega.abs());
+                    }
                 }
             }
         }
@@ -371,7 +380,7 @@ pub fn run(
         "vel err: the tracker's velocity estimate of each sensed contour against the true wall velocity at its centroid, every step (moving obstacles), and the speed it gives still ones (p90)"
     );
     println!(
-        "spin err: the tracker's angular velocity estimate of each sensed contour against the true obstacle's, every step: on spinning obstacles (p50/p90), and the spin it gives the others, moving or still (p90); n/a (NaN) where no contour was of that kind"
+        "spin err: the tracker's angular velocity estimate of each sensed contour on a polygon (a disc's spin can be neither seen nor felt by the flow) against the true obstacle's, every step: on spinning polygons (p50/p90), and the spin it gives the others, moving or still (p90); NaN where no contour was of that kind"
     );
     println!(
         "path/shortest: leader path over the visibility-graph shortest path around the inflated obstacles where they start (runs the leader finished); total wall {:.1} s on {} threads",
