@@ -59,10 +59,12 @@ pub const STILL_BELOW_MPS: f64 = 0.003;
 /// With the URG-04LX's 1 cm range noise, a 0.3 m square translating 1.3 m from the laser got
 /// spins of sd 0.012 rad/s and at most 0.027 rad/s over 30 seeds (the angle's least-squares
 /// slope over [`TRACK_SCANS`] scans 0.5 s apart; `tests/sim/tracking.rs` measures it the same
-/// way); 0.04 rad/s is over three sd. A spin this slow moves the rim of the largest tracked
-/// obstacle (0.22 m) at 9 mm/s, three times [`STILL_BELOW_MPS`]. Noiseless, still and
-/// translating polygons stay below 0.007 rad/s (the `moving-gate` and `swarm-7` presets).
-pub const STILL_BELOW_RADPS: f64 = 0.04;
+/// way), and in `bench nav --dynamic --noise 0.01` (50 scenes) a tenth of the non-spinning
+/// polygons' contour samples got 0.04 rad/s or more; at 0.06 rad/s (five sd) not a tenth get
+/// any. A spin this slow moves the rim of the largest tracked obstacle (0.22 m) at 13 mm/s.
+/// Noiseless, still and translating polygons stay below 0.007 rad/s (the `moving-gate` and
+/// `swarm-7` presets).
+pub const STILL_BELOW_RADPS: f64 = 0.06;
 
 /// How a tracked obstacle moves: a translation and a spin about `center`.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
