@@ -50,6 +50,36 @@ fn field_at_points_and_on_a_grid() {
 }
 
 #[test]
+fn a_reader_that_closes_the_pipe_early_ends_the_program_quietly() {
+    use std::io::{BufRead, BufReader, Read};
+    use std::process::Stdio;
+    // 160 000 rows, far more than a pipe holds: the program is still writing when the reader
+    // goes, as under `panelnav field ... | head -1`.
+    let mut child = Command::new(env!("CARGO_BIN_EXE_panelnav"))
+        .args(["field", "paper-fig4", "--grid", "400x400"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("run panelnav");
+    let mut first = String::new();
+    BufReader::new(child.stdout.take().expect("piped stdout"))
+        .read_line(&mut first)
+        .expect("read the first line");
+    assert_eq!(first, "x,y,u,v,psi\n");
+    // The reader (and with it the pipe's read end) was dropped above.
+    let mut err = String::new();
+    child
+        .stderr
+        .take()
+        .expect("piped stderr")
+        .read_to_string(&mut err)
+        .expect("read stderr");
+    let status = child.wait().expect("wait for panelnav");
+    assert!(status.success(), "exit {status}: {err}");
+    assert!(!err.contains("panicked"), "{err}");
+}
+
+#[test]
 fn sim_json_is_one_object() {
     let (ok, json, err) = panelnav(&["sim", "paper-fig3", "--json"]);
     assert!(ok, "{err}");

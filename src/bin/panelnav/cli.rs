@@ -36,10 +36,10 @@ pub fn sim(scenario: Scenario, kind: PlannerKind, json: bool, out: Option<&Path>
     let summary = sim.summary();
     let timing = sim.timing(wall_ms() - t0);
     if json {
-        println!("{}", serde_json::to_string(&summary)?);
+        out!("{}", serde_json::to_string(&summary)?);
     } else {
-        println!("{}", serde_json::to_string_pretty(&summary)?);
-        println!("timing: {}", serde_json::to_string(&timing)?);
+        out!("{}", serde_json::to_string_pretty(&summary)?);
+        out!("timing: {}", serde_json::to_string(&timing)?);
     }
     if let Some(dir) = out {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
@@ -179,13 +179,13 @@ pub fn field(
             .iter()
             .map(|(p, v, psi, inside)| serde_json::json!({"x": p.x, "y": p.y, "u": v.x, "v": v.y, "psi": psi, "inside_body": inside}))
             .collect();
-        println!("{}", serde_json::to_string(&items)?);
+        out!("{}", serde_json::to_string(&items)?);
     } else {
         let mut s = String::from("x,y,u,v,psi\n");
         for (p, v, psi, _) in rows {
             s += &format!("{},{},{:.9e},{:.9e},{:.9e}\n", p.x, p.y, v.x, v.y, psi);
         }
-        print!("{s}");
+        out_part!("{s}");
     }
     Ok(())
 }

@@ -8,6 +8,23 @@ use panelnav::Scenario;
 use panelnav::sim::{PlannerKind, presets};
 use std::path::PathBuf;
 
+/// `println!` that returns the write's error instead of panicking: a reader that closes the
+/// pipe early (`panelnav bench nav --json | head -1`) ends the program quietly (see `main`).
+macro_rules! out {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        writeln!(std::io::stdout().lock(), $($arg)*)?;
+    }};
+}
+
+/// `print!` as [`out!`] is `println!`: part of a line.
+macro_rules! out_part {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        write!(std::io::stdout().lock(), $($arg)*)?;
+    }};
+}
+
 mod bench;
 mod cli;
 mod plot;
@@ -160,16 +177,38 @@ fn parse_pair(s: &str) -> Result<DVec2> {
     }
 }
 
-fn main() -> Result<()> {
+fn main() -> std::process::ExitCode {
+    match run() {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        // The reader has what it wanted and went away (`| head`): nothing is lost, so no
+        // error, as with any Unix filter.
+        Err(e) if is_broken_pipe(&e) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("Error: {e:?}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
+
+/// Whether `e` is, or was caused by, a write to a pipe whose reader has closed it.
+fn is_broken_pipe(e: &anyhow::Error) -> bool {
+    e.chain().any(|cause| {
+        cause
+            .downcast_ref::<std::io::Error>()
+            .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
+    })
+}
+
+fn run() -> Result<()> {
     let args = Args::parse();
     match args.command {
         Cmd::Scenario { preset } => match preset {
             None => {
                 for name in presets::names() {
-                    println!("{name}");
+                    out!("{name}");
                 }
             }
-            Some(name) => println!("{}", presets::preset(&name)?.to_json()),
+            Some(name) => out!("{}", presets::preset(&name)?.to_json()),
         },
         Cmd::Sim {
             scenario,
@@ -225,7 +264,7 @@ fn main() -> Result<()> {
         }
         Cmd::Adapter => {
             let gpu = pollster::block_on(panelnav::render::headless::HeadlessGpu::new())?;
-            println!("{}", gpu.adapter);
+            out!("{}", gpu.adapter);
         }
         Cmd::Bench {
             what,

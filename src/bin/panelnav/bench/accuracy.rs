@@ -18,26 +18,29 @@ pub fn run(json: bool) -> Result<()> {
     if json {
         let mut v = serde_json::to_value(&curve)?;
         v["curve_ms"] = serde_json::json!(curve_ms);
-        println!("{v}");
+        out!("{v}");
         return Ok(());
     }
-    println!(
+    out!(
         "max |v - v_exact| / U on the ring r = {:.3} m around the cylinder preset's cylinder \
          (R = {:.3} m, U = {:?} m/s, circulation {} m^2/s, no sink)",
-        curve.ring_radius_m, case.radius_m, case.freestream_mps, case.circulation_m2ps
+        curve.ring_radius_m,
+        case.radius_m,
+        case.freestream_mps,
+        case.circulation_m2ps
     );
-    print!("{:>6}", "N");
+    out_part!("{:>6}", "N");
     for m in &curve.methods {
-        print!(" {:>14}", m.name);
+        out_part!(" {:>14}", m.name);
     }
-    println!();
+    out!();
     for (i, n) in CURVE_PANELS.iter().enumerate() {
-        print!("{n:>6}");
+        out_part!("{n:>6}");
         for m in &curve.methods {
-            print!(" {:>14.3e}", m.max_error[i]);
+            out_part!(" {:>14.3e}", m.max_error[i]);
         }
-        println!();
+        out!();
     }
-    println!("computed in {curve_ms:.1} ms");
+    out!("computed in {curve_ms:.1} ms");
     Ok(())
 }

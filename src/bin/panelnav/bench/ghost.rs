@@ -12,9 +12,13 @@ const STEPS: u32 = 600;
 
 /// Print the flow step and the ghost step times for a few presets.
 pub fn run() -> Result<()> {
-    println!(
+    out!(
         "{:>12} {:>7} {:>14} {:>15} {:>7}",
-        "preset", "robots", "flow ms/step", "ghost ms/step", "ratio"
+        "preset",
+        "robots",
+        "flow ms/step",
+        "ghost ms/step",
+        "ratio"
     );
     for name in ["u-trap", "paper-fig4", "cluttered", "crossing", "swarm-7"] {
         let mut s = Session::new(presets::preset(name)?, None)?;
@@ -31,7 +35,7 @@ pub fn run() -> Result<()> {
             flow_ms += wall_ms() - t1;
         }
         let (f, g) = (flow_ms / STEPS as f64, ghost_ms / STEPS as f64);
-        println!(
+        out!(
             "{name:>12} {:>7} {f:>14.3} {g:>15.3} {:>7.2}",
             s.sim.robots().len(),
             g / f.max(1e-9)

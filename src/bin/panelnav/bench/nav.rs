@@ -271,18 +271,18 @@ pub fn run(
         .collect();
     if json {
         for row in &rows {
-            println!("{}", serde_json::to_string(row)?);
+            out!("{}", serde_json::to_string(row)?);
         }
         return Ok(());
     }
     match scenes {
-        Scenes::Hard => println!(
+        Scenes::Hard => out!(
             "navigation benchmark: {count} hard random scenes from seed {seed} (4 x 5 m; concave traps, thin walls, wall spurs; 3 robots on even seeds, 5 on odd)"
         ),
-        Scenes::Easy => println!(
+        Scenes::Easy => out!(
             "navigation benchmark: {count} random scenarios from seed {seed} (3-robot formation, 2-6 obstacles)"
         ),
-        Scenes::Dynamic => println!(
+        Scenes::Dynamic => out!(
             "navigation benchmark: {count} random dynamic scenes from seed {seed} (2.4 x 4.4 m; {} robots; 2-5 obstacles, at least one moving at up to {:.2} x the leader's speed cap, three in ten movers spinning at up to {:.2} rad/s)",
             if family.robots.is_empty() {
                 "1-7".to_string()
@@ -298,7 +298,7 @@ pub fn run(
             family.spin_max_radps
         ),
     }
-    println!(
+    out!(
         "laser range noise: {}",
         options
             .noise
@@ -307,7 +307,7 @@ pub fn run(
                 1e3 * n
             ))
     );
-    println!(
+    out!(
         "{:>11} {:>7} {:>7} {:>10} {:>10} {:>8} {:>7} {:>6} {:>13} {:>19} {:>21} {:>19} {:>10} {:>23} {:>16} {:>11}",
         "planner",
         "whole",
@@ -327,7 +327,7 @@ pub fn run(
         "wall ms/run"
     );
     for r in &rows {
-        println!(
+        out!(
             "{:>11} {:>6.1}% {:>6.1}% {:>10} {:>10} {:>8} {:>7} {:>6} {:>13.3} {:>9.1}/{:>6.1} mm {:>11.1}/{:>6.1} mm {:>9.1}/{:>6.1} mm/s {:>5.1} mm/s {:>11.2}/{:>5.2} deg/s {:>10.2} deg/s {:>11.1}",
             r.planner,
             r.whole_pct,
@@ -351,43 +351,43 @@ pub fn run(
             r.wall_ms_per_run,
         );
     }
-    println!("\nstage times, µs per simulated step (mean over every step of every run):");
-    print!("{:>11}", "planner");
+    out!("\nstage times, µs per simulated step (mean over every step of every run):");
+    out_part!("{:>11}", "planner");
     for stage in Stage::ALL {
-        print!(" {:>9}", stage.name());
+        out_part!(" {:>9}", stage.name());
     }
-    println!(" {:>9}", "total");
+    out!(" {:>9}", "total");
     for r in &rows {
-        print!("{:>11}", r.planner);
+        out_part!("{:>11}", r.planner);
         let mut total = 0.0;
         for stage in Stage::ALL {
             let us = r.stage_us_per_step.per_step_us(stage);
             total += us;
-            print!(" {us:>9.1}");
+            out_part!(" {us:>9.1}");
         }
-        println!(" {total:>9.1}");
+        out!(" {total:>9.1}");
     }
-    println!(
+    out!(
         "\nwhole: the leader at the target and every follower within 0.1 m of its slot; leader: the leader alone"
     );
-    println!(
+    out!(
         "flow: slot-flow followers (default); flow/paper: eq. (20) followers; apf: APF leader, slot-flow followers; /nofilt: without the safety filter (every other row has it)"
     );
-    println!(
+    out!(
         "collisions: robot-obstacle contacts (moving obstacles included); robot coll: robot-robot contacts; at fault: contacts of either kind begun with the robot's own velocity into the surface, passive: the rest"
     );
-    println!(
+    out!(
         "vel err: the tracker's velocity estimate of each sensed contour against the true wall velocity at its centroid, every step (moving obstacles), and the speed it gives still ones (p90)"
     );
-    println!(
+    out!(
         "spin err: the tracker's angular velocity estimate of each sensed contour on a polygon (a disc's spin can be neither seen nor felt by the flow) against the true obstacle's, every step: on spinning polygons (p50/p90), and the spin it gives the others, moving or still (p90); NaN where no contour was of that kind"
     );
-    println!(
+    out!(
         "path/shortest: leader path over the visibility-graph shortest path around the inflated obstacles where they start (runs the leader finished); total wall {:.1} s on {} threads",
         (wall_ms() - t0) / 1e3,
         rayon::current_num_threads()
     );
-    println!(
+    out!(
         "stages: context (positions, delayed flow, wall motions, evasions, guard contacts), intents (leader planner, follower laws with their own-flow solves), guard (guard and steering), safety (the safety filter), integrate, replan (sensing and re-plan), goals, measure, status"
     );
     Ok(())

@@ -56,11 +56,11 @@ pub fn run(width: u32, height: u32) -> Result<()> {
     use panelnav::render::headless::{HeadlessGpu, frame_view};
     use panelnav::render::scene::Frame;
     let gpu = pollster::block_on(HeadlessGpu::new())?;
-    println!(
+    out!(
         "render benchmark at {width}x{height} on {} (best of 3)",
         gpu.adapter
     );
-    println!(
+    out!(
         "{:>7} {:>9} {:>9} {:>11} {:>10} {:>10} {:>9} {:>11} {:>11} {:>10}",
         "panels",
         "path",
@@ -151,14 +151,14 @@ pub fn run(width: u32, height: u32) -> Result<()> {
                 "n/a".to_string()
             };
             let mevals = (width as f64 * height as f64 * n as f64) / (field_ms * 1e-3) / 1e6;
-            println!(
+            out!(
                 "{n:>7} {:>9} {field_ms:>9.1} {replan_ms:>11.1} {steady_ms:>10.1} {particle_col:>10} {mevals:>9.0} {cpu1:>11.0} {cpun:>11.0} {:>9.1}x",
                 path.name(),
                 cpun / field_ms
             );
         }
     }
-    println!(
+    out!(
         "field: the panel sum per pixel alone; replan fr.: a frame that re-evaluates the field; \
          steady fr.: a frame that reuses it (composite, particle step, trails, overlay); \
          particles: one step of the particles in use ({} here, of {}) with its trail pass",
@@ -172,7 +172,7 @@ pub fn run(width: u32, height: u32) -> Result<()> {
         ),
         panelnav::render::particle_pass::PARTICLE_COUNT
     );
-    println!(
+    out!(
         "CPU columns: f64 evaluation of every 10th pixel in x and y, scaled to the full frame; {} threads",
         rayon::current_num_threads()
     );

@@ -269,18 +269,18 @@ pub fn run(json: bool) -> Result<()> {
     sizes.push(forest_n);
     let numpy = numpy_times(&sizes);
     if !json {
-        println!(
+        out!(
             "panel solve benchmark (ring: circles, circle 0 dragged holds ~10 % of the panels; forest: the preset's pillars, the middle one dragged; best of 3, 2 above {INCREMENTAL_MAX_SIZE} unknowns; 2 threads)"
         );
         match &numpy {
             Some(_) => {
-                println!("numpy: linalg.solve of the same size (dense LU), timed in this run")
+                out!("numpy: linalg.solve of the same size (dense LU), timed in this run")
             }
-            None => println!(
+            None => out!(
                 "numpy: not available (python3 with numpy not found; PANELNAV_PYTHON names another interpreter)"
             ),
         }
-        println!(
+        out!(
             "{:>6} {:>5} {:>13} {:>9} {:>9} {:>9} {:>12} {:>9} {:>9} {:>9} {:>9} {:>13} {:>10} {:>9} {:>8} {:>8} {:>8}",
             "scene",
             "N",
@@ -321,11 +321,11 @@ pub fn run(json: bool) -> Result<()> {
         for &method in methods {
             let row = measure(scene, bodies, *dragged, method, *numpy_ms)?;
             if json {
-                println!("{}", serde_json::to_string(&row)?);
+                out!("{}", serde_json::to_string(&row)?);
                 continue;
             }
             let ratio = |x: f64| numpy_ms.map_or("-".to_string(), |np| format!("{:.2}x", x / np));
-            println!(
+            out!(
                 "{:>6} {:>5} {:>13} {:>9} {:>9} {:>9.3} {:>12} {:>9.3} {:>9.3} {:>9.3} {:>9.3} {:>13} {:>10} {:>9} {:>8} {:>8} {:>8}",
                 row.scene,
                 row.n,
@@ -346,19 +346,19 @@ pub fn run(json: bool) -> Result<()> {
                 ratio(row.drag_ms),
             );
             if let Some(why) = row.fallback {
-                println!("       ({}: {why})", row.n);
+                out!("       ({}: {why})", row.n);
             }
         }
     }
     if !json {
-        println!(
+        out!(
             "times in ms; full = a fresh planner's re-plan (assembly, factorisation: f32 + f64 refinement from {} unknowns where the condition allows, hierarchical above {INCREMENTAL_MAX_SIZE}; solve; flow);",
             MIXED_MIN_SIZE
         );
-        println!(
+        out!(
             "rhs-only = a new right-hand side on the settled factorisation; factor = f64 LU alone; assemble, factor and nalgebra up to {DENSE_MAX} unknowns;"
         );
-        println!(
+        out!(
             "drag = the dragged body announced (start), then {DRAG_STEPS} re-plans moving it 1 cm each: median and worst step, path and static solves (sweeps) of the last"
         );
     }
