@@ -325,7 +325,11 @@ mod tests {
 
     #[test]
     fn a_moving_obstacle_out_of_sight_is_forgotten_and_a_still_one_is_kept() {
-        let spec = LaserSpec::from(&SensorSpec::default());
+        // A noiseless laser, so that every remembered point lies within 1 cm of its surface.
+        let spec = LaserSpec::from(&SensorSpec {
+            noise_std: 0.0,
+            ..SensorSpec::default()
+        });
         let arena = Arena {
             min: P2(DVec2::ZERO),
             max: P2(DVec2::new(3.0, 4.0)),

@@ -13,6 +13,11 @@ pub enum Memory {
     Accumulate,
 }
 
+/// The range noise of the paper's laser, the Hokuyo URG-04LX (its data sheet: ±10 mm to 1 m,
+/// 1 % of the range beyond), taken as one standard deviation of 1 cm. The still and
+/// dynamic benchmarks and every preset keep their outcomes with it (`docs/physics.md`).
+pub const URG_04LX_NOISE_STD_M: f64 = 0.01;
+
 /// Laser scanner (Hokuyo URG-04LX by default).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -29,7 +34,8 @@ pub struct SensorSpec {
     pub cone_deg: f64,
     /// Scan once every this many steps.
     pub scan_every: u32,
-    /// Standard deviation of Gaussian range noise (m).
+    /// Standard deviation of Gaussian range noise (m); by default the URG-04LX's 1 cm
+    /// ([`URG_04LX_NOISE_STD_M`]).
     pub noise_std: f64,
     /// Obstacle memory.
     pub memory: Memory,
@@ -44,7 +50,7 @@ impl Default for SensorSpec {
             resolution_deg: 0.36,
             cone_deg: 45.0,
             scan_every: 10,
-            noise_std: 0.0,
+            noise_std: URG_04LX_NOISE_STD_M,
             memory: Memory::default(),
         }
     }

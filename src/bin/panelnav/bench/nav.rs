@@ -6,6 +6,7 @@ use anyhow::{Result, bail};
 use glam::DVec2;
 use panelnav::geometry::Shape;
 use panelnav::panel;
+use panelnav::sensor::SensorSpec;
 use panelnav::sim::random::{
     DynamicScenes, random_dynamic_scenario_with, random_hard_scenario, random_scenario,
 };
@@ -300,12 +301,13 @@ pub fn run(
     }
     out!(
         "laser range noise: {}",
-        options
-            .noise
-            .map_or("the scenes' own (0 m)".to_string(), |n| format!(
-                "{:.1} mm (1 sigma)",
-                1e3 * n
-            ))
+        options.noise.map_or(
+            format!(
+                "the scenes' own ({:.1} mm, 1 sigma: the scenario default)",
+                1e3 * SensorSpec::default().noise_std
+            ),
+            |n| format!("{:.1} mm (1 sigma)", 1e3 * n)
+        )
     );
     out!(
         "{:>11} {:>7} {:>7} {:>10} {:>10} {:>8} {:>7} {:>6} {:>13} {:>19} {:>21} {:>19} {:>10} {:>23} {:>16} {:>11}",
