@@ -14,6 +14,8 @@ pub mod proximity;
 pub mod registration;
 pub mod sensing;
 pub mod spec;
+#[cfg(test)]
+mod test_hits;
 pub mod tracker;
 
 pub use laser::{Hit, LaserSpec, Ray, Scan};

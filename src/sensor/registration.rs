@@ -445,17 +445,7 @@ pub fn register_rigid(old_surface: &Surface, new: &[DVec2]) -> Option<RigidStep>
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// Hits on the half of a circle facing `eye`.
-    fn visible_arc(center: DVec2, radius: f64, eye: DVec2, n: usize) -> Vec<DVec2> {
-        let facing = (eye - center).to_angle();
-        (0..n)
-            .map(|k| {
-                let a = facing - 1.3 + 2.6 * k as f64 / (n - 1) as f64;
-                center + radius * DVec2::from_angle(a)
-            })
-            .collect()
-    }
+    use crate::sensor::test_hits::visible_arc;
 
     /// `n` hits along each of two sides of the square of half-size `h` about `center` turned by
     /// `angle`: a corner seen from outside.

@@ -345,17 +345,7 @@ impl ContourTracker {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// Hits on the half of a circle facing `eye`.
-    fn visible_arc(center: DVec2, radius: f64, eye: DVec2, n: usize) -> Vec<DVec2> {
-        let facing = (eye - center).to_angle();
-        (0..n)
-            .map(|k| {
-                let a = facing - 1.3 + 2.6 * k as f64 / (n - 1) as f64;
-                center + radius * DVec2::from_angle(a)
-            })
-            .collect()
-    }
+    use crate::sensor::test_hits::visible_arc;
 
     #[test]
     fn a_moving_obstacle_seen_from_a_moving_eye_gets_its_velocity() {
