@@ -18,6 +18,8 @@ import { DESKTOP, frames, until } from "./wait.mjs";
 import { checkLessonScreens } from "./lesson_screens.mjs";
 import { checkKeyboard } from "./keyboard.mjs";
 import { axeCheck, checkA11y } from "./a11y.mjs";
+import { describeDragReplans, measureDragReplans } from "./drag_replan.mjs";
+import { chromiumArgs } from "./chromium.mjs";
 
 const [url, mode, executablePath, scope] = process.argv.slice(2);
 if (!url || !["webgpu", "webgl2"].includes(mode) || !executablePath || ![undefined, "--backend-only"].includes(scope)) {
@@ -29,13 +31,7 @@ if (!url || !["webgpu", "webgl2"].includes(mode) || !executablePath || ![undefin
 // them (`cargo xtask test` passes it for the WebGPU run; the WebGL2 run has every check).
 const shared = scope !== "--backend-only";
 const expected = mode === "webgpu" ? "WebGPU" : "WebGL2";
-const args = [
-  "--no-sandbox", "--disable-background-networking", "--disable-component-update", "--disable-sync",
-  "--no-first-run", "--enable-unsafe-swiftshader", "--enable-precise-memory-info",
-];
-if (mode === "webgpu") {
-  args.push("--enable-unsafe-webgpu", "--enable-features=Vulkan", "--use-vulkan=swiftshader", "--use-angle=swiftshader");
-}
+const args = chromiumArgs(mode);
 
 // Minimal PNG decoder (8-bit RGB/RGBA, non-interlaced): enough for Chromium screenshots.
 function decodePng(buf) {
@@ -349,52 +345,8 @@ try {
   }
 
   // Drag re-plans in dense known-map scenes, on both backends (measured and reported, not
-  // asserted): paper-fig4 at 1 000 panels (two bodies, each over a third of the unknowns: the
-  // drag re-plans incrementally) and cluttered at 1 000 (six: the dragged circle's steps take
-  // the Schur path). The run paused, obstacle 1 dragged in separate steps (the pointer goes
-  // down, which announces the drag to the planner, then moves a few pixels at a time), and after
-  // each step status() names the re-plan that step caused: its solve time and the planner's
-  // path. The field layers are off meanwhile: each dense redraw would evaluate every panel per
-  // pixel and queue up a minute of work on a software renderer.
-  const status = async () => JSON.parse(await page.evaluate(() => window.panelnav.status()));
-  // The layers are the page's, not the scene's: read once, off for both scenes, restored after.
-  const layersOn = await page.evaluate(() => window.panelnav.layers_on());
-  const fieldLayers = ["speed", "streamlines", "particles"].filter((l) => layersOn.includes(l));
-  await page.evaluate((ls) => ls.forEach((l) => window.panelnav.set_layer(l, false)), fieldLayers);
-  for (const [preset, panelLength] of [["paper-fig4", "0.0043"], ["cluttered", "0.0075"]]) {
-    await page.evaluate((name) => window.panelnav.load_preset(name), preset);
-    await page.evaluate(() => window.panelnav.set_param("sensor.known_map", "true"));
-    await page.evaluate((l) => window.panelnav.set_param("flow.panel_length", l), panelLength);
-    await page.evaluate(() => window.panelnav.set_paused(true));
-    await frames(page, 2);
-    const p = await page.evaluate(() => window.panelnav.obstacleScreenPosition(1));
-    if (!p) continue;
-    const sx = box.x + p[0], sy = box.y + p[1];
-    await page.mouse.move(sx, sy);
-    await page.mouse.down();
-    const steps = [];
-    const paths = {};
-    for (let s = 1; s <= 12; s++) {
-      const before = (await status()).replans;
-      await page.mouse.move(sx + 3 * s, sy + 2 * s);
-      await until(page, (b) => JSON.parse(window.panelnav.status()).replans !== b, before, 5_000);
-      const now = await status();
-      if (now.replans === before) continue;
-      steps.push(now.last_replan_ms);
-      paths[now.last_replan_path] = (paths[now.last_replan_path] || 0) + 1;
-    }
-    await page.mouse.up();
-    const now = await status();
-    if (steps.length === 0) {
-      console.log(`info [${mode}] drag re-plan, ${preset}, ${now.panels} panels: no step re-planned`);
-      continue;
-    }
-    steps.sort((a, b) => a - b);
-    const median = steps[Math.floor(steps.length / 2)];
-    const kinds = Object.entries(paths).map(([k, v]) => `${k} ${v}`).join(", ");
-    console.log(`info [${mode}] drag re-plan, ${preset}, ${now.panels} panels: median ${median.toFixed(1)} ms, worst ${steps[steps.length - 1].toFixed(1)} ms over ${steps.length} steps (${kinds})`);
-  }
-  await page.evaluate((ls) => ls.forEach((l) => window.panelnav.set_layer(l, true)), fieldLayers);
+  // asserted; see drag_replan.mjs).
+  for (const result of await measureDragReplans(page)) console.log(`info [${mode}] ${describeDragReplans(result)}`);
   await page.evaluate(() => { window.panelnav.load_preset("paper-fig4"); window.panelnav.set_paused(false); });
   // A dense scene's redraws can queue up GPU work on a software renderer on a loaded machine,
   // and no animation frame runs until it has drained. Wait for frames to flow again

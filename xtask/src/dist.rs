@@ -46,6 +46,17 @@ pub(crate) fn dist() -> Result<PathBuf> {
         .join(WASM_TARGET)
         .join("wasm-release")
         .join("panelnav.wasm");
+    // The built module still has its function names (`wasm-opt` drops them).
+    let built_module =
+        std::fs::read(&wasm).with_context(|| format!("reading {}", wasm.display()))?;
+    match crate::simd_report::simd_report(&built_module) {
+        Ok(lines) => {
+            for line in lines {
+                eprintln!("dist: {line}");
+            }
+        }
+        Err(e) => eprintln!("dist: no simd128 report ({e:#})"),
+    }
     let out = root().join("dist");
     if out.exists() {
         std::fs::remove_dir_all(&out)?;

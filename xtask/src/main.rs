@@ -10,6 +10,7 @@ mod lane;
 mod lint;
 mod python;
 mod serve;
+mod simd_report;
 mod steps;
 mod test;
 mod wasm_opt;
