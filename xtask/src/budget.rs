@@ -11,8 +11,12 @@ use anyhow::{Result, bail};
 /// would leave `forest` to a dense 6000-unknown factorisation per re-plan. Over the issue's
 /// 1.0 MB target, said so in its note; the next step is panelnav's solver at opt-level z or
 /// the SVD recompression native only, each measured against the page's drag time. The safety
-/// filter (issue 26) and exact float parsing of scenario JSON then made it 1.152 MB.
-const WASM_GZIP_BUDGET_BYTES: usize = 1_180_000;
+/// filter (issue 26) and exact float parsing of scenario JSON then made it 1.152 MB. 1.18 MB
+/// until panelnav's own code went from opt-level s to 3 (issue 25: at s no loop of the solver
+/// vectorised), 1.157 -> 1.217 MB for paper-fig4's drags 35-39 % faster in the page and
+/// cluttered's 16 % on WebGL2, unchanged on WebGPU (`Cargo.toml`'s `wasm-release` profile has
+/// the figures).
+const WASM_GZIP_BUDGET_BYTES: usize = 1_230_000;
 
 /// Check the gzipped wasm of `gzip_bytes` against [`WASM_GZIP_BUDGET_BYTES`]. Over budget (or
 /// not optimised) fails in CI; elsewhere it is a note (returned) and the site is still built.
