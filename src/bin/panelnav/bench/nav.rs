@@ -6,11 +6,10 @@ use anyhow::{Result, bail};
 use glam::DVec2;
 use panelnav::geometry::Shape;
 use panelnav::panel;
-use panelnav::sensor::SensorSpec;
 use panelnav::sim::random::{
     DynamicScenes, random_dynamic_scenario_with, random_hard_scenario, random_scenario,
 };
-use panelnav::sim::scenario::FollowerLaw;
+use panelnav::sim::scenario::{FollowerLaw, Scenario};
 use panelnav::sim::shortest_path::shortest_path_length;
 use panelnav::sim::{Options, PlannerKind, Simulation, Stage, StageTimes, Status, Summary};
 use rayon::prelude::*;
@@ -118,6 +117,15 @@ fn mean(v: &[f64]) -> f64 {
     }
 }
 
+/// The random scene of kind `scenes` for `seed`.
+fn scene(scenes: Scenes, seed: u64, family: &DynamicScenes) -> Scenario {
+    match scenes {
+        Scenes::Easy => random_scenario(seed),
+        Scenes::Hard => random_hard_scenario(seed),
+        Scenes::Dynamic => random_dynamic_scenario_with(seed, family),
+    }
+}
+
 /// Which random scenes `bench nav` runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Scenes {
@@ -220,11 +228,7 @@ pub fn run(
     let results: Vec<(Option<f64>, Vec<NavRun>)> = (0..count as u64)
         .into_par_iter()
         .map(|i| -> Result<_> {
-            let mut sc = match scenes {
-                Scenes::Easy => random_scenario(seed + i),
-                Scenes::Hard => random_hard_scenario(seed + i),
-                Scenes::Dynamic => random_dynamic_scenario_with(seed + i, family),
-            };
+            let mut sc = scene(scenes, seed + i, family);
             if let Some(noise) = options.noise {
                 sc.sensor.noise_std = noise;
             }
@@ -302,9 +306,10 @@ pub fn run(
     out!(
         "laser range noise: {}",
         options.noise.map_or(
+            // The random scenes are built on paper-fig4, so they share its laser.
             format!(
-                "the scenes' own ({:.1} mm, 1 sigma: the scenario default)",
-                1e3 * SensorSpec::default().noise_std
+                "the scenes' own ({:.1} mm, 1 sigma)",
+                1e3 * scene(scenes, seed, family).sensor.noise_std
             ),
             |n| format!("{:.1} mm (1 sigma)", 1e3 * n)
         )
