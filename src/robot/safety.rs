@@ -19,8 +19,9 @@
 //! first safe one.
 //!
 //! **The guarantee** (`docs/safety.md` states it with its proof): suppose every moving obstacle
-//! translates at a constant velocity known to the filter (a spinning one is given as the disc
-//! round its spin centre that holds it), the still obstacles stand, and every robot runs this
+//! translates at a constant velocity known to the filter (a spinning one also turns at a
+//! constant rate known to it, predicted where it turns over the horizon, and its tail kept
+//! out of the disc it sweeps), the still obstacles stand, and every robot runs this
 //! filter in index order each step against the others' committed plans (the new plan of the
 //! robots already filtered this step, the previous plan shifted of the others). Then if every
 //! robot found a safe plan at one step, each finds one the next step (its previous plan
@@ -31,7 +32,8 @@
 //! safe plan (the assumption "not cornered"). With a velocity error up to
 //! `velocity_error_mps`, the allowance keeps the horizon clear; the tail's guarantee needs the
 //! estimate refreshed every step. When no plan is safe (an assumption broken), the filter
-//! returns the plan with the largest (least negative) score.
+//! returns a plan whose horizon is clear if there is one (only its tail comes near later),
+//! and among those, or else, the one with the largest (least negative) score.
 
 use super::{Command, Unicycle};
 use crate::geometry::{self, Shape};
@@ -188,14 +190,90 @@ fn point_ray_distance(q: DVec2, origin: DVec2, dir: DVec2) -> f64 {
     q.distance(origin + s * dir)
 }
 
-/// An obstacle as the filter predicts it: its body now and its velocity (zero for a still
-/// one).
+/// An obstacle as the filter predicts it: its body now, its velocity (zero for a still one)
+/// and its spin, all constant over the prediction.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Hazard {
     /// Where it is now.
     pub body: Body,
     /// Its (estimated) velocity (m/s), constant over the prediction.
     pub velocity_mps: DVec2,
+    /// Its spin, if it turns.
+    pub spin: Option<Spin>,
+}
+
+/// A hazard's spin: a constant rate about a centre that moves with it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Spin {
+    /// Angular velocity (rad/s, counter-clockwise positive).
+    pub rate_radps: f64,
+    /// The centre it turns about, where it is now (m).
+    pub center: DVec2,
+    /// The disc round the centre that holds the body however it turns: what the body sweeps
+    /// for ever, so what the straight tail after the horizon must miss.
+    pub swept: Body,
+}
+
+impl Hazard {
+    /// A hazard that stands still.
+    pub fn still(body: Body) -> Self {
+        Hazard::translating(body, DVec2::ZERO)
+    }
+
+    /// A hazard translating at `velocity_mps` without turning.
+    pub fn translating(body: Body, velocity_mps: DVec2) -> Self {
+        Hazard {
+            body,
+            velocity_mps,
+            spin: None,
+        }
+    }
+
+    /// An obstacle `shape` translating at `velocity_mps` and turning at `rate_radps` about
+    /// `center` (a disc spun about its own centre is only translating).
+    pub fn spinning(shape: &Shape, center: DVec2, velocity_mps: DVec2, rate_radps: f64) -> Self {
+        let body = Body::of_shape(shape);
+        let swept = Body::spin_disc(shape, center);
+        let turns_in_place =
+            matches!(&body, Body::Disc { center: c, .. } if c.distance(center) < 1e-12);
+        Hazard {
+            body,
+            velocity_mps,
+            spin: (rate_radps != 0.0 && !turns_in_place).then_some(Spin {
+                rate_radps,
+                center,
+                swept,
+            }),
+        }
+    }
+
+    /// Signed distance from `p` to the hazard as predicted `t_s` ahead (m): moved by its
+    /// velocity, turned by its spin (`p` taken back into the body's frame of now).
+    fn distance_at(&self, p: DVec2, t_s: f64) -> f64 {
+        let q = p - self.velocity_mps * t_s;
+        match &self.spin {
+            Some(spin) => {
+                let back = DVec2::from_angle(-spin.rate_radps * t_s);
+                self.body
+                    .distance(spin.center + back.rotate(q - spin.center), DVec2::ZERO)
+            }
+            None => self.body.distance(q, DVec2::ZERO),
+        }
+    }
+
+    /// What the tail after the horizon must miss: the body, or the disc it sweeps if it turns.
+    fn tail_body(&self) -> &Body {
+        self.spin.as_ref().map_or(&self.body, |s| &s.swept)
+    }
+
+    /// The fastest any point of its surface moves (m/s): translation plus spin.
+    fn top_speed_mps(&self) -> f64 {
+        let spin = self.spin.as_ref().map_or(0.0, |s| match s.swept {
+            Body::Disc { radius, .. } => s.rate_radps.abs() * radius,
+            Body::Polygon { .. } => f64::INFINITY,
+        });
+        self.velocity_mps.length() + spin
+    }
 }
 
 /// Where a robot will be: its position at every step of the horizon (the start first) and the
@@ -340,16 +418,44 @@ fn candidates(desired: Command, config: &SafetyConfig) -> Vec<Command> {
 /// clearances at step 0: a hazard already nearer than the margin is only required not to come
 /// nearer.
 pub fn plan_score(me: &Trajectory, around: &Surroundings, config: &SafetyConfig) -> f64 {
+    let s = plan_scores(me, around, config);
+    s.horizon_m.min(s.tail_m)
+}
+
+/// A plan's score in two parts: over the horizon's steps, and over the straight tail after.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Scores {
+    horizon_m: f64,
+    tail_m: f64,
+}
+
+impl Scores {
+    /// Whether the whole plan is safe.
+    fn safe(&self) -> bool {
+        self.horizon_m >= 0.0 && self.tail_m >= 0.0
+    }
+
+    /// The order of plans when none is safe: first a clear horizon (a contact within the
+    /// horizon is worse than a tail that may come near later, since the plan is made again
+    /// every step), then the least negative score.
+    fn fallback_key(&self) -> (f64, f64) {
+        (self.horizon_m.min(0.0), self.horizon_m.min(self.tail_m))
+    }
+}
+
+/// [`plan_score`]'s two parts.
+fn plan_scores(me: &Trajectory, around: &Surroundings, config: &SafetyConfig) -> Scores {
     let r = config.radius_m;
     let dt = config.dt_s;
     let n = me.positions.len() - 1;
     let t_end = n as f64 * dt;
-    let mut score = f64::INFINITY;
+    let mut horizon = f64::INFINITY;
+    let mut tail = f64::INFINITY;
     let p0 = me.positions[0];
     let reach_me = config.max_speed_mps * t_end;
     for h in around.hazards {
-        let now = h.body.distance(p0, DVec2::ZERO) - r;
-        let reach = reach_me + h.velocity_mps.length() * t_end;
+        let now = h.distance_at(p0, 0.0) - r;
+        let reach = reach_me + h.top_speed_mps() * t_end;
         let need0 = config.margin_m.min(now - 1e-6);
         if now - reach - config.velocity_error_mps * t_end > config.margin_m {
             // Out of reach over the horizon: the tail alone can come near.
@@ -357,20 +463,29 @@ pub fn plan_score(me: &Trajectory, around: &Surroundings, config: &SafetyConfig)
             for (k, &p) in me.positions.iter().enumerate().skip(1) {
                 let t = k as f64 * dt;
                 let need = need0 + config.velocity_error_mps * t;
-                let gap = h.body.distance(p, h.velocity_mps * t) - r;
-                score = score.min(gap - need);
-                if score < -1.0 {
-                    return score;
+                let gap = h.distance_at(p, t) - r;
+                horizon = horizon.min(gap - need);
+                if horizon < -1.0 {
+                    return Scores {
+                        horizon_m: horizon,
+                        tail_m: tail,
+                    };
                 }
             }
         }
-        if me.tail_velocity_mps != DVec2::ZERO || h.velocity_mps != DVec2::ZERO {
+        if me.tail_velocity_mps != DVec2::ZERO || h.velocity_mps != DVec2::ZERO || h.spin.is_some()
+        {
+            let body = h.tail_body();
+            // Already inside the disc a spinning body sweeps: the tail must only not go deeper.
+            let tail_need = match &h.spin {
+                Some(_) => config
+                    .margin_m
+                    .min(body.distance(p0, DVec2::ZERO) - r - 1e-6),
+                None => need0,
+            };
             let rel = me.tail_velocity_mps - h.velocity_mps;
-            let gap = h
-                .body
-                .ray_distance(me.positions[n], rel, h.velocity_mps * t_end)
-                - r;
-            score = score.min(gap - need0);
+            let gap = body.ray_distance(me.positions[n], rel, h.velocity_mps * t_end) - r;
+            tail = tail.min(gap - tail_need);
         }
     }
     for other in around.robots {
@@ -380,21 +495,24 @@ pub fn plan_score(me: &Trajectory, around: &Surroundings, config: &SafetyConfig)
         let apart = now - 2.0 * config.max_speed_mps * t_end > config.margin_m;
         for k in (1..m).filter(|_| !apart) {
             let gap = me.positions[k].distance(other.positions[k]) - 2.0 * r;
-            score = score.min(gap - need0);
+            horizon = horizon.min(gap - need0);
         }
         let rel = me.tail_velocity_mps - other.tail_velocity_mps;
         let (a, b) = (me.positions[m - 1], other.positions[m - 1]);
         let gap = point_ray_distance(b, a, rel) - 2.0 * r;
-        score = score.min(gap - need0);
+        tail = tail.min(gap - need0);
     }
     if let Some((lo, hi)) = around.arena {
         let wall = |p: DVec2| (p.x - lo.x).min(hi.x - p.x).min(p.y - lo.y).min(hi.y - p.y) - r;
         let need0 = config.margin_m.min(wall(p0) - 1e-6);
         for &p in &me.positions[1..] {
-            score = score.min(wall(p) - need0);
+            horizon = horizon.min(wall(p) - need0);
         }
     }
-    score
+    Scores {
+        horizon_m: horizon,
+        tail_m: tail,
+    }
 }
 
 /// The command nearest `desired` for a robot at `robot` whose plan (first command, then a
@@ -413,7 +531,11 @@ pub fn filter(
         .map(Plan::shifted)
         .unwrap_or_else(|| Plan::stop(n));
     let backups = backups(config);
-    let mut best: Option<(f64, Plan)> = None;
+    let mut best: Option<(Scores, Plan)> = None;
+    let better = |a: &Scores, best: &Option<(Scores, Plan)>| {
+        best.as_ref()
+            .is_none_or(|b| a.fallback_key() > b.0.fallback_key())
+    };
     for (k, first) in candidates(desired, config).into_iter().enumerate() {
         // The kept plan goes on where its first command is this one.
         let kept_tail = (kept.commands[0] == first).then(|| kept.commands[1..].to_vec());
@@ -422,26 +544,29 @@ pub fn filter(
             commands.push(first);
             commands.extend_from_slice(tail);
             let plan = Plan { commands };
-            let score = plan_score(&plan.rollout(robot, config.dt_s), around, config);
-            if score >= 0.0 {
+            let scores = plan_scores(&plan.rollout(robot, config.dt_s), around, config);
+            if scores.safe() {
                 return Filtered {
                     command: first,
                     plan,
-                    score,
+                    score: scores.horizon_m.min(scores.tail_m),
                     changed: k > 0,
                 };
             }
-            if best.as_ref().is_none_or(|b| score > b.0) {
-                best = Some((score, plan));
+            if better(&scores, &best) {
+                best = Some((scores, plan));
             }
         }
     }
     // The kept plan itself (its first command may not be among the candidates).
-    let score = plan_score(&kept.rollout(robot, config.dt_s), around, config);
-    if score >= 0.0 || best.as_ref().is_none_or(|b| score > b.0) {
-        best = Some((score, kept));
+    let scores = plan_scores(&kept.rollout(robot, config.dt_s), around, config);
+    if scores.safe() || better(&scores, &best) {
+        best = Some((scores, kept));
     }
-    let (score, plan) = best.unwrap_or_else(|| (f64::NEG_INFINITY, Plan::stop(n)));
+    let (score, plan) = best.map_or_else(
+        || (f64::NEG_INFINITY, Plan::stop(n)),
+        |(s, p)| (s.horizon_m.min(s.tail_m), p),
+    );
     let command = plan.commands.first().copied().unwrap_or_default();
     Filtered {
         command,
@@ -515,7 +640,8 @@ mod tests {
 
     /// A random state meeting the guarantee's assumptions: 1-3 robots, 0-2 still obstacles
     /// and 1-2 movers translating at constant velocities up to the robots' top speed, aimed
-    /// at a robot, in the open plane.
+    /// at a robot (half the polygons also spinning, their surface no faster), in the open
+    /// plane.
     fn random_state(rng: &mut Rng) -> (Vec<Unicycle>, Vec<Hazard>) {
         let mut robots: Vec<Unicycle> = Vec::new();
         let count = 1 + (rng.uniform() * 3.0) as usize;
@@ -570,16 +696,32 @@ mod tests {
             if !clear_of_robots(&body, &robots) {
                 continue;
             }
-            let velocity_mps = if moving {
-                let aim = robots[(rng.uniform() * robots.len() as f64) as usize].position;
-                let dir = (aim - c)
-                    .normalize_or_zero()
-                    .rotate(DVec2::from_angle(rng.range(-0.3, 0.3)));
-                dir * rng.range(0.3, 1.0) * V
-            } else {
-                DVec2::ZERO
-            };
-            hazards.push(Hazard { body, velocity_mps });
+            if !moving {
+                hazards.push(Hazard::still(body));
+                continue;
+            }
+            let aim = robots[(rng.uniform() * robots.len() as f64) as usize].position;
+            let dir = (aim - c)
+                .normalize_or_zero()
+                .rotate(DVec2::from_angle(rng.range(-0.3, 0.3)));
+            let speed = rng.range(0.3, 1.0) * V;
+            // Half the moving polygons also spin, sharing the top speed between translation
+            // and the spin of their farthest point (assumption 3 bounds the surface's speed).
+            match &body {
+                Body::Polygon { hull, .. } if rng.uniform() < 0.5 => {
+                    let center = geometry::centroid(hull);
+                    let reach = hull.iter().map(|p| p.distance(center)).fold(0.0, f64::max);
+                    let share = rng.range(0.2, 0.8);
+                    let sign = if rng.uniform() < 0.5 { -1.0 } else { 1.0 };
+                    hazards.push(Hazard::spinning(
+                        &Shape::Polygon(hull.clone()),
+                        center,
+                        dir * (1.0 - share) * speed,
+                        sign * share * speed / reach,
+                    ));
+                }
+                _ => hazards.push(Hazard::translating(body, dir * speed)),
+            }
         }
         (robots, hazards)
     }
@@ -615,13 +757,7 @@ mod tests {
         let mut least = f64::INFINITY;
         for k in 0..steps {
             let t = k as f64 * DT;
-            let moved: Vec<Hazard> = hazards
-                .iter()
-                .map(|h| Hazard {
-                    body: moved(&h.body, h.velocity_mps * t),
-                    velocity_mps: h.velocity_mps,
-                })
-                .collect();
+            let moved: Vec<Hazard> = hazards.iter().map(|h| advanced(h, t)).collect();
             let desired: Vec<Command> = robots.iter().map(|r| reckless(r, hazards, t)).collect();
             let commands: Vec<Command> = if filtered {
                 filter_robots(&robots, &desired, &mut plans, &moved, None, &config)
@@ -637,7 +773,7 @@ mod tests {
             let t1 = t + DT;
             for (i, r) in robots.iter().enumerate() {
                 for h in hazards {
-                    least = least.min(h.body.distance(r.position, h.velocity_mps * t1) - R);
+                    least = least.min(h.distance_at(r.position, t1) - R);
                 }
                 for other in &robots[i + 1..] {
                     least = least.min(r.position.distance(other.position) - 2.0 * R);
@@ -658,6 +794,86 @@ mod tests {
                 hull: hull.iter().map(|&p| p + by).collect(),
             },
         }
+    }
+
+    /// The hazard `h` as it is `t` later: moved by its velocity, turned by its spin.
+    fn advanced(h: &Hazard, t: f64) -> Hazard {
+        let by = h.velocity_mps * t;
+        let Some(spin) = &h.spin else {
+            return Hazard::translating(moved(&h.body, by), h.velocity_mps);
+        };
+        let turn = DVec2::from_angle(spin.rate_radps * t);
+        let place = |p: DVec2| spin.center + by + turn.rotate(p - spin.center);
+        let body = match &h.body {
+            Body::Disc { center, radius } => Body::Disc {
+                center: place(*center),
+                radius: *radius,
+            },
+            Body::Polygon { outline, hull } => Body::Polygon {
+                outline: outline.iter().map(|&p| place(p)).collect(),
+                hull: hull.iter().map(|&p| place(p)).collect(),
+            },
+        };
+        Hazard {
+            body,
+            velocity_mps: h.velocity_mps,
+            spin: Some(Spin {
+                rate_radps: spin.rate_radps,
+                center: spin.center + by,
+                swept: moved(&spin.swept, by),
+            }),
+        }
+    }
+
+    /// A bar 0.6 m long turning at 0.1 rad/s about its middle: the filter predicts it where
+    /// it turns to, not as the disc it sweeps. A robot standing 0.2 m from the middle where
+    /// the bar reaches it in 2 s has an unsafe horizon; one standing as near behind it (inside
+    /// the swept disc, where the bar has just been) has a clear one, and so may stay while the
+    /// bar turns away.
+    #[test]
+    fn a_spinning_bar_is_predicted_where_it_turns() {
+        let config = config();
+        let bar = Shape::Polygon(vec![
+            DVec2::new(-0.3, -0.01),
+            DVec2::new(0.3, -0.01),
+            DVec2::new(0.3, 0.01),
+            DVec2::new(-0.3, 0.01),
+        ]);
+        let hazards = [Hazard::spinning(&bar, DVec2::ZERO, DVec2::ZERO, 0.1)];
+        let around = Surroundings {
+            hazards: &hazards,
+            robots: &[],
+            arena: None,
+        };
+        let standing = |angle: f64| {
+            let robot = Unicycle {
+                position: DVec2::from_angle(angle) * 0.2,
+                theta: 0.0,
+            };
+            plan_scores(
+                &Plan::stop(config.steps).rollout(robot, DT),
+                &around,
+                &config,
+            )
+        };
+        // The robot touches the bar's side at 0.384 rad: 0.6 rad is 2 s of turn away.
+        let ahead = standing(0.6);
+        assert!(ahead.horizon_m < 0.0, "{ahead:?}");
+        let behind = standing(-0.6);
+        assert!(behind.safe(), "{behind:?}");
+        // The disc the bar sweeps holds both points: the old prediction (the body as that disc)
+        // put both robots inside it.
+        let swept = Body::spin_disc(&bar, DVec2::ZERO);
+        assert!(swept.distance(DVec2::from_angle(-0.6) * 0.2, DVec2::ZERO) < -R);
+        // Where the bar comes, the filter finds a safe plan, and it is not standing still:
+        // the robot is to leave before the bar arrives.
+        let robot = Unicycle {
+            position: DVec2::from_angle(0.6) * 0.2,
+            theta: 0.0,
+        };
+        let f = filter(robot, Command::default(), None, &around, &config);
+        assert!(f.score >= 0.0, "{f:?}");
+        assert!(f.plan.commands.iter().any(|c| c.v_mps != 0.0), "{f:?}");
     }
 
     /// Whether every robot of the state has a safe plan now (the assumption "not cornered").
@@ -709,13 +925,10 @@ mod tests {
             v_mps: 0.03,
             w_radps: 0.4,
         };
-        let far = [Hazard {
-            body: Body::Disc {
-                center: DVec2::new(2.0, 0.0),
-                radius: 0.2,
-            },
-            velocity_mps: DVec2::ZERO,
-        }];
+        let far = [Hazard::still(Body::Disc {
+            center: DVec2::new(2.0, 0.0),
+            radius: 0.2,
+        })];
         let around = Surroundings {
             hazards: &far,
             robots: &[],
@@ -726,13 +939,10 @@ mod tests {
         assert!(!f.changed && f.score >= 0.0);
         // A disc 4 mm ahead: a full-speed step (2.5 mm) would leave less than the margin, so
         // the nearest command that keeps it is taken.
-        let near = [Hazard {
-            body: Body::Disc {
-                center: DVec2::new(R + 0.2 + 0.004, 0.0),
-                radius: 0.2,
-            },
-            velocity_mps: DVec2::ZERO,
-        }];
+        let near = [Hazard::still(Body::Disc {
+            center: DVec2::new(R + 0.2 + 0.004, 0.0),
+            radius: 0.2,
+        })];
         let around = Surroundings {
             hazards: &near,
             ..around

@@ -151,6 +151,10 @@ enum Cmd {
         /// Also run the flow and APF planners without the safety filter (nav).
         #[arg(long)]
         unfiltered: bool,
+        /// Write the scenes where a filtered run had a contact, or flow's formation did not
+        /// come home, to this folder as scenario files (nav; replay with `panelnav sim`).
+        #[arg(long, value_name = "DIR")]
+        scenes_out: Option<PathBuf>,
         /// Frame size WxH (render).
         #[arg(long, default_value = "1280x720")]
         size: String,
@@ -277,6 +281,7 @@ fn run() -> Result<()> {
             robots,
             spin_max,
             unfiltered,
+            scenes_out,
             size,
             json,
         } => match what.as_str() {
@@ -295,6 +300,7 @@ fn run() -> Result<()> {
                         spin_max_radps: spin_max,
                     },
                     unfiltered,
+                    scenes_out,
                 };
                 bench::nav::run(count, seed, scenes, &options, json)?
             }

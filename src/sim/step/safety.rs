@@ -6,7 +6,7 @@
 //! What the filter is told: every obstacle's shape where it is now and, for a moving one, its
 //! motion as the robots' short-range sensing reads it (the same reading the evasion uses, so
 //! the velocity error is zero while an obstacle keeps its motion; a spinning obstacle is
-//! the disc round its spin centre that holds it); the arena walls; the other robots' committed
+//! predicted where its spin turns it); the arena walls; the other robots' committed
 //! plans: the new plan of a robot already filtered this step, the previous plan (shifted a
 //! step) of the others.
 
@@ -36,18 +36,10 @@ pub(crate) fn hazards(world: &World) -> Vec<Hazard> {
         .map(|(k, o)| {
             let shape = o.shape();
             match world.obstacle_motion(k) {
-                Some(m) if m.angular_velocity_radps != 0.0 => Hazard {
-                    body: Body::spin_disc(&shape, m.center),
-                    velocity_mps: m.velocity_mps,
-                },
-                Some(m) => Hazard {
-                    body: Body::of_shape(&shape),
-                    velocity_mps: m.velocity_mps,
-                },
-                None => Hazard {
-                    body: Body::of_shape(&shape),
-                    velocity_mps: glam::DVec2::ZERO,
-                },
+                Some(m) => {
+                    Hazard::spinning(&shape, m.center, m.velocity_mps, m.angular_velocity_radps)
+                }
+                None => Hazard::still(Body::of_shape(&shape)),
             }
         })
         .collect()

@@ -2,7 +2,7 @@
 //! random solvable scenarios, with the wall time of each stage of the step.
 
 use crate::wall_ms;
-use anyhow::{Result, bail};
+use anyhow::{Context, Result, bail};
 use glam::DVec2;
 use panelnav::geometry::Shape;
 use panelnav::panel;
@@ -16,6 +16,9 @@ use rayon::prelude::*;
 
 /// Most scenarios one `bench nav` runs.
 pub const MAX_COUNT: usize = 100_000;
+
+/// Most flagged scenes the table lists (`--scenes-out` writes them all).
+const FLAGGED_LISTED: usize = 30;
 
 /// One planner's run in `bench nav`.
 struct NavRun {
@@ -96,6 +99,9 @@ pub struct NavOptions {
     pub dynamic: DynamicScenes,
     /// Also run the flow and APF planners without the safety filter.
     pub unfiltered: bool,
+    /// Write here, as scenario files, the scenes where a filtered run had a contact or the
+    /// flow planner lost the formation, so that `panelnav sim` replays them.
+    pub scenes_out: Option<std::path::PathBuf>,
 }
 
 /// The value at fraction `q` of `values` (sorted copy, nearest rank); NaN when empty.
@@ -135,6 +141,17 @@ pub enum Scenes {
     Hard,
     /// [`random_dynamic_scenario`]: moving obstacles, 1-7 robots.
     Dynamic,
+}
+
+impl Scenes {
+    /// The kind's name in written file names.
+    fn name(self) -> &'static str {
+        match self {
+            Scenes::Easy => "easy",
+            Scenes::Hard => "hard",
+            Scenes::Dynamic => "dynamic",
+        }
+    }
 }
 
 /// One planner configuration's figures over the scenes.
@@ -225,7 +242,11 @@ pub fn run(
         ));
         configs.push(("apf/nofilt", PlannerKind::Apf, FollowerLaw::SlotFlow, false));
     }
-    let results: Vec<(Option<f64>, Vec<NavRun>)> = (0..count as u64)
+    if let Some(dir) = &options.scenes_out {
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("--scenes-out {}: creating the folder", dir.display()))?;
+    }
+    let results: Vec<(Option<f64>, Vec<NavRun>, Scenario)> = (0..count as u64)
         .into_par_iter()
         .map(|i| -> Result<_> {
             let mut sc = scene(scenes, seed + i, family);
@@ -262,7 +283,7 @@ pub fn run(
                     })
                 })
                 .collect::<Result<Vec<_>>>()?;
-            Ok((shortest, runs))
+            Ok((shortest, runs, sc))
         })
         .collect::<Result<_>>()?;
     let rows: Vec<Row> = configs
@@ -270,10 +291,30 @@ pub fn run(
         .enumerate()
         .map(|(k, &(name, _, _, _))| {
             let runs: Vec<(&NavRun, Option<f64>)> =
-                results.iter().map(|(s, r)| (&r[k], *s)).collect();
+                results.iter().map(|(s, r, _)| (&r[k], *s)).collect();
             row(name, &runs, count)
         })
         .collect();
+    // The scenes worth a second look: a contact under the filter, or the flow planner's
+    // formation not home.
+    let flagged: Vec<(u64, &Vec<NavRun>, &Scenario)> = results
+        .iter()
+        .enumerate()
+        .filter(|(_, (_, runs, _))| {
+            runs.iter().zip(&configs).any(|(r, c)| {
+                let s = &r.summary;
+                c.3 && (s.collisions + s.robot_collisions > 0 || (c.0 == "flow" && !s.reached()))
+            })
+        })
+        .map(|(i, (_, runs, sc))| (seed + i as u64, runs, sc))
+        .collect();
+    if let Some(dir) = &options.scenes_out {
+        for (scene_seed, _, sc) in &flagged {
+            let path = dir.join(format!("{}-seed-{scene_seed}.json", scenes.name()));
+            std::fs::write(&path, serde_json::to_string_pretty(sc)?)
+                .with_context(|| format!("writing {}", path.display()))?;
+        }
+    }
     if json {
         for row in &rows {
             out!("{}", serde_json::to_string(row)?);
@@ -394,6 +435,42 @@ pub fn run(
         (wall_ms() - t0) / 1e3,
         rayon::current_num_threads()
     );
+    if flagged.is_empty() {
+        out!("\nno scene had a contact under the filter or lost the flow planner's formation");
+    } else {
+        out!(
+            "\nscenes with a contact under the filter, or where flow's formation did not come home ({}{}):",
+            flagged.len(),
+            options
+                .scenes_out
+                .as_ref()
+                .map_or(String::new(), |d| format!(", written to {}", d.display()))
+        );
+        for (scene_seed, runs, _) in flagged.iter().take(FLAGGED_LISTED) {
+            out_part!("  seed {scene_seed:>6}:");
+            for (r, c) in runs.iter().zip(&configs).filter(|(_, c)| c.3) {
+                let s = &r.summary;
+                out_part!(
+                    "  {} {}{} {}+{} contacts ({} at fault) clearance {:.1} mm;",
+                    c.0,
+                    if s.reached() { "home" } else { "NOT home" },
+                    if s.leader_reached {
+                        ""
+                    } else {
+                        " (leader too)"
+                    },
+                    s.collisions,
+                    s.robot_collisions,
+                    s.collisions_at_fault,
+                    1e3 * s.min_clearance_m
+                );
+            }
+            out!("");
+        }
+        if flagged.len() > FLAGGED_LISTED {
+            out!("  ... and {} more", flagged.len() - FLAGGED_LISTED);
+        }
+    }
     out!(
         "stages: context (positions, delayed flow, wall motions, evasions, guard contacts), intents (leader planner, follower laws with their own-flow solves), guard (guard and steering), safety (the safety filter), integrate, replan (sensing and re-plan), goals, measure, status"
     );
