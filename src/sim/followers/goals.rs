@@ -76,6 +76,10 @@ impl FollowerGoals {
                 }
             }
         }
+        // A follower whose place in line changed has a goal that jumps: no velocity this step.
+        for i in self.slots.order_line(positions, leader_trail) {
+            self.goals[i] = None;
+        }
         let margin = DVec2::splat(world.scenario.robot_radius + GUARD_RANGE_M * 0.5);
         let (lo, hi) = world.scenario.arena.corners();
         let free_area = (lo + margin, hi - margin);

@@ -10,6 +10,10 @@ use glam::DVec2;
 
 /// A blocked slot must be free for this long before a follower leaves the line (s).
 pub const REFORM_DELAY_S: f64 = 1.0;
+/// Two followers in line trade places when the one placed behind stands this much further
+/// along the leader's trail than the one placed ahead of it (m): less would let noise swap
+/// them back and forth.
+pub const LINE_SWAP_M: f64 = 0.1;
 /// Time constant with which the formation turns to the leader's heading (s): the slots swing
 /// slowly, so followers can track them while the leader weaves around obstacles.
 pub const FORMATION_TURN_TIME_S: f64 = 4.0;
@@ -21,7 +25,9 @@ pub struct Slots {
     /// Offset of each robot from the leader in the leader's frame (x ahead, y left); index 0 is
     /// the leader's own (zero).
     offsets: Vec<DVec2>,
-    /// Place in line behind the leader (1 = right behind it) of each robot.
+    /// Place in line behind the leader (1 = right behind it) of each robot: first by the
+    /// distance from the leader at the start, then (among the followers in line) by where
+    /// they stand along the trail ([`Slots::order_line`]).
     rank: Vec<usize>,
     /// Distance between robots in line (m).
     spacing_m: f64,
@@ -153,6 +159,48 @@ impl Slots {
         self.rank.swap(i, j);
     }
 
+    /// Give the followers in line their places in the order they stand along the leader's
+    /// `trail` (oldest point first), the places themselves unchanged: a follower that stands
+    /// ahead of one placed before it takes that one's place, so no follower has to pass
+    /// another in a passage to reach its own (they would block each other). Two trade only
+    /// when they stand [`LINE_SWAP_M`] out of order. `positions` are the robots' (the leader
+    /// first). Returns the followers whose place changed.
+    pub fn order_line(&mut self, positions: &[DVec2], trail: &[DVec2]) -> Vec<usize> {
+        let count = self.rank.len().min(positions.len());
+        let mut line: Vec<usize> = (1..count).filter(|&i| self.in_line[i]).collect();
+        if line.len() < 2 {
+            return Vec::new();
+        }
+        line.sort_by_key(|&i| self.rank[i]);
+        // Nobody in line stands further back than the last place and a little more.
+        let reach_m = (count as f64 + 2.0) * self.spacing_m + 1.0;
+        let mut back_m: Vec<f64> = line
+            .iter()
+            .map(|&i| distance_back(trail, positions[i], reach_m))
+            .collect();
+        let mut changed = Vec::new();
+        // Adjacent trades, as in a bubble sort: each fixes one pair out of order, so at most
+        // n^2 of them.
+        for _ in 0..line.len() * line.len() {
+            let mut traded = false;
+            for k in 0..line.len() - 1 {
+                if back_m[k + 1] + LINE_SWAP_M < back_m[k] {
+                    self.rank.swap(line[k], line[k + 1]);
+                    changed.extend([line[k], line[k + 1]]);
+                    line.swap(k, k + 1);
+                    back_m.swap(k, k + 1);
+                    traded = true;
+                }
+            }
+            if !traded {
+                break;
+            }
+        }
+        changed.sort_unstable();
+        changed.dedup();
+        changed
+    }
+
     /// Update and return the goal of follower `i`: its slot when the slot is free (outside
     /// every body and in sight of the leader across no body) and has been for
     /// [`REFORM_DELAY_S`], else its place in line on the leader's `trail`.
@@ -223,6 +271,33 @@ pub fn free_slot(
         .iter()
         .all(|b| !geometry::contains(&b.contour, point));
     (outside && !sight_blocked(leader, point, bodies)).then_some(point)
+}
+
+/// How far back along `trail` (oldest point first) from its newest point lies the trail's
+/// point nearest `p` (m), searched over the newest `reach_m` of it.
+pub fn distance_back(trail: &[DVec2], p: DVec2, reach_m: f64) -> f64 {
+    let Some(&last) = trail.last() else {
+        return 0.0;
+    };
+    let (mut best_gap, mut best_back) = (last.distance(p), 0.0);
+    let mut walked = 0.0;
+    let mut here = last;
+    for &q in trail.iter().rev().skip(1) {
+        if walked > reach_m {
+            break;
+        }
+        let len = here.distance(q);
+        if len > 0.0 {
+            let along = ((p - here).dot(q - here) / (len * len)).clamp(0.0, 1.0);
+            let gap = here.lerp(q, along).distance(p);
+            if gap < best_gap {
+                (best_gap, best_back) = (gap, walked + along * len);
+            }
+        }
+        walked += len;
+        here = q;
+    }
+    best_back
 }
 
 /// The point `distance_m` back along `trail` (oldest first) from its newest point; the oldest
@@ -335,6 +410,65 @@ mod tests {
         }
         // Still behind the leader, left and right as at the start.
         assert!(at[1].y < 1.0 && at[2].y < 1.0 && at[1].x < at[2].x);
+    }
+
+    #[test]
+    fn followers_in_line_take_their_places_in_the_order_they_stand() {
+        let start = [
+            robot(0.0, 0.0, 0.0),
+            robot(-0.3, 0.2, 0.0),
+            robot(-0.3, -0.25, 0.0),
+            robot(-0.6, 0.3, 0.0),
+        ];
+        let mut slots = Slots::from_start(&start);
+        assert_eq!(slots.rank, vec![0, 1, 2, 3]);
+        let trail = [DVec2::new(-3.0, 0.0), DVec2::ZERO];
+        // Robot 3, placed last, stands first in the passage; robots 1 and 2 behind it.
+        let positions = [
+            DVec2::ZERO,
+            DVec2::new(-0.6, 0.02),
+            DVec2::new(-0.95, -0.01),
+            DVec2::new(-0.3, 0.05),
+        ];
+        // Out of line nobody moves up.
+        assert!(slots.order_line(&positions, &trail).is_empty());
+        slots.in_line = vec![false, true, true, true];
+        assert_eq!(slots.order_line(&positions, &trail), vec![1, 2, 3]);
+        assert_eq!(slots.rank, vec![0, 2, 3, 1]);
+        // The places themselves are the ones there were.
+        assert_eq!(
+            slots.order_line(&positions, &trail),
+            Vec::<usize>::new(),
+            "in order now"
+        );
+        // Less than LINE_SWAP_M out of order: they keep their places.
+        let close = [
+            DVec2::ZERO,
+            DVec2::new(-0.6, 0.0),
+            DVec2::new(-0.55, 0.0),
+            DVec2::new(-0.3, 0.0),
+        ];
+        assert!(slots.order_line(&close, &trail).is_empty());
+        // A follower at its slot keeps its place while the others trade.
+        slots.in_line[3] = false;
+        let swapped = [
+            DVec2::ZERO,
+            DVec2::new(-1.0, 0.0),
+            DVec2::new(-0.4, 0.0),
+            DVec2::new(-0.3, 0.2),
+        ];
+        assert_eq!(slots.order_line(&swapped, &trail), vec![1, 2]);
+        assert_eq!(slots.rank, vec![0, 3, 2, 1]);
+    }
+
+    #[test]
+    fn distance_back_finds_where_a_point_stands_along_the_trail() {
+        let trail = [DVec2::ZERO, DVec2::new(1.0, 0.0), DVec2::new(1.0, 1.0)];
+        assert!((distance_back(&trail, DVec2::new(1.1, 0.7), 10.0) - 0.3).abs() < 1e-12);
+        assert!((distance_back(&trail, DVec2::new(0.4, -0.1), 10.0) - 1.6).abs() < 1e-12);
+        // Beyond the reach searched: the nearest point within it.
+        assert!((distance_back(&trail, DVec2::new(0.4, -0.1), 0.5) - 1.0).abs() < 1e-12);
+        assert_eq!(distance_back(&[], DVec2::ONE, 1.0), 0.0);
     }
 
     #[test]

@@ -6,7 +6,8 @@
 //! What the filter is told: every obstacle's shape where it is now and, for a moving one, its
 //! motion as the robots' short-range sensing reads it (the same reading the evasion uses, so
 //! the velocity error is zero while an obstacle keeps its motion; a spinning obstacle is
-//! predicted where its spin turns it); the arena walls; the other robots' committed
+//! predicted where its spin turns it, and a mover reflecting off the arena walls where the
+//! world reflects it); the arena walls; the other robots' committed
 //! plans: the new plan of a robot already filtered this step, the previous plan (shifted a
 //! step) of the others.
 
@@ -28,6 +29,7 @@ pub(crate) fn config(world: &World) -> SafetyConfig {
 
 /// The obstacles of `world` as the filter predicts them.
 pub(crate) fn hazards(world: &World) -> Vec<Hazard> {
+    let arena = world.scenario.arena.corners();
     world
         .scenario
         .obstacles
@@ -38,6 +40,7 @@ pub(crate) fn hazards(world: &World) -> Vec<Hazard> {
             match world.obstacle_motion(k) {
                 Some(m) => {
                     Hazard::spinning(&shape, m.center, m.velocity_mps, m.angular_velocity_radps)
+                        .within(arena)
                 }
                 None => Hazard::still(Body::of_shape(&shape)),
             }

@@ -308,6 +308,17 @@ pub fn run(
         })
         .map(|(i, (_, runs, sc))| (seed + i as u64, runs, sc))
         .collect();
+    // Contacts first (the at-fault ones before the passive), then the formations not home:
+    // the list is cut at FLAGGED_LISTED, and a contact must not hide behind "... and N more".
+    let mut flagged = flagged;
+    flagged.sort_by_key(|(scene_seed, runs, _)| {
+        let filtered = || runs.iter().zip(&configs).filter(|(_, c)| c.3);
+        let at_fault: u32 = filtered().map(|(r, _)| r.summary.collisions_at_fault).sum();
+        let contacts: u32 = filtered()
+            .map(|(r, _)| r.summary.collisions + r.summary.robot_collisions)
+            .sum();
+        (at_fault == 0, contacts == 0, *scene_seed)
+    });
     if let Some(dir) = &options.scenes_out {
         for (scene_seed, _, sc) in &flagged {
             let path = dir.join(format!("{}-seed-{scene_seed}.json", scenes.name()));
@@ -439,7 +450,7 @@ pub fn run(
         out!("\nno scene had a contact under the filter or lost the flow planner's formation");
     } else {
         out!(
-            "\nscenes with a contact under the filter, or where flow's formation did not come home ({}{}):",
+            "\nscenes with a contact under the filter (at fault first), or where flow's formation did not come home ({}{}):",
             flagged.len(),
             options
                 .scenes_out
