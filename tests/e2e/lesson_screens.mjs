@@ -120,7 +120,21 @@ async function flows(page, data, { url, mode, check }) {
 
   // --- the embed mode and its code ---
   await page.goto(`${url}#lesson=minima`);
-  await until(page, () => window.panelnav.lesson_state()?.lesson === "minima", null, 90_000);
+  // The lesson open and its panel laid out: under load a frame takes seconds, and the click
+  // below must not race the layout. If the panel never shows, say what the page holds.
+  const shown = await until(page, () => {
+    const b = document.getElementById("lesson-embed");
+    return window.panelnav.lesson_state()?.lesson === "minima" && !!b && b.getClientRects().length > 0;
+  }, null, 90_000);
+  if (!shown) {
+    const state = await page.evaluate(() => ({
+      lesson: window.panelnav.lesson_state(), hash: location.hash, body: document.body.className,
+      panelHidden: document.getElementById("lesson-panel")?.hidden,
+      side: document.getElementById("side")?.className,
+    }));
+    check(false, `the minima lesson's embed button shows (page: ${JSON.stringify(state)})`);
+    return;
+  }
   await page.click("#lesson-embed");
   const code = await page.inputValue("#lesson-embed-code");
   check(code.startsWith("<iframe") && code.includes("?embed&lesson=minima") && code.includes('title="panelnav lesson: Local minima"'),
