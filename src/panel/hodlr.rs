@@ -9,9 +9,12 @@
 //! Woodbury correction through the small matrix `K = I + [0, V_2^T Ũ_2; V_1^T Ũ_1, 0]`. A solve
 //! is a pass down the tree (children first, then the correction at each node).
 //!
-//! Accuracy: each off-diagonal block is kept to [`TOLERANCE`] relative to its own norm, which
-//! puts the solution within about `1e-10` of the dense solve's on the systems the tests and the
-//! bench check (the compressed path's agreement test). Nothing of size `N^2` is ever formed.
+//! Accuracy: each off-diagonal block is kept to [`TOLERANCE`] relative to its own norm, or to
+//! its entries' own rounding where that lies higher (linear-vortex far fields at thousands of
+//! panels: [`lowrank::NOISE_FLOOR_MAX`]), which puts the solution within about `1e-10` of the
+//! dense solve's on the systems the tests and the bench check (the compressed path's agreement
+//! test, and the residual test on a ring of 4000 linear-vortex panels). Nothing of size `N^2`
+//! is ever formed.
 
 use super::assembly::{Layout, Scratch};
 use super::body::Body;
@@ -399,5 +402,47 @@ mod tests {
                 method.name()
             );
         }
+    }
+
+    /// A ring of twelve circles, 4000 linear-vortex panels: the far-field entries' rounding
+    /// (cancellation in the kernel) sits above the floor the compression assumes, so the root
+    /// block's crosses level off near `1e-11` of its norm and never reach the tolerance. It
+    /// must still converge there, and the solve must satisfy the system.
+    #[test]
+    fn a_block_at_its_entries_rounding_floor_converges() {
+        let bodies: Vec<Body> = (0..12)
+            .map(|c| {
+                let a = std::f64::consts::TAU * c as f64 / 12.0;
+                let center = DVec2::new(3.0 * a.cos(), 3.0 * a.sin());
+                let count = if c == 0 { 400 } else { 327 };
+                Body {
+                    name: format!("c{c}"),
+                    sources: Vec::new(),
+                    interior: center,
+                    contour: geometry::circle_polygon(center, 0.5, count, 0.0),
+                }
+            })
+            .collect();
+        let layout = Layout::new(Method::LinearVortex, &bodies);
+        let n = layout.size();
+        let h = Hodlr::new(&layout, &bodies);
+        assert_eq!(h.stats.unconverged, 0, "{:?}", h.stats);
+        assert!(h.stats.max_rank < lowrank::MAX_RANK, "{:?}", h.stats);
+        let (matrix, _) = crate::panel::assembly::assemble_rows(&layout);
+        let b: Vec<f64> = (0..n).map(|i| ((i * 7 % 13) as f64 - 6.0) / 6.0).collect();
+        let mut x = b.clone();
+        h.solve(&mut x);
+        let residual = (0..n)
+            .map(|i| {
+                let ax: f64 = matrix[i * n..(i + 1) * n]
+                    .iter()
+                    .zip(&x)
+                    .map(|(a, v)| a * v)
+                    .sum();
+                (ax - b[i]).abs()
+            })
+            .fold(0.0f64, f64::max);
+        let scale = b.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        assert!(residual <= 1e-9 * scale, "residual {residual:e}");
     }
 }

@@ -21,6 +21,16 @@ use faer::{Accum, Conj, Mat, MatMut, MatRef, Par};
 /// Most crosses one block may take: a block that needs more is not of low rank at the
 /// tolerance, and says so ([`LowRank::converged`]).
 pub const MAX_RANK: usize = 640;
+/// Crosses in a row that no longer shrink (none below half the smallest before them) mark the
+/// entries' own rounding: see [`NOISE_FLOOR_MAX`].
+pub const NOISE_RUN: usize = 24;
+/// Largest cross, relative to the block's norm, that a run of [`NOISE_RUN`] crosses may hold
+/// level at and still count as the entries' rounding (the block is then converged): the
+/// linear-vortex kernel's far-field entries lose digits to cancellation, which on a ring of
+/// 4000 panels 6 m across puts the root block's crosses on a floor above the `8 eps sqrt(m n)`
+/// assumed in [`aca`] (`3.6e-12` there) and below this. A plateau above this is a block of too
+/// high a rank.
+pub const NOISE_FLOOR_MAX: f64 = 1e-10;
 
 /// `A_XY ~ u v^T` (`u`: `|X| x r`, `v`: `|Y| x r`).
 #[derive(Clone, Debug)]
@@ -139,6 +149,9 @@ pub fn aca(layout: &Layout, rows: &[usize], cols: &[usize], tol: f64) -> LowRank
     // The residual of a large block carries rounding of about eps sqrt(m n) relative to its
     // norm: crosses below that are noise, whatever the tolerance asks.
     let stop = tol.max(8.0 * f64::EPSILON * ((m * n) as f64).sqrt());
+    // The smallest cross so far and how many crosses since one halved it.
+    let mut least_cross = f64::INFINITY;
+    let mut level_run = 0;
     while rank < max_rank {
         let Some(i) = next.take() else { break };
         used_row[i] = true;
@@ -184,7 +197,17 @@ pub fn aca(layout: &Layout, rows: &[usize], cols: &[usize], tol: f64) -> LowRank
         // are; the probes below catch what this misses).
         let (un, vn) = (dot(&col, &col), dot(&row, &row));
         norm2 += un * vn;
-        converged = (un * vn).sqrt() <= stop * norm2.sqrt();
+        let cross = (un * vn).sqrt();
+        if cross < 0.5 * least_cross {
+            least_cross = cross;
+            level_run = 0;
+        } else {
+            level_run += 1;
+        }
+        // Crosses that hold level far below the block's norm are the entries' rounding,
+        // whatever the tolerance asks: more of them add noise, not accuracy.
+        let at_noise_floor = level_run >= NOISE_RUN && cross <= NOISE_FLOOR_MAX * norm2.sqrt();
+        converged = cross <= stop * norm2.sqrt() || at_noise_floor;
         next = if converged {
             probes.by_ref().find(|&p| !used_row[p])
         } else {

@@ -470,6 +470,7 @@ impl Simulation {
             min_robot_separation_m: self.totals.min_robot_separation_m().unwrap_or(-1.0),
             min_clearance_m: self.totals.min_clearance_m().unwrap_or(-1.0),
             formation_rms_error_m: self.totals.formation_rms_error_m(),
+            formation_rms_in_slots_m: self.totals.formation_rms_in_slots_m(),
             replans: self.events.len() as u32,
             replans_new_obstacle: self
                 .events

@@ -79,6 +79,7 @@ fn the_summary_has_a_status_and_the_json_keys_of_old() {
             "rhs_solves",
             "path_length_m",
             "max_panels",
+            "formation_rms_in_slots_m",
         ],
     );
     let json = serde_json::to_value(&summary).expect("json");

@@ -227,8 +227,22 @@ impl Slots {
         }
         match reachable {
             Some(slot) if !self.in_line[i] => Goal::Slot(slot),
-            _ => Goal::InLine(point_behind(trail, self.rank[i] as f64 * self.spacing_m)),
+            _ => Goal::InLine(point_behind(trail, self.line_distance_m(i))),
         }
+    }
+
+    /// How far back along the trail follower `i`'s place in line lies (m): one spacing per
+    /// follower in line ranked before it, and one more. The line closes up where followers
+    /// ahead hold their slots: a place kept for every rank would park a follower ranked last
+    /// far back along the trail, where movers keep crossing, waiting for a slot near the
+    /// leader (a "behind the deepest slot held" rule was measured too and brought fewer
+    /// formations home: docs/safety.md).
+    fn line_distance_m(&self, i: usize) -> f64 {
+        let place = 1
+            + (1..self.rank.len())
+                .filter(|&j| j != i && self.in_line[j] && self.rank[j] < self.rank[i])
+                .count();
+        place as f64 * self.spacing_m
     }
 }
 
@@ -459,6 +473,52 @@ mod tests {
         ];
         assert_eq!(slots.order_line(&swapped, &trail), vec![1, 2]);
         assert_eq!(slots.rank, vec![0, 3, 2, 1]);
+    }
+
+    #[test]
+    fn the_line_closes_up_where_followers_ahead_hold_their_slots() {
+        let start = [
+            robot(0.0, 0.0, 0.0),
+            robot(-0.3, 0.2, 0.0),
+            robot(-0.3, -0.25, 0.0),
+            robot(-0.6, 0.3, 0.0),
+        ];
+        let mut slots = Slots::from_start(&start);
+        let spacing_m = slots.spacing_m;
+        let trail = [DVec2::new(-5.0, 0.0), DVec2::ZERO];
+        let area = (DVec2::splat(-10.0), DVec2::splat(10.0));
+        // Nobody holds a slot: the places are one spacing apart, in rank order.
+        slots.in_line = vec![false, true, true, true];
+        for i in 1..4 {
+            let want_m = i as f64 * spacing_m;
+            assert!((slots.line_distance_m(i) - want_m).abs() < 1e-12, "{i}");
+        }
+        // Followers 1 and 2 hold their slots: 3, ranked last, waits right behind the leader,
+        // not three spacings back.
+        slots.in_line = vec![false, false, false, true];
+        assert!((slots.line_distance_m(3) - spacing_m).abs() < 1e-12);
+        // Through goal(): its slot lies 0.2 m inside a wall, so it waits at that point on the
+        // trail.
+        let wall = Body {
+            name: "wall".into(),
+            sources: Vec::new(),
+            contour: vec![
+                DVec2::new(-1.0, 0.1),
+                DVec2::new(-0.35, 0.1),
+                DVec2::new(-0.35, 0.7),
+                DVec2::new(-1.0, 0.7),
+            ],
+            interior: DVec2::new(-0.65, 0.4),
+        };
+        let g = slots.goal(3, &start[0], &trail, std::slice::from_ref(&wall), area, 0.0);
+        match g {
+            Goal::InLine(p) => assert!((p - DVec2::new(-spacing_m, 0.0)).length() < 1e-9, "{p}"),
+            other => panic!("slot blocked, yet {other:?}"),
+        }
+        // Followers 1 and 3 in line, 2 at its slot: 1 first, 3 one spacing behind it.
+        slots.in_line = vec![false, true, false, true];
+        assert!((slots.line_distance_m(1) - spacing_m).abs() < 1e-12);
+        assert!((slots.line_distance_m(3) - 2.0 * spacing_m).abs() < 1e-12);
     }
 
     #[test]

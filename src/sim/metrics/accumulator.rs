@@ -44,6 +44,9 @@ pub struct StepSample<'a> {
     pub follower_gap_m: f64,
     /// `(now, wanted)` length of each formation pair (m).
     pub sides_m: &'a [(f64, f64)],
+    /// Per formation pair: both its robots hold the formation (the leader, or a follower whose
+    /// goal is its slot, not a place in line); empty counts none.
+    pub sides_in_slots: &'a [bool],
     /// The leader has not arrived yet (the formation error is taken en route only).
     pub en_route: bool,
 }
@@ -60,6 +63,8 @@ pub struct MetricsAccumulator {
     min_robot_gap_m: f64,
     formation_sq_sum_m2: f64,
     formation_samples: u64,
+    in_slots_sq_sum_m2: f64,
+    in_slots_samples: u64,
     path_length_m: f64,
     follower_gaps_m: TimeWindow<f64>,
 }
@@ -77,6 +82,8 @@ impl MetricsAccumulator {
             min_robot_gap_m: f64::INFINITY,
             formation_sq_sum_m2: 0.0,
             formation_samples: 0,
+            in_slots_sq_sum_m2: 0.0,
+            in_slots_samples: 0,
             path_length_m: 0.0,
             follower_gaps_m: TimeWindow::new(FOLLOWER_GAP_WINDOW_S),
         }
@@ -125,9 +132,14 @@ impl MetricsAccumulator {
         // En route only: after the transient and until the leader arrives (the formation then
         // re-forms round the waiting leader, which would dilute the figure with standing still).
         if s.time_s > FORMATION_TRANSIENT_S && s.en_route {
-            for &(now, want) in s.sides_m {
-                self.formation_sq_sum_m2 += (now - want) * (now - want);
+            for (k, &(now, want)) in s.sides_m.iter().enumerate() {
+                let sq = (now - want) * (now - want);
+                self.formation_sq_sum_m2 += sq;
                 self.formation_samples += 1;
+                if s.sides_in_slots.get(k).copied().unwrap_or(false) {
+                    self.in_slots_sq_sum_m2 += sq;
+                    self.in_slots_samples += 1;
+                }
             }
         }
         step_clearance
@@ -178,6 +190,17 @@ impl MetricsAccumulator {
         }
     }
 
+    /// RMS error en route of the formation sides whose two robots both hold the formation
+    /// (neither stands in line behind the leader, where the shape is by design not the
+    /// formation's) (m; 0 before any such sample).
+    pub fn formation_rms_in_slots_m(&self) -> f64 {
+        if self.in_slots_samples > 0 {
+            (self.in_slots_sq_sum_m2 / self.in_slots_samples as f64).sqrt()
+        } else {
+            0.0
+        }
+    }
+
     /// Largest follower gap over the last [`FOLLOWER_GAP_WINDOW_S`] (m).
     pub fn max_follower_gap_m(&self) -> f64 {
         self.follower_gaps_m.iter().map(|g| g.1).fold(0.0, f64::max)
@@ -214,6 +237,7 @@ mod tests {
             robot_gaps_m: &[],
             follower_gap_m: gap,
             sides_m: sides,
+            sides_in_slots: &[],
             en_route: true,
         }
     }
@@ -338,6 +362,26 @@ mod tests {
         m.observe(&arrived);
         let want = ((0.03f64.powi(2) + 0.04f64.powi(2)) / 2.0).sqrt();
         assert!((m.formation_rms_error_m() - want).abs() < 1e-12);
+        // No side was marked as held in the slots: that figure has no sample.
+        assert_eq!(m.formation_rms_in_slots_m(), 0.0);
+    }
+
+    #[test]
+    fn the_in_slots_figure_counts_only_sides_held_in_the_slots() {
+        let mut m = MetricsAccumulator::new(1);
+        // The second side has a robot in line: counted in the whole figure only.
+        m.observe(&StepSample {
+            sides_in_slots: &[true, false],
+            ..sample(
+                FORMATION_TRANSIENT_S + 1.0,
+                &[1.0],
+                0.0,
+                &[(1.03, 1.0), (1.5, 1.0)],
+            )
+        });
+        assert!((m.formation_rms_in_slots_m() - 0.03).abs() < 1e-12);
+        let whole = ((0.03f64.powi(2) + 0.5f64.powi(2)) / 2.0).sqrt();
+        assert!((m.formation_rms_error_m() - whole).abs() < 1e-12);
     }
 
     #[test]

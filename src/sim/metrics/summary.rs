@@ -9,7 +9,7 @@ use serde::{Serialize, Serializer};
 /// leader_reached, robots_reached, max_follower_gap_m, stalled, end_reason, time_s, steps,
 /// collisions, min_clearance_m, robot_collisions, min_robot_separation_m, collisions_at_fault,
 /// passive_collisions, formation_rms_error_m, replans, replans_new_obstacle, rhs_solves, path_length_m,
-/// max_panels`, in that order: `reached`, `stalled` and `end_reason` spell out [`Summary::status`].
+/// max_panels, formation_rms_in_slots_m`, in that order: `reached`, `stalled` and `end_reason` spell out [`Summary::status`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct Summary {
     /// Scenario name.
@@ -51,6 +51,10 @@ pub struct Summary {
     pub passive_collisions: u32,
     /// RMS error of the formation sides from 20 s until the leader arrives (m).
     pub formation_rms_error_m: f64,
+    /// The same over only the sides whose two robots both hold the formation (the leader, or
+    /// followers heading for their slots, not standing in line where a slot is blocked) (m;
+    /// 0 where no side was held).
+    pub formation_rms_in_slots_m: f64,
     /// Re-plans with refactorisation.
     pub replans: u32,
     /// Of which caused by newly seen obstacles.
@@ -109,6 +113,7 @@ struct SummaryJson<'a> {
     rhs_solves: u32,
     path_length_m: f64,
     max_panels: usize,
+    formation_rms_in_slots_m: f64,
 }
 
 impl Serialize for Summary {
@@ -137,6 +142,7 @@ impl Serialize for Summary {
             rhs_solves: self.rhs_solves,
             path_length_m: self.path_length_m,
             max_panels: self.max_panels,
+            formation_rms_in_slots_m: self.formation_rms_in_slots_m,
         }
         .serialize(serializer)
     }

@@ -2,7 +2,7 @@
 //! formation error, follower gaps) and, when the run is recorded, its line of the log.
 
 use crate::robot::Command;
-use crate::sim::followers::FollowerGoals;
+use crate::sim::followers::{FollowerGoals, Goal};
 use crate::sim::metrics::{MetricsAccumulator, StepRecord, StepSample};
 use crate::sim::world::World;
 use glam::DVec2;
@@ -41,6 +41,13 @@ pub(crate) fn run(
         .iter()
         .map(|&(i, j, want)| (positions[i].distance(positions[j]), want))
         .collect();
+    let holds = |k: usize| k == 0 || matches!(goals.goals().get(k), Some(Some(Goal::Slot(_))));
+    let sides_in_slots: Vec<bool> = sc
+        .formation
+        .distances
+        .iter()
+        .map(|&(i, j, _)| holds(i) && holds(j))
+        .collect();
     let two_radii = 2.0 * sc.robot_radius;
     let robot_gaps: Vec<f64> = (0..positions.len())
         .flat_map(|i| (i + 1..positions.len()).map(move |j| (i, j)))
@@ -55,6 +62,7 @@ pub(crate) fn run(
         robot_gaps_m: &robot_gaps,
         follower_gap_m: goals.gap_m(positions),
         sides_m: &sides,
+        sides_in_slots: &sides_in_slots,
         en_route: !leader_arrived,
     });
     Measured {

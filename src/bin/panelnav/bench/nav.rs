@@ -169,6 +169,9 @@ struct Row {
     path_over_shortest: f64,
     formation_rms_p50_mm: f64,
     formation_rms_p90_mm: f64,
+    /// The same over only the sides held in the slots (no robot of the side in line).
+    formation_rms_in_slots_p50_mm: f64,
+    formation_rms_in_slots_p90_mm: f64,
     min_clearance_min_mm: f64,
     min_clearance_p10_mm: f64,
     /// The tracker's velocity error on moving obstacles' contours, p50 and p90 (mm/s).
@@ -367,7 +370,7 @@ pub fn run(
         )
     );
     out!(
-        "{:>11} {:>7} {:>7} {:>10} {:>10} {:>8} {:>7} {:>6} {:>13} {:>19} {:>21} {:>19} {:>10} {:>23} {:>16} {:>11}",
+        "{:>11} {:>7} {:>7} {:>10} {:>10} {:>8} {:>7} {:>6} {:>13} {:>19} {:>13} {:>21} {:>19} {:>10} {:>23} {:>16} {:>11}",
         "planner",
         "whole",
         "leader",
@@ -378,6 +381,7 @@ pub fn run(
         "stalls",
         "path/shortest",
         "formation rms p50/p90",
+        "in slots",
         "min clearance min/p10",
         "vel err moving p50/p90",
         "still p90",
@@ -387,7 +391,7 @@ pub fn run(
     );
     for r in &rows {
         out!(
-            "{:>11} {:>6.1}% {:>6.1}% {:>10} {:>10} {:>8} {:>7} {:>6} {:>13.3} {:>9.1}/{:>6.1} mm {:>11.1}/{:>6.1} mm {:>9.1}/{:>6.1} mm/s {:>5.1} mm/s {:>11.2}/{:>5.2} deg/s {:>10.2} deg/s {:>11.1}",
+            "{:>11} {:>6.1}% {:>6.1}% {:>10} {:>10} {:>8} {:>7} {:>6} {:>13.3} {:>9.1}/{:>6.1} mm {:>5.1}/{:>5.1} mm {:>11.1}/{:>6.1} mm {:>9.1}/{:>6.1} mm/s {:>5.1} mm/s {:>11.2}/{:>5.2} deg/s {:>10.2} deg/s {:>11.1}",
             r.planner,
             r.whole_pct,
             r.leader_pct,
@@ -399,6 +403,8 @@ pub fn run(
             r.path_over_shortest,
             r.formation_rms_p50_mm,
             r.formation_rms_p90_mm,
+            r.formation_rms_in_slots_p50_mm,
+            r.formation_rms_in_slots_p90_mm,
             r.min_clearance_min_mm,
             r.min_clearance_p10_mm,
             r.velocity_error_moving_p50_mmps,
@@ -434,6 +440,9 @@ pub fn run(
     );
     out!(
         "collisions: robot-obstacle contacts (moving obstacles included); robot coll: robot-robot contacts; at fault: contacts of either kind begun with the robot's own velocity into the surface, passive: the rest"
+    );
+    out!(
+        "formation rms: per run, the RMS error of the formation's sides from 20 s until the leader arrives; in slots: the same over only the sides whose two robots hold the formation (none stands in line behind the leader where its slot is blocked); p50/p90 over the runs"
     );
     out!(
         "vel err: the tracker's velocity estimate of each sensed contour against the true wall velocity at its centroid, every step (moving obstacles), and the speed it gives still ones (p90)"
@@ -503,6 +512,10 @@ fn row(name: &'static str, runs: &[(&NavRun, Option<f64>)], count: usize) -> Row
         .iter()
         .map(|r| r.0.summary.formation_rms_error_m)
         .collect();
+    let in_slots: Vec<f64> = runs
+        .iter()
+        .map(|r| r.0.summary.formation_rms_in_slots_m)
+        .collect();
     let clearance: Vec<f64> = runs.iter().map(|r| r.0.summary.min_clearance_m).collect();
     let moving: Vec<f64> = runs
         .iter()
@@ -537,6 +550,8 @@ fn row(name: &'static str, runs: &[(&NavRun, Option<f64>)], count: usize) -> Row
         path_over_shortest: mean(&ratios),
         formation_rms_p50_mm: 1e3 * quantile(&formation, 0.5),
         formation_rms_p90_mm: 1e3 * quantile(&formation, 0.9),
+        formation_rms_in_slots_p50_mm: 1e3 * quantile(&in_slots, 0.5),
+        formation_rms_in_slots_p90_mm: 1e3 * quantile(&in_slots, 0.9),
         min_clearance_min_mm: 1e3 * quantile(&clearance, 0.0),
         min_clearance_p10_mm: 1e3 * quantile(&clearance, 0.1),
         velocity_error_moving_p50_mmps: 1e3 * quantile(&moving, 0.5),
