@@ -426,15 +426,19 @@ mod tests {
         assert!(at[1].y < 1.0 && at[2].y < 1.0 && at[1].x < at[2].x);
     }
 
-    #[test]
-    fn followers_in_line_take_their_places_in_the_order_they_stand() {
-        let start = [
+    /// A leader at the origin heading +x and three followers behind it.
+    fn diamond_of_four() -> [Unicycle; 4] {
+        [
             robot(0.0, 0.0, 0.0),
             robot(-0.3, 0.2, 0.0),
             robot(-0.3, -0.25, 0.0),
             robot(-0.6, 0.3, 0.0),
-        ];
-        let mut slots = Slots::from_start(&start);
+        ]
+    }
+
+    #[test]
+    fn followers_in_line_take_their_places_in_the_order_they_stand() {
+        let mut slots = Slots::from_start(&diamond_of_four());
         assert_eq!(slots.rank, vec![0, 1, 2, 3]);
         let trail = [DVec2::new(-3.0, 0.0), DVec2::ZERO];
         // Robot 3, placed last, stands first in the passage; robots 1 and 2 behind it.
@@ -477,12 +481,7 @@ mod tests {
 
     #[test]
     fn the_line_closes_up_where_followers_ahead_hold_their_slots() {
-        let start = [
-            robot(0.0, 0.0, 0.0),
-            robot(-0.3, 0.2, 0.0),
-            robot(-0.3, -0.25, 0.0),
-            robot(-0.6, 0.3, 0.0),
-        ];
+        let start = diamond_of_four();
         let mut slots = Slots::from_start(&start);
         let spacing_m = slots.spacing_m;
         let trail = [DVec2::new(-5.0, 0.0), DVec2::ZERO];
