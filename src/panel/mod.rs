@@ -67,6 +67,7 @@ pub mod stagnation;
 pub(crate) mod static_block;
 pub mod streamline;
 pub mod topology;
+pub mod velocity_field;
 
 pub use body::{Body, build_bodies};
 pub use circulation::{CirculationName, CirculationPolicy};
@@ -74,3 +75,4 @@ pub use flow::{Element, Flow, Sink};
 pub use motion::RigidMotion;
 pub use planner::{PlanStats, Planner, SolvePath};
 pub use solver::{FlowConditions, Method, PanelSystem};
+pub use velocity_field::VelocityField;

@@ -70,6 +70,37 @@ pub fn rigid_match(old: &[DVec2], old_interior: DVec2, new: &[DVec2], new_interi
         .all(|(&p, &q)| (new_interior + rot.rotate(p - old_interior)).distance(q) <= tol)
 }
 
+/// Whether `new` is `old` moved rigidly to rounding: every vertex within `1e-14` m per metre
+/// of the body's extent (plus that much) of its place under the move that takes the vertices'
+/// mean and first vertex along, and the interior point within `1e-12` (it is found by a search,
+/// not moved, and only the smooth field of the flux source sitting there depends on it). Then
+/// the body's assembled self-influence entries still hold to about 1e-11 relative at
+/// millimetre panels, where [`rigid_match`] (1e-9, for preconditioners) would not.
+pub fn rigid_to_rounding(
+    old: &[DVec2],
+    old_interior: DVec2,
+    new: &[DVec2],
+    new_interior: DVec2,
+) -> bool {
+    if old.len() != new.len() || old.is_empty() {
+        return false;
+    }
+    let mean = |c: &[DVec2]| c.iter().copied().sum::<DVec2>() / c.len() as f64;
+    let (co, cn) = (mean(old), mean(new));
+    let (a, b) = (old[0] - co, new[0] - cn);
+    if a.length_squared() == 0.0 || b.length_squared() == 0.0 {
+        return false;
+    }
+    let rot = DVec2::new(a.dot(b), a.perp_dot(b)) / (a.length() * b.length());
+    let extent = old.iter().map(|p| p.distance(co)).fold(0.0, f64::max);
+    let place = |p: DVec2| cn + rot.rotate(p - co);
+    let tol = 1e-14 * (1.0 + extent);
+    old.iter()
+        .zip(new)
+        .all(|(&p, &q)| place(p).distance(q) <= tol)
+        && place(old_interior).distance(new_interior) <= 1e-12 * (1.0 + extent)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -112,5 +143,37 @@ mod tests {
             DVec2::new(2.0, -1.0) + c
         ));
         assert!(!rigid_match(&square, c, &moved[..3], c));
+    }
+
+    #[test]
+    fn rigid_to_rounding_admits_rounding_and_nothing_more() {
+        let ring: Vec<DVec2> = (0..40)
+            .map(|k| DVec2::from_angle(0.157 * k as f64) * 0.3 + DVec2::new(1.2, 2.3))
+            .collect();
+        let c = DVec2::new(1.2, 2.3);
+        let (shift, rot) = (DVec2::new(0.013, -0.007), DVec2::from_angle(0.05));
+        let moved: Vec<DVec2> = ring
+            .iter()
+            .map(|&p| shift + c + rot.rotate(p - c))
+            .collect();
+        assert!(rigid_to_rounding(&ring, c, &moved, c + shift));
+        // The interior point is found by a search: off by 1e-13 it still passes.
+        assert!(rigid_to_rounding(
+            &ring,
+            c,
+            &moved,
+            c + shift + DVec2::splat(1e-13)
+        ));
+        assert!(!rigid_to_rounding(
+            &ring,
+            c,
+            &moved,
+            c + shift + DVec2::splat(1e-10)
+        ));
+        // A vertex off by 1e-12 m is a new shape (rigid_match, for preconditioners, takes it).
+        let mut bent = moved.clone();
+        bent[7].y += 1e-12;
+        assert!(!rigid_to_rounding(&ring, c, &bent, c + shift));
+        assert!(rigid_match(&ring, c, &bent, c + shift));
     }
 }

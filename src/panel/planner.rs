@@ -22,7 +22,7 @@ use super::flow::Flow;
 use super::gmres::{self, GmresReport};
 use super::hodlr::Hodlr;
 use super::matvec::product;
-use super::motion::rigid_match;
+use super::motion::{rigid_match, rigid_to_rounding};
 use super::schur::SchurDrag;
 use super::solver::{self, FlowConditions, Method};
 use crate::error::{Error, Result};
@@ -674,7 +674,32 @@ impl Planner {
                 std::mem::take(&mut old.matrix),
                 std::mem::take(&mut old.vortex),
             );
-            assembly::fill_rows(&layout, &mut matrix, &mut vortex, Some(&own_rows), None);
+            // A body moved rigidly (to rounding) keeps its self-influence block: its rows are
+            // refilled only in the other bodies' columns (a drag's translation costs the
+            // couplings alone, a third less at two bodies of one size).
+            let rigid: Vec<bool> = moved
+                .iter()
+                .map(|&b| {
+                    let (o, n) = (&old.bodies[b], &bodies[b]);
+                    rigid_to_rounding(&o.contour, o.interior, &n.contour, n.interior)
+                })
+                .collect();
+            let mut general_rows = own_rows.clone();
+            for (&b, _) in moved.iter().zip(&rigid).filter(|(_, r)| **r) {
+                let rows: Vec<bool> = (0..size).map(|i| layout.row_body(i) == b).collect();
+                let others: Vec<bool> = (0..layout.bodies()).map(|c| c != b).collect();
+                assembly::fill_rows(
+                    &layout,
+                    &mut matrix,
+                    &mut vortex,
+                    Some(&rows),
+                    Some(&others),
+                );
+                for (g, r) in general_rows.iter_mut().zip(&rows) {
+                    *g &= !r;
+                }
+            }
+            assembly::fill_rows(&layout, &mut matrix, &mut vortex, Some(&general_rows), None);
             assembly::fill_rows(
                 &layout,
                 &mut matrix,
@@ -687,7 +712,15 @@ impl Planner {
                 .map(|b| layout.body_indices(b).len())
                 .sum();
             let own = own_rows.iter().filter(|&&r| r).count();
-            entries_filled = own * size + (size - own) * changed_columns;
+            let general = general_rows.iter().filter(|&&r| r).count();
+            let rigid_rows: usize = (own - general) * size
+                - moved
+                    .iter()
+                    .zip(&rigid)
+                    .filter(|(_, r)| **r)
+                    .map(|(&b, _)| layout.body_indices(b).len().pow(2))
+                    .sum::<usize>();
+            entries_filled = general * size + rigid_rows + (size - own) * changed_columns;
             (matrix, vortex, std::mem::take(&mut old.solution))
         } else {
             let (matrix, vortex) = assembly::assemble_rows(&layout);

@@ -105,10 +105,30 @@ impl Scratch {
 
 /// `to - from` wrapped into `(-pi, pi]`: the angle a panel subtends (branch-free).
 #[inline(always)]
-fn angle_between(from: f64, to: f64) -> f64 {
+pub(super) fn angle_between(from: f64, to: f64) -> f64 {
     let beta = to - from;
     let beta = if beta > PI { beta - TAU } else { beta };
     if beta <= -PI { beta + TAU } else { beta }
+}
+
+/// A linear vortex panel's velocity per unit node strength in the panel's frame (along its
+/// tangent, along its left perpendicular), `(ua, va)` for the start node and `(ub, vb)` for the
+/// end, from the point's panel coordinates `xi`, `eta`, the angle `beta` the panel subtends,
+/// `j0 = ln(r0 / r1)`, the length and `inv_len = 1 / (2 pi len)`.
+#[inline(always)]
+pub(super) fn linear_vortex_local(
+    beta: f64,
+    xi: f64,
+    eta: f64,
+    j0: f64,
+    len: f64,
+    inv_len: f64,
+) -> (f64, f64, f64, f64) {
+    let ub = -(xi * beta - eta * j0) * inv_len;
+    let vb = (xi * j0 - len + eta * beta) * inv_len;
+    let ua = -beta * (1.0 / TAU) - ub;
+    let va = j0 * (1.0 / TAU) - vb;
+    (ua, va, ub, vb)
 }
 
 /// One row segment: the influence of body `g`'s panel unknowns on the normal velocity at
@@ -207,11 +227,7 @@ fn segment_kernel(
             let xi = wx[k] * tx[k] + wy[k] * ty[k];
             let eta = tx[k] * wy[k] - ty[k] * wx[k];
             let j0 = 0.5 * (ln0[k] - ln1[k]);
-            let inv = inv_len[k];
-            let ub = -(xi * beta - eta * j0) * inv;
-            let vb = (xi * j0 - len[k] + eta * beta) * inv;
-            let ua = -beta * (1.0 / TAU) - ub;
-            let va = j0 * (1.0 / TAU) - vb;
+            let (ua, va, ub, vb) = linear_vortex_local(beta, xi, eta, j0, len[k], inv_len[k]);
             first[k] = ua * nt + va * np;
             second[k] = ub * nt + vb * np;
         }
@@ -282,11 +298,7 @@ fn panel_pair(
     let xi = wx * tx + wy * ty;
     let eta = tx * wy - ty * wx;
     let j0 = 0.5 * (ln0 - ln1);
-    let inv = g.inv_len[p];
-    let ub = -(xi * beta - eta * j0) * inv;
-    let vb = (xi * j0 - len + eta * beta) * inv;
-    let ua = -beta * (1.0 / TAU) - ub;
-    let va = j0 * (1.0 / TAU) - vb;
+    let (ua, va, ub, vb) = linear_vortex_local(beta, xi, eta, j0, len, g.inv_len[p]);
     (ua * nt + va * np, ub * nt + vb * np)
 }
 

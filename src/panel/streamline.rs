@@ -11,6 +11,7 @@
 //! the wall ([`Streamline::wall_slides`] counts those steps; `tests/panel/solver.rs` prints them).
 
 use super::flow::Flow;
+use super::velocity_field::VelocityField;
 use glam::DVec2;
 use serde::Serialize;
 
@@ -109,8 +110,8 @@ fn slide_along_wall(flow: &Flow, p: DVec2, dir: DVec2, blocked: DVec2) -> Option
     flow.body_at(next).is_none().then_some(next)
 }
 
-fn direction(flow: &Flow, p: DVec2, sign: f64, min_speed: f64) -> Option<DVec2> {
-    let v = flow.velocity(p);
+fn direction(field: &mut VelocityField, p: DVec2, sign: f64, min_speed: f64) -> Option<DVec2> {
+    let v = field.velocity(p);
     let s = v.length();
     (s.is_finite() && s > min_speed).then(|| v * (sign / s))
 }
@@ -123,6 +124,7 @@ pub fn trace(flow: &Flow, start: DVec2, opts: &TraceOptions) -> Streamline {
     let mut length = 0.0;
     let mut h = opts.max_step * 0.25;
     let mut wall_slides = 0;
+    let mut field = VelocityField::new(flow);
     let out = |points, length, stop, wall_slides| Streamline {
         points,
         length,
@@ -139,9 +141,9 @@ pub fn trace(flow: &Flow, start: DVec2, opts: &TraceOptions) -> Streamline {
         if length >= opts.max_length {
             return out(points, length, StopReason::MaxLength, wall_slides);
         }
-        let f = |q: DVec2| direction(flow, q, sign, opts.stagnation_speed);
+        let mut f = |q: DVec2| direction(&mut field, q, sign, opts.stagnation_speed);
         // Runge-Kutta-Fehlberg 4(5) coefficients.
-        let step = |h: f64| -> Option<(DVec2, f64)> {
+        let mut step = |h: f64| -> Option<(DVec2, f64)> {
             let k1 = f(p)?;
             let k2 = f(p + h * (k1 / 4.0))?;
             let k3 = f(p + h * (k1 * (3.0 / 32.0) + k2 * (9.0 / 32.0)))?;

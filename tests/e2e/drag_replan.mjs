@@ -25,7 +25,14 @@ export async function measureDragReplans(page, { steps = 12, rounds = 1 } = {}) 
   const layersOn = await page.evaluate(() => window.panelnav.layers_on());
   const fieldLayers = ["speed", "streamlines", "particles"].filter((l) => layersOn.includes(l));
   await page.evaluate((ls) => ls.forEach((l) => window.panelnav.set_layer(l, false)), fieldLayers);
-  const results = DRAG_SCENES.map(([preset]) => ({ preset, panels: 0, times_ms: [], paths: {} }));
+  // The main thread's time for each pointer move, the canvas's handlers and all: a listener on
+  // the window in the capture phase runs first, one in the bubble phase last.
+  await page.evaluate(() => {
+    let start = 0;
+    window.addEventListener("pointermove", () => { start = performance.now(); }, true);
+    window.addEventListener("pointermove", () => { window.__dragStepMs = performance.now() - start; });
+  });
+  const results = DRAG_SCENES.map(([preset]) => ({ preset, panels: 0, times_ms: [], step_ms: [], paths: {} }));
   for (let round = 0; round < rounds; round++) {
     for (const [k, [preset, panelLength]] of DRAG_SCENES.entries()) {
       const result = results[k];
@@ -46,6 +53,7 @@ export async function measureDragReplans(page, { steps = 12, rounds = 1 } = {}) 
         const now = await status();
         if (now.replans === before) continue;
         result.times_ms.push(now.last_replan_ms);
+        result.step_ms.push(await page.evaluate(() => window.__dragStepMs));
         result.paths[now.last_replan_path] = (result.paths[now.last_replan_path] || 0) + 1;
       }
       await page.mouse.up();
@@ -56,11 +64,14 @@ export async function measureDragReplans(page, { steps = 12, rounds = 1 } = {}) 
   return results;
 }
 
-/** One line for a scene's result: median and worst solve time over its steps, and the paths. */
-export function describeDragReplans({ preset, panels, times_ms, paths }) {
+/** One line for a scene's result: median and worst solve time over its steps, the paths, and
+ * the median time the page's pointer-move handling took (the re-plan, the leader's predicted
+ * path and the rest of the edit: what a drag step holds the main thread for, frames aside). */
+export function describeDragReplans({ preset, panels, times_ms, step_ms, paths }) {
   if (times_ms.length === 0) return `drag re-plan, ${preset}, ${panels} panels: no step re-planned`;
   const sorted = [...times_ms].sort((a, b) => a - b);
   const median = sorted[Math.floor(sorted.length / 2)];
+  const steps = [...step_ms].sort((a, b) => a - b);
   const kinds = Object.entries(paths).map(([k, v]) => `${k} ${v}`).join(", ");
-  return `drag re-plan, ${preset}, ${panels} panels: median ${median.toFixed(1)} ms, worst ${sorted[sorted.length - 1].toFixed(1)} ms over ${sorted.length} steps (${kinds})`;
+  return `drag re-plan, ${preset}, ${panels} panels: median ${median.toFixed(1)} ms, worst ${sorted[sorted.length - 1].toFixed(1)} ms over ${sorted.length} steps (${kinds}); pointer move handled in (median) ${steps[Math.floor(steps.length / 2)].toFixed(1)} ms`;
 }

@@ -191,21 +191,23 @@ fn a_rigid_move_reuses_every_block_and_a_grown_body_refactors_only_its_own() {
         .unwrap();
     assert_eq!(planner.last.path, SolvePath::Incremental);
     assert_eq!(planner.last.blocks_factorised, bodies.len());
-    // A rigid move and turn: every block is re-used; only the moved body's rows and columns
-    // are refilled. (The second move of the same body starts a drag: the Schur path.)
+    // A rigid move and turn: every block is re-used; only the moved body's couplings (its rows
+    // and columns outside its own block) are refilled. (The second move of the same body starts
+    // a drag: the Schur path.)
     translate(&mut bodies[2], DVec2::new(0.0, 0.02));
     rotate(&mut bodies[2], 0.2);
-    planner
-        .plan(method, &bodies, &conditions(&bodies, &mut rng))
-        .unwrap();
+    let cond = conditions(&bodies, &mut rng);
+    let (flow, _) = planner.plan(method, &bodies, &cond).unwrap();
     assert_eq!(planner.last.path, SolvePath::Schur);
     assert_eq!(planner.last.blocks_factorised, 0);
     let size = bodies.iter().map(|b| b.contour.len() + 1).sum::<usize>();
     let moved = bodies[2].contour.len() + 1;
-    assert_eq!(
-        planner.last.entries_filled,
-        2 * moved * size - moved * moved
-    );
+    assert_eq!(planner.last.entries_filled, 2 * moved * (size - moved));
+    let fresh = PanelSystem::new(method, bodies.clone())
+        .unwrap()
+        .solve(&cond)
+        .unwrap();
+    assert!(difference(&flow, &fresh) <= TOLERANCE);
     // A sensed hull grows: more panels, a new shape. Only its block is factorised.
     bodies[3] = circle("c3", DVec2::new(-1.0, 1.0), 0.42, 110);
     let cond = conditions(&bodies, &mut rng);
@@ -231,6 +233,41 @@ fn a_rigid_move_reuses_every_block_and_a_grown_body_refactors_only_its_own() {
         assert!(difference(&flow, &fresh) <= TOLERANCE);
     }
     assert_eq!(planner.factorizations, before + 1);
+}
+
+#[test]
+fn a_body_bent_by_a_micrometre_has_its_own_rows_refilled_whole() {
+    let mut rng = Rng::new(9);
+    let mut bodies = scene();
+    let mut planner = Planner::new();
+    // Re-plan and check against a fresh factorisation; the entries the re-plan filled.
+    let mut replan = |planner: &mut Planner, bodies: &[Body], method: Method| {
+        let cond = conditions(bodies, &mut rng);
+        let (flow, _) = planner.plan(method, bodies, &cond).unwrap();
+        let fresh = PanelSystem::new(method, bodies.to_vec())
+            .unwrap()
+            .solve(&cond)
+            .unwrap();
+        assert!(difference(&flow, &fresh) <= TOLERANCE, "{}", method.name());
+        planner.last.entries_filled
+    };
+    for method in [Method::LinearVortex, Method::SourceVortex] {
+        replan(&mut planner, &bodies, method);
+        let size = bodies.iter().map(|b| b.contour.len() + 1).sum::<usize>();
+        let own = bodies[1].contour.len() + 1;
+        // Moved rigidly: the couplings alone (source-vortex has no body unknowns: other sizes).
+        translate(&mut bodies[1], DVec2::new(0.004, -0.003));
+        let filled = replan(&mut planner, &bodies, method);
+        if method == Method::LinearVortex {
+            assert_eq!(filled, 2 * own * (size - own));
+        }
+        // The same count of panels, one vertex a micrometre off: a new shape.
+        bodies[1].contour[5].y += 1e-6;
+        let filled = replan(&mut planner, &bodies, method);
+        if method == Method::LinearVortex {
+            assert_eq!(filled, 2 * own * size - own * own);
+        }
+    }
 }
 
 #[test]

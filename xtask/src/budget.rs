@@ -15,8 +15,11 @@ use anyhow::{Result, bail};
 /// until panelnav's own code went from opt-level s to 3 (issue 25: at s no loop of the solver
 /// vectorised), 1.157 -> 1.217 MB for paper-fig4's drags 35-39 % faster in the page and
 /// cluttered's 16 % on WebGL2, unchanged on WebGPU (`Cargo.toml`'s `wasm-release` profile has
-/// the figures).
-const WASM_GZIP_BUDGET_BYTES: usize = 1_230_000;
+/// the figures). 1.23 MB until the vectorised velocity field with multipole far fields that
+/// traces the leader's predicted path at every drag step (issue 25: 1.224 -> 1.231 MB for the
+/// page's pointer-move handling in a paper-fig4 drag 84.9 -> 44.5 ms on WebGL2, 109 -> 70 ms
+/// on WebGPU; docs/performance.md).
+const WASM_GZIP_BUDGET_BYTES: usize = 1_240_000;
 
 /// Check the gzipped wasm of `gzip_bytes` against [`WASM_GZIP_BUDGET_BYTES`]. Over budget (or
 /// not optimised) fails in CI; elsewhere it is a note (returned) and the site is still built.
