@@ -3,8 +3,10 @@
 //! `linalg.solve` of the same size, timed in the same run.
 //!
 //! Scenes: a ring of circles (circle 0, the one dragged, holds about a tenth of the panels) at
-//! sizes up to 6000 unknowns, and the `forest` preset's pillars (a pillar near the middle is
-//! dragged). Every re-plan goes through the [`Planner`], so the figures are what the simulation
+//! sizes up to 6000 unknowns, the `forest` preset's pillars (a pillar near the middle is
+//! dragged), and `paper-fig4` at the panels of the page's drag measurement
+//! (`tests/e2e/drag_replan.mjs`: 4.3 mm, its obstacle 1 dragged, which holds over a third of
+//! the panels). Every re-plan goes through the [`Planner`], so the figures are what the simulation
 //! and the page pay: the path it took is printed beside each.
 
 use crate::wall_ms;
@@ -19,6 +21,8 @@ const SIZES: [usize; 8] = [56, 120, 256, 682, 1000, 2000, 4000, 6000];
 /// Largest size for the separate dense `f64` factorisation and nalgebra's LU (both are
 /// minutes at the top sizes and are not what the planner does there).
 const DENSE_MAX: usize = 2000;
+/// Panel length of the page's drag measurement in paper-fig4 (m; `tests/e2e/drag_replan.mjs`).
+const PAGE_DRAG_PANEL_LENGTH_M: f64 = 0.0043;
 /// Steps of a drag (1 cm each, one direction, as a pointer drag).
 const DRAG_STEPS: usize = 12;
 
@@ -127,6 +131,15 @@ fn forest() -> Result<(Vec<Body>, usize)> {
         })
         .unwrap_or(0);
     Ok((bodies, dragged))
+}
+
+/// `paper-fig4`'s bodies at the page's drag panel length (known map: inflated obstacles) and
+/// the obstacle the page's drag measurement moves.
+fn paper_fig4() -> Result<(Vec<Body>, usize)> {
+    let sc = panelnav::sim::presets::preset("paper-fig4")?;
+    let bodies = panel::build_bodies(&sc.shapes(), sc.inflation(), PAGE_DRAG_PANEL_LENGTH_M)
+        .context("building paper-fig4's bodies")?;
+    Ok((bodies, 1))
 }
 
 /// numpy's `linalg.solve` time (best of 3, ms) per size, or `None` where python3 or numpy is
@@ -265,12 +278,15 @@ fn cell(v: Option<f64>) -> String {
 pub fn run(json: bool) -> Result<()> {
     let (forest_bodies, forest_dragged) = forest()?;
     let forest_n = unknowns(Method::LinearVortex, &forest_bodies);
+    let (page_bodies, page_dragged) = paper_fig4()?;
+    let page_n = unknowns(Method::LinearVortex, &page_bodies);
     let mut sizes: Vec<usize> = SIZES.to_vec();
     sizes.push(forest_n);
+    sizes.push(page_n);
     let numpy = numpy_times(&sizes);
     if !json {
         out!(
-            "panel solve benchmark (ring: circles, circle 0 dragged holds ~10 % of the panels; forest: the preset's pillars, the middle one dragged; best of 3, 2 above {INCREMENTAL_MAX_SIZE} unknowns; 2 threads)"
+            "panel solve benchmark (ring: circles, circle 0 dragged holds ~10 % of the panels; forest: the preset's pillars, the middle one dragged; paper-fig4: the page's drag scene at 4.3 mm panels, obstacle 1 dragged holds ~37 %; best of 3, 2 above {INCREMENTAL_MAX_SIZE} unknowns; 2 threads)"
         );
         match &numpy {
             Some(_) => {
@@ -281,7 +297,7 @@ pub fn run(json: bool) -> Result<()> {
             ),
         }
         out!(
-            "{:>6} {:>5} {:>13} {:>9} {:>9} {:>9} {:>12} {:>9} {:>9} {:>9} {:>9} {:>13} {:>10} {:>9} {:>8} {:>8} {:>8}",
+            "{:>10} {:>5} {:>13} {:>9} {:>9} {:>9} {:>12} {:>9} {:>9} {:>9} {:>9} {:>13} {:>10} {:>9} {:>8} {:>8} {:>8}",
             "scene",
             "N",
             "method",
@@ -312,8 +328,14 @@ pub fn run(json: bool) -> Result<()> {
         forest_dragged,
         numpy.as_ref().map(|t| t[SIZES.len()]),
     ));
+    scenes.push((
+        "paper-fig4",
+        page_bodies,
+        page_dragged,
+        numpy.as_ref().map(|t| t[SIZES.len() + 1]),
+    ));
     for (scene, bodies, dragged, numpy_ms) in &scenes {
-        let methods: &[Method] = if *scene == "forest" {
+        let methods: &[Method] = if *scene != "ring" {
             &[Method::LinearVortex]
         } else {
             &[Method::LinearVortex, Method::SourceVortex]
@@ -326,7 +348,7 @@ pub fn run(json: bool) -> Result<()> {
             }
             let ratio = |x: f64| numpy_ms.map_or("-".to_string(), |np| format!("{:.2}x", x / np));
             out!(
-                "{:>6} {:>5} {:>13} {:>9} {:>9} {:>9.3} {:>12} {:>9.3} {:>9.3} {:>9.3} {:>9.3} {:>13} {:>10} {:>9} {:>8} {:>8} {:>8}",
+                "{:>10} {:>5} {:>13} {:>9} {:>9} {:>9.3} {:>12} {:>9.3} {:>9.3} {:>9.3} {:>9.3} {:>13} {:>10} {:>9} {:>8} {:>8} {:>8}",
                 row.scene,
                 row.n,
                 row.method,
