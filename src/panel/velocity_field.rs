@@ -356,17 +356,20 @@ fn direct(chain: &Chain, first: usize, end: usize, p: DVec2, scratch: &mut Scrat
 /// The cluster's multipole series, from [`SAMPLES`] direct evaluations on its sampling circle.
 fn multipole(chain: &Chain, cluster: &Cluster, scratch: &mut Scratch) -> Multipole {
     let rho = SAMPLE_RATIO * cluster.radius;
+    // The SAMPLES roots of unity: every phase below is one of them (a sine and cosine each,
+    // not one per sample and term: those were a twentieth of a drag step natively).
+    let roots: Vec<DVec2> = (0..SAMPLES)
+        .map(|j| DVec2::from_angle(TAU * j as f64 / SAMPLES as f64))
+        .collect();
     let mut coefficients = vec![DVec2::ZERO; TERMS];
-    for j in 0..SAMPLES {
-        let theta = TAU * j as f64 / SAMPLES as f64;
-        let at = cluster.centre + rho * DVec2::new(theta.cos(), theta.sin());
+    for (j, &root) in roots.iter().enumerate() {
+        let at = cluster.centre + rho * root;
         let v = direct(chain, cluster.first, cluster.end, at, scratch);
         // w = u - i v; on the circle (rho / (z - c))^(k+1) = e^(-i (k+1) theta), so
-        // a_k = mean_j w_j e^(i (k+1) theta_j).
+        // a_k = mean_j w_j e^(i (k+1) theta_j), with e^(i (k+1) theta_j) the root j (k+1).
         let w = DVec2::new(v.x, -v.y);
         for (k, a) in coefficients.iter_mut().enumerate() {
-            let phase = theta * (k + 1) as f64;
-            *a += complex_mul(w, DVec2::new(phase.cos(), phase.sin()));
+            *a += complex_mul(w, roots[(j * (k + 1)) % SAMPLES]);
         }
     }
     for a in &mut coefficients {
