@@ -46,8 +46,18 @@ export async function checkLessonScreens(ctx) {
     if (axe) await axe(page, "Lab");
     // --- every lesson from its deep link, followed by the page ---
     for (const l of data.lessons) {
-      await page.evaluate((id) => { location.hash = `lesson=${id}`; }, l.id);
-      await until(page, (id) => window.panelnav?.lesson_state?.()?.lesson === id || !document.getElementById("error").hidden, l.id, 90_000);
+      // The Lab just opened writes its own address (#s=...) once it has drawn, which on a
+      // loaded machine can land after the lesson's and replace it before the page read it
+      // (seen in CI: "address #s=...paper-fig4", 0 controls). Set the link again when the page
+      // replaced it; a link the page kept but did not follow is a failure, reported below.
+      for (let attempt = 0; attempt < 3; attempt++) {
+        await page.evaluate((id) => { location.hash = `lesson=${id}`; }, l.id);
+        await until(page, (id) => window.panelnav?.lesson_state?.()?.lesson === id || !document.getElementById("error").hidden
+          || !location.hash.startsWith(`#lesson=${id}`), l.id, 90_000);
+        const replaced = await page.evaluate((id) => window.panelnav?.lesson_state?.()?.lesson !== id
+          && document.getElementById("error").hidden && !location.hash.startsWith(`#lesson=${id}`), l.id);
+        if (!replaced) break;
+      }
       await page.evaluate(() => new Promise((ok) => requestAnimationFrame(() => requestAnimationFrame(ok))));
       const shown = await page.evaluate(() => ({
         step: document.querySelector("[data-lesson-step]")?.textContent,
