@@ -52,6 +52,9 @@ function saveToUrl() {
   if (document.body.classList.contains("lesson-mode")) return;
   clearTimeout(hashTimer);
   hashTimer = setTimeout(() => {
+    // The address may have become a lesson's link since this write was scheduled (a click on a
+    // lesson, a pasted link); replacing it then would lose the link before the page follows it.
+    if (location.hash.startsWith("#lesson=") || document.body.classList.contains("lesson-mode")) return;
     try { history.replaceState(null, "", HASH_KEY + encodeURIComponent(pn.scenario_json(false))); } catch { /* not started */ }
   }, 150);
 }

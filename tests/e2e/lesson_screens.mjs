@@ -45,19 +45,16 @@ export async function checkLessonScreens(ctx) {
   try {
     if (axe) await axe(page, "Lab");
     // --- every lesson from its deep link, followed by the page ---
-    for (const l of data.lessons) {
-      // The Lab just opened writes its own address (#s=...) once it has drawn, which on a
-      // loaded machine can land after the lesson's and replace it before the page read it
-      // (seen in CI: "address #s=...paper-fig4", 0 controls). Set the link again when the page
-      // replaced it; a link the page kept but did not follow is a failure, reported below.
-      for (let attempt = 0; attempt < 3; attempt++) {
-        await page.evaluate((id) => { location.hash = `lesson=${id}`; }, l.id);
-        await until(page, (id) => window.panelnav?.lesson_state?.()?.lesson === id || !document.getElementById("error").hidden
-          || !location.hash.startsWith(`#lesson=${id}`), l.id, 90_000);
-        const replaced = await page.evaluate((id) => window.panelnav?.lesson_state?.()?.lesson !== id
-          && document.getElementById("error").hidden && !location.hash.startsWith(`#lesson=${id}`), l.id);
-        if (!replaced) break;
-      }
+    for (const [i, l] of data.lessons.entries()) {
+      // The first link is set just after the Lab scheduled a write of its own address (a
+      // pointer released on the arena, as after a drag): the write must not replace the link.
+      await page.evaluate(([id, racing]) => {
+        if (racing) document.getElementById("view").dispatchEvent(new PointerEvent("pointerup"));
+        location.hash = `lesson=${id}`;
+      }, [l.id, i === 0]);
+      await until(page, (id) => window.panelnav?.lesson_state?.()?.lesson === id || !document.getElementById("error").hidden, l.id, 90_000);
+      // Past the Lab's 150 ms address write, so a link it replaced shows in `hash`.
+      if (i === 0) await page.waitForTimeout(400);
       await page.evaluate(() => new Promise((ok) => requestAnimationFrame(() => requestAnimationFrame(ok))));
       const shown = await page.evaluate(() => ({
         step: document.querySelector("[data-lesson-step]")?.textContent,
@@ -74,7 +71,7 @@ export async function checkLessonScreens(ctx) {
       const clip = { x: box.x + (box.width - side) / 2, y: box.y + (box.height - side) / 2, width: side, height: side };
       const luma = stats(decodePng(await page.screenshot({ clip }))).std;
       check(!b && shown.title === l.title && shown.step === l.steps[0].text && shown.state?.step === 1
-        && shown.lessonMode === (l.id !== "lab") && shown.controls === l.controls.length && shown.controls <= 6 && luma > 5,
+        && shown.lessonMode === (l.id !== "lab") && (l.id === "lab" || shown.hash.startsWith(`#lesson=${l.id}`)) && shown.controls === l.controls.length && shown.controls <= 6 && luma > 5,
       `#lesson=${l.id} followed: "${l.title}" at step 1, its scene drawn (luma std ${luma.toFixed(1)}; ${shown.controls} controls; address ${shown.hash.slice(0, 40)})${b ? `; banner: ${b}` : ""}`);
       if (axe) await axe(page, l.title);
     }
