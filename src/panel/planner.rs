@@ -677,15 +677,16 @@ impl Planner {
             // A body moved rigidly (to rounding) keeps its self-influence block: its rows are
             // refilled only in the other bodies' columns (a drag's translation costs the
             // couplings alone, a third less at two bodies of one size).
-            let rigid: Vec<bool> = moved
+            let rigid: Vec<usize> = moved
                 .iter()
-                .map(|&b| {
+                .copied()
+                .filter(|&b| {
                     let (o, n) = (&old.bodies[b], &bodies[b]);
                     rigid_to_rounding(&o.contour, o.interior, &n.contour, n.interior)
                 })
                 .collect();
             let mut general_rows = own_rows.clone();
-            for (&b, _) in moved.iter().zip(&rigid).filter(|(_, r)| **r) {
+            for &b in &rigid {
                 let rows: Vec<bool> = (0..size).map(|i| layout.row_body(i) == b).collect();
                 let others: Vec<bool> = (0..layout.bodies()).map(|c| c != b).collect();
                 assembly::fill_rows(
@@ -714,11 +715,9 @@ impl Planner {
             let own = own_rows.iter().filter(|&&r| r).count();
             let general = general_rows.iter().filter(|&&r| r).count();
             let rigid_rows: usize = (own - general) * size
-                - moved
+                - rigid
                     .iter()
-                    .zip(&rigid)
-                    .filter(|(_, r)| **r)
-                    .map(|(&b, _)| layout.body_indices(b).len().pow(2))
+                    .map(|&b| layout.body_indices(b).len().pow(2))
                     .sum::<usize>();
             entries_filled = general * size + rigid_rows + (size - own) * changed_columns;
             (matrix, vortex, std::mem::take(&mut old.solution))

@@ -118,13 +118,24 @@ fn direction(field: &mut VelocityField, p: DVec2, sign: f64, min_speed: f64) -> 
 
 /// Trace the streamline through `start`.
 pub fn trace(flow: &Flow, start: DVec2, opts: &TraceOptions) -> Streamline {
+    trace_in(flow, &mut VelocityField::new(flow), start, opts)
+}
+
+/// [`trace`] on a velocity field built from `flow` (by [`VelocityField::new`]) and kept
+/// between traces, so the far-field series it builds as it goes serve every trace of the
+/// same flow (the topology's dividing streamlines, say).
+pub fn trace_in(
+    flow: &Flow,
+    field: &mut VelocityField,
+    start: DVec2,
+    opts: &TraceOptions,
+) -> Streamline {
     let sign = if opts.backward { -1.0 } else { 1.0 };
     let mut points = vec![start];
     let mut p = start;
     let mut length = 0.0;
     let mut h = opts.max_step * 0.25;
     let mut wall_slides = 0;
-    let mut field = VelocityField::new(flow);
     let out = |points, length, stop, wall_slides| Streamline {
         points,
         length,
@@ -141,7 +152,7 @@ pub fn trace(flow: &Flow, start: DVec2, opts: &TraceOptions) -> Streamline {
         if length >= opts.max_length {
             return out(points, length, StopReason::MaxLength, wall_slides);
         }
-        let mut f = |q: DVec2| direction(&mut field, q, sign, opts.stagnation_speed);
+        let mut f = |q: DVec2| direction(field, q, sign, opts.stagnation_speed);
         // Runge-Kutta-Fehlberg 4(5) coefficients.
         let mut step = |h: f64| -> Option<(DVec2, f64)> {
             let k1 = f(p)?;

@@ -5,6 +5,7 @@
 use super::flow::Flow;
 use super::stagnation::{self, StagnationPoint};
 use super::streamline::{self, TraceOptions};
+use super::velocity_field::VelocityField;
 use glam::DVec2;
 
 /// How far off a stagnation point its dividing streamlines start (m).
@@ -33,6 +34,8 @@ pub fn topology(flow: &Flow, bounds: (DVec2, DVec2)) -> Topology {
         ..TraceOptions::default()
     };
     let mut dividing = Vec::new();
+    // One field for every leg: the far-field series built on one serve the others.
+    let mut field = VelocityField::new(flow);
     for p in &points {
         let legs = p
             .incoming
@@ -46,7 +49,7 @@ pub fn topology(flow: &Flow, bounds: (DVec2, DVec2)) -> Topology {
             }
             let opts = TraceOptions { backward, ..base };
             let mut line = vec![p.position];
-            line.extend(streamline::trace(flow, start, &opts).points);
+            line.extend(streamline::trace_in(flow, &mut field, start, &opts).points);
             dividing.push(line);
         }
     }
