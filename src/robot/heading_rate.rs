@@ -6,13 +6,20 @@
 //! formation's sides stretch and shrink through every bend. Adding the rate itself,
 //! `w = r - K (theta - theta_d)`, makes the heading error decay as `exp(-K t)` in a steady
 //! turn as on a straight. The rate is read off the desired heading's change between steps and
-//! low-passed, since the desired velocity jitters from step to step (a re-plan, the guard).
+//! low-passed, since the desired velocity jitters from step to step (a re-plan, the guard);
+//! a change faster than any bend is a jump, left to the feedback.
 
 use crate::geometry::wrap_angle;
 
 /// Time constant of the rate's low-pass filter (s): long enough to smooth a step's jitter,
 /// short against a bend around an obstacle (several seconds at the robots' speeds).
 pub const HEADING_RATE_TIME_CONSTANT_S: f64 = 0.25;
+
+/// The fastest turn read as a bend (rad/s): a step whose heading changes faster is a jump (the
+/// law switched goals, a circulation flipped sides, the own flow's crowd moved) and restarts
+/// the estimate, since fed forward it would spin the robot toward the jump at the turn-rate cap
+/// as feedback already turns it. A bend of 0.1 m radius at the robots' 0.05 m/s cap.
+pub const MAX_BEND_RATE_RADPS: f64 = 0.5;
 
 /// A desired heading's filtered rate of turn, updated once per step.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -32,8 +39,12 @@ impl HeadingRate {
         match (self.last_rad, heading_rad) {
             (Some(last), Some(now)) if dt_s > 0.0 => {
                 let raw_radps = wrap_angle(now - last) / dt_s;
-                let alpha = (dt_s / HEADING_RATE_TIME_CONSTANT_S).min(1.0);
-                self.rate_radps += alpha * (raw_radps - self.rate_radps);
+                if raw_radps.abs() > MAX_BEND_RATE_RADPS {
+                    self.rate_radps = 0.0;
+                } else {
+                    let alpha = (dt_s / HEADING_RATE_TIME_CONSTANT_S).min(1.0);
+                    self.rate_radps += alpha * (raw_radps - self.rate_radps);
+                }
             }
             _ => self.rate_radps = 0.0,
         }
@@ -73,6 +84,8 @@ mod tests {
         }
         let expected = 0.2 * (1.0 - dt_s / HEADING_RATE_TIME_CONSTANT_S).powi(5);
         assert!((rate.rate_radps() - expected).abs() < 1e-12);
+        // A jump (0.1 rad in one step, 2 rad/s) is no bend: the estimate starts again.
+        assert_eq!(rate.update(Some(heading + 0.1), dt_s), 0.0);
         // No desired heading: the estimate starts again from zero.
         assert_eq!(rate.update(None, dt_s), 0.0);
         assert_eq!(rate.update(Some(1.0), dt_s), 0.0);

@@ -129,7 +129,7 @@ fn reached_means_the_whole_formation() {
 /// paper-fig4 bends the formation's way round two obstacles at the followers' paper heading
 /// gain (K_i = 0.225 1/s), which alone trails a bend by its rate over K_i: the sides stretched
 /// and shrank to a formation RMS of 20.0 mm. With the intent heading's rate fed forward the
-/// slot-flow followers hold them to 12.4 mm (the bound leaves room for small changes
+/// slot-flow followers hold them to 12.0 mm (the bound leaves room for small changes
 /// elsewhere, not for the lag to come back); the eq. (20) followers keep the paper's law.
 #[test]
 fn paper_fig4_followers_hold_the_sides_through_the_bends() {
