@@ -28,7 +28,7 @@ fn median(mut values: Vec<f64>) -> f64 {
 
 fn main() -> Result<(), panelnav::Error> {
     println!(
-        "scene        panels  path         re-plan ms  predicted path ms  drag step ms  (medians of 12)"
+        "scene        panels  path         re-plan ms (worst)  predicted path ms  drag step ms  (medians of 12)"
     );
     // The e2e's scenes and panel lengths (m), and its steps: 3 px right and 2 px down a step,
     // about 1 cm and 0.67 cm at the page's scale.
@@ -63,10 +63,12 @@ fn main() -> Result<(), panelnav::Error> {
             std::hint::black_box(traced);
         }
         session.end_drag();
+        let worst = replan.iter().copied().fold(0.0, f64::max);
         println!(
-            "{preset:<12} {:>6}  {kind:<12} {:>10.1}  {:>17.1}  {:>12.1}",
+            "{preset:<12} {:>6}  {kind:<12} {:>10.1} {:>7.1}  {:>17.1}  {:>12.1}",
             Readout::of(&session).panels,
             median(replan),
+            worst,
             median(path),
             median(step)
         );

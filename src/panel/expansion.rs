@@ -195,13 +195,14 @@ impl Frame {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::geometry;
     use crate::panel::body::Body;
     use crate::panel::solver::Method;
 
-    fn circle(center: DVec2, r: f64, n: usize) -> Body {
+    /// A disc of `n` panels (shared with the far drag's tests).
+    pub(crate) fn circle(center: DVec2, r: f64, n: usize) -> Body {
         Body {
             name: "c".into(),
             sources: Vec::new(),

@@ -11,6 +11,12 @@
 //! for itself. The path is the same for every method: it works on body blocks, whatever the
 //! element type.
 //!
+//! A drag announced with [`Planner::prepare_motion`] takes a faster path where it can: on the
+//! far drag ([`far_drag`](super::far_drag)) when the moving bodies only translate and every
+//! other body lies beyond an expansion frame about them (nothing refilled; the kept matrix is
+//! brought up to date, [`refill`](super::refill), only when another path needs it), else on the
+//! Schur complement of the moving bodies ([`schur`](super::schur)).
+//!
 //! The matrix-vector product is in `matvec.rs`, the rigid-move test that keeps a
 //! body's block in [`motion`](super::motion).
 
@@ -18,11 +24,13 @@ use super::assembly::{self, Layout};
 use super::body::Body;
 use super::dense::DenseLu;
 use super::direct::{self, Direct};
+use super::far_drag::{FarDrag, Refusal as FarRefusal};
 use super::flow::Flow;
 use super::gmres::{self, GmresReport};
 use super::hodlr::Hodlr;
 use super::matvec::product;
-use super::motion::{rigid_match, rigid_to_rounding};
+use super::motion::rigid_match;
+use super::refill;
 use super::schur::SchurDrag;
 use super::solver::{self, FlowConditions, Method};
 use crate::error::{Error, Result};
@@ -63,6 +71,9 @@ pub enum SolvePath {
     /// The Schur complement of the moving bodies on the static block's factorisation
     /// (`panel/schur.rs`).
     Schur,
+    /// A far drag's step: the moving bodies translated, their couplings through expansions,
+    /// nothing refilled (`panel/far_drag.rs`).
+    FarDrag,
     /// The compressed hierarchical factorisation (`panel/hodlr.rs`), above
     /// [`INCREMENTAL_MAX_SIZE`] unknowns.
     Hierarchical,
@@ -77,6 +88,7 @@ impl SolvePath {
             SolvePath::Factorised => "factorised",
             SolvePath::Incremental => "incremental",
             SolvePath::Schur => "schur",
+            SolvePath::FarDrag => "far-drag",
             SolvePath::Hierarchical => "hierarchical",
         }
     }
@@ -87,7 +99,8 @@ impl SolvePath {
 pub struct PlanStats {
     /// How the strengths were found.
     pub path: SolvePath,
-    /// Matrix-vector products of the iterative solve (0 on the direct paths).
+    /// Matrix-vector products of the iterative solve, or the Schur drag's refinement sweeps
+    /// (0 on the direct paths and on a far drag's step, which makes no product).
     pub products: usize,
     /// Relative residual of the iterative solve (0 on the direct paths).
     pub relative_residual: f64,
@@ -132,6 +145,12 @@ struct State {
     last_moved: Vec<usize>,
     /// Above [`INCREMENTAL_MAX_SIZE`]: the hierarchical factorisation of this geometry.
     hier: Option<Hodlr>,
+    /// The far drag in progress (`panel/far_drag.rs`), when one was announced and applies.
+    far: Option<FarDrag>,
+    /// The geometry `matrix` was filled for, when a far drag has moved on from it (its steps
+    /// refill nothing): [`State::sync_matrix`] brings the matrix up to date. Only while `far`
+    /// solves the current geometry.
+    matrix_bodies: Option<Vec<Body>>,
 }
 
 /// Plans flows for a changing geometry, re-using factorisations where they still hold.
@@ -183,6 +202,27 @@ impl State {
             schur: None,
             last_moved: Vec::new(),
             hier: None,
+            far: None,
+            matrix_bodies: None,
+        }
+    }
+
+    /// The far drag's solve of `rhs` on the current geometry, when it has one.
+    fn far_solve(&self, rhs: &[f64]) -> Option<Vec<f64>> {
+        let drag = self.far.as_ref().filter(|d| d.current(&self.bodies))?;
+        drag.solve(&self.layout, rhs).ok().map(|(x, _)| x)
+    }
+
+    /// Refill the couplings a far drag left stale, so the matrix is the current geometry's.
+    fn sync_matrix(&mut self) {
+        if let Some(filled_for) = self.matrix_bodies.take() {
+            refill::refill(
+                &self.layout,
+                &mut self.matrix,
+                &mut self.vortex,
+                &filled_for,
+                &self.bodies,
+            );
         }
     }
 
@@ -207,9 +247,14 @@ impl State {
 
     /// GMRES from `start` for the right-hand side `rhs`.
     fn iterate(&self, rhs: &[f64], start: &[f64]) -> (Vec<f64>, GmresReport) {
+        self.iterate_on(&self.matrix, rhs, start)
+    }
+
+    /// GMRES on `matrix` (the current geometry's) from `start` for `rhs`.
+    fn iterate_on(&self, matrix: &[f64], rhs: &[f64], start: &[f64]) -> (Vec<f64>, GmresReport) {
         let mut x = start.to_vec();
         let report = gmres::gmres(
-            |v, out| product(&self.matrix, v, out),
+            |v, out| product(matrix, v, out),
             |v| self.precondition(v),
             rhs,
             &mut x,
@@ -276,9 +321,13 @@ impl Planner {
     /// to move, as when a drag starts: the static bodies' block is factorised now, so that
     /// each step of the move costs only the moving bodies' couplings and their small Schur
     /// complement (`panel/schur.rs`; above [`INCREMENTAL_MAX_SIZE`] unknowns on the
-    /// hierarchical factorisation). Returns whether a drag was prepared; it is not for systems
-    /// below [`INCREMENTAL_MIN_SIZE`] unknowns, nor when the moving bodies hold more than a
-    /// third of the unknowns (the next re-plan that moves just them starts one where it can).
+    /// hierarchical factorisation). Where every other body lies beyond an expansion frame about
+    /// the moving ones (and the method keeps no vortex columns), the moving bodies' own block
+    /// is factorised too, and each translation refills nothing (`panel/far_drag.rs`), whatever
+    /// their share of the unknowns. Returns whether a drag was prepared; it is not for systems
+    /// below [`INCREMENTAL_MIN_SIZE`] unknowns, nor, off the far drag, when the moving bodies
+    /// hold more than a third of the unknowns (the next re-plan that moves just them starts
+    /// one where it can).
     pub fn prepare_motion(&mut self, moving: &[usize]) -> bool {
         let mut moving = moving.to_vec();
         moving.sort_unstable();
@@ -295,6 +344,22 @@ impl Planner {
         }
         if state.matrix.is_empty() {
             return false;
+        }
+        if state
+            .far
+            .as_ref()
+            .is_some_and(|d| d.moving() == moving.as_slice() && d.covers(&state.bodies))
+        {
+            return true;
+        }
+        // Bodies far from the others that will translate: a drag that refills nothing.
+        state.sync_matrix();
+        state.far = None;
+        if let Ok(far) = FarDrag::new(&state.layout, &state.bodies, &moving, &state.matrix) {
+            state.far = Some(far);
+            state.schur = None;
+            self.static_factorizations += 1;
+            return true;
         }
         if state
             .schur
@@ -418,10 +483,7 @@ impl Planner {
                         let entries = drag.moving_unknowns() * layout.size() * 2;
                         let mut state = State::new(layout, bodies, Vec::new(), vortex);
                         state.schur = Some(drag);
-                        state.last_moved = moved;
-                        state.solution.clone_from(&x);
-                        self.schur += 1;
-                        self.last = PlanStats {
+                        let stats = PlanStats {
                             path: SolvePath::Schur,
                             products: report.sweeps,
                             relative_residual: report.relative_residual,
@@ -429,14 +491,7 @@ impl Planner {
                             blocks_factorised: 0,
                             fallback: None,
                         };
-                        let flow = solver::flow_from_strengths(
-                            state.method,
-                            &state.bodies,
-                            &x,
-                            conditions,
-                        );
-                        self.state = Some(state);
-                        return flow;
+                        return self.finish_drag_step(state, moved, x, stats, conditions);
                     }
                     Err(refusal) => fallback = Some(refusal.name()),
                 }
@@ -471,6 +526,24 @@ impl Planner {
         state.last_moved = last_moved;
         state.solution.clone_from(&x);
         let flow = solver::flow_from_strengths(state.method, &state.bodies, &x, conditions);
+        self.state = Some(state);
+        flow
+    }
+
+    /// Keep `state` with the drag step's solution `x` of the move of `moved`, and its flow.
+    fn finish_drag_step(
+        &mut self,
+        mut state: State,
+        moved: Vec<usize>,
+        x: Vec<f64>,
+        stats: PlanStats,
+        conditions: &FlowConditions,
+    ) -> Result<Flow> {
+        state.last_moved = moved;
+        self.schur += 1;
+        self.last = stats;
+        let flow = solver::flow_from_strengths(state.method, &state.bodies, &x, conditions);
+        state.solution = x;
         self.state = Some(state);
         flow
     }
@@ -546,8 +619,24 @@ impl Planner {
             x
         } else if let Some(x) = state.schur_solve(&rhs) {
             x
+        } else if let Some(x) = state.far_solve(&rhs) {
+            x
         } else {
-            let (x, report) = state.iterate(&rhs, &state.solution);
+            // A far drag that refused this right-hand side left the kept matrix stale: iterate
+            // on a refilled copy.
+            let synced = state.matrix_bodies.as_ref().map(|filled_for| {
+                let (mut matrix, mut vortex) = (state.matrix.clone(), state.vortex.clone());
+                refill::refill(
+                    &state.layout,
+                    &mut matrix,
+                    &mut vortex,
+                    filled_for,
+                    &state.bodies,
+                );
+                matrix
+            });
+            let matrix = synced.as_deref().unwrap_or(&state.matrix);
+            let (x, report) = state.iterate_on(matrix, &rhs, &state.solution);
             if !report.converged {
                 return Err(Error::NotConverged {
                     unknowns: rhs.len(),
@@ -594,11 +683,15 @@ impl Planner {
         } else if let Some(x) = state.schur_solve(&rhs) {
             rhs = x;
             stats.path = SolvePath::Schur;
+        } else if let Some(x) = state.far_solve(&rhs) {
+            rhs = x;
+            stats.path = SolvePath::FarDrag;
         } else if state.matrix.is_empty() {
             return Err(Error::InvalidArgument(
                 "no factorisation of the current geometry".into(),
             ));
         } else {
+            state.sync_matrix();
             let (x, report) = state.iterate(&rhs, &state.solution);
             state.products_on_geometry += report.iterations;
             let pays = state.products_on_geometry * FACTOR_PAYBACK > state.layout.size();
@@ -663,63 +756,61 @@ impl Planner {
         };
         let size = layout.size();
         let same_layout = old.layout.counts() == layout.counts() && !old.matrix.is_empty();
+        let mut far_fallback = None;
+        if let Some(mut far) = old.far.take().filter(|_| same_layout) {
+            let moved: Vec<usize> = (0..bodies.len())
+                .filter(|&b| old.bodies[b] != bodies[b])
+                .collect();
+            if !moved.is_empty() && moved.iter().all(|b| far.moving().contains(b)) {
+                let solved = far.step(&layout, bodies).and_then(|()| {
+                    solver::right_hand_side(&layout, bodies, &old.vortex, conditions)
+                        .map_err(|_| FarRefusal::NonFinite)
+                        .and_then(|rhs| far.solve(&layout, &rhs))
+                });
+                match solved {
+                    Ok((x, report)) => {
+                        // Nothing was refilled: the matrix keeps the geometry it was filled for.
+                        let filled_for = match old.matrix_bodies.take() {
+                            Some(b) => b,
+                            None => std::mem::take(&mut old.bodies),
+                        };
+                        let (matrix, vortex) = (
+                            std::mem::take(&mut old.matrix),
+                            std::mem::take(&mut old.vortex),
+                        );
+                        let mut state = State::new(layout, bodies, matrix, vortex);
+                        state.matrix_bodies = Some(filled_for);
+                        state.blocks = std::mem::take(&mut old.blocks);
+                        state.far = Some(far);
+                        let stats = PlanStats {
+                            path: SolvePath::FarDrag,
+                            products: 0,
+                            relative_residual: report.relative_residual,
+                            entries_filled: report.checked_rows * size,
+                            blocks_factorised: 0,
+                            fallback: None,
+                        };
+                        return self.finish_drag_step(state, moved, x, stats, conditions);
+                    }
+                    Err(refusal) => far_fallback = Some(refusal.name()),
+                }
+            }
+            // The drag is over or refused: the refill below brings the matrix up to date.
+        }
         let mut entries_filled = size * size;
         let mut moved = Vec::new();
         let (matrix, vortex, start) = if same_layout {
-            let changed: Vec<bool> = old.bodies.iter().zip(bodies).map(|(a, b)| a != b).collect();
-            moved = (0..changed.len()).filter(|&b| changed[b]).collect();
-            let own_rows: Vec<bool> = (0..size).map(|i| changed[layout.row_body(i)]).collect();
-            let other_rows: Vec<bool> = own_rows.iter().map(|r| !r).collect();
+            moved = (0..bodies.len())
+                .filter(|&b| old.bodies[b] != bodies[b])
+                .collect();
             let (mut matrix, mut vortex) = (
                 std::mem::take(&mut old.matrix),
                 std::mem::take(&mut old.vortex),
             );
-            // A body moved rigidly (to rounding) keeps its self-influence block: its rows are
-            // refilled only in the other bodies' columns (a drag's translation costs the
-            // couplings alone, a third less at two bodies of one size).
-            let rigid: Vec<usize> = moved
-                .iter()
-                .copied()
-                .filter(|&b| {
-                    let (o, n) = (&old.bodies[b], &bodies[b]);
-                    rigid_to_rounding(&o.contour, o.interior, &n.contour, n.interior)
-                })
-                .collect();
-            let mut general_rows = own_rows.clone();
-            for &b in &rigid {
-                let rows: Vec<bool> = (0..size).map(|i| layout.row_body(i) == b).collect();
-                let others: Vec<bool> = (0..layout.bodies()).map(|c| c != b).collect();
-                assembly::fill_rows(
-                    &layout,
-                    &mut matrix,
-                    &mut vortex,
-                    Some(&rows),
-                    Some(&others),
-                );
-                for (g, r) in general_rows.iter_mut().zip(&rows) {
-                    *g &= !r;
-                }
-            }
-            assembly::fill_rows(&layout, &mut matrix, &mut vortex, Some(&general_rows), None);
-            assembly::fill_rows(
-                &layout,
-                &mut matrix,
-                &mut vortex,
-                Some(&other_rows),
-                Some(&changed),
-            );
-            let changed_columns: usize = (0..layout.bodies())
-                .filter(|&b| changed[b])
-                .map(|b| layout.body_indices(b).len())
-                .sum();
-            let own = own_rows.iter().filter(|&&r| r).count();
-            let general = general_rows.iter().filter(|&&r| r).count();
-            let rigid_rows: usize = (own - general) * size
-                - rigid
-                    .iter()
-                    .map(|&b| layout.body_indices(b).len().pow(2))
-                    .sum::<usize>();
-            entries_filled = general * size + rigid_rows + (size - own) * changed_columns;
+            // The matrix may still hold the geometry a far drag started from.
+            let filled_for = old.matrix_bodies.take();
+            let from = filled_for.as_deref().unwrap_or(&old.bodies);
+            entries_filled = refill::refill(&layout, &mut matrix, &mut vortex, from, bodies);
             (matrix, vortex, std::mem::take(&mut old.solution))
         } else {
             let (matrix, vortex) = assembly::assemble_rows(&layout);
@@ -746,7 +837,7 @@ impl Planner {
         drop(old);
         let mut rhs =
             solver::right_hand_side(&state.layout, &state.bodies, &state.vortex, conditions)?;
-        let mut fallback = None;
+        let mut fallback = far_fallback;
         if !moved.is_empty() {
             // The drag in progress if it covers this move, else a new one for bodies announced
             // to move or moved twice in a row.
@@ -770,10 +861,7 @@ impl Planner {
                         // The body blocks stay for a later GMRES (refreshed there).
                         state.blocks = old_blocks;
                         state.schur = Some(d);
-                        state.last_moved = moved;
-                        state.solution.clone_from(&x);
-                        self.schur += 1;
-                        self.last = PlanStats {
+                        let stats = PlanStats {
                             path: SolvePath::Schur,
                             products: report.sweeps,
                             relative_residual: report.relative_residual,
@@ -781,14 +869,7 @@ impl Planner {
                             blocks_factorised: 0,
                             fallback: None,
                         };
-                        let flow = solver::flow_from_strengths(
-                            state.method,
-                            &state.bodies,
-                            &x,
-                            conditions,
-                        );
-                        self.state = Some(state);
-                        return flow;
+                        return self.finish_drag_step(state, moved, x, stats, conditions);
                     }
                     Err(refusal) => fallback = Some(refusal.name()),
                 }

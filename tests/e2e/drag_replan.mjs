@@ -7,9 +7,10 @@
 // `node drag_timing.mjs` to compare builds.
 import { frames, until } from "./wait.mjs";
 
-/** The scenes measured: paper-fig4 at 1 000 panels (two bodies, each over a third of the
- * unknowns: the drag re-plans incrementally) and cluttered at 1 000 (six: the dragged circle's
- * steps take the Schur path), as preset and panel length (m). */
+/** The scenes measured: paper-fig4 at 1 000 panels (two bodies, the dragged disc over a third
+ * of the unknowns) and cluttered at 1 000 (six), as preset and panel length (m). In both the
+ * dragged circle lies clear of the other bodies, so its steps take the far drag (nothing
+ * refilled; `far-drag`). */
 export const DRAG_SCENES = [["paper-fig4", "0.0043"], ["cluttered", "0.0075"]];
 
 /**

@@ -92,6 +92,36 @@ fn difference(a: &Flow, b: &Flow) -> f64 {
         / scale
 }
 
+/// Check a drag step's `flow` (for `cond`) and another right-hand side solved on the dragged
+/// geometry (the followers' flows) against fresh factorisations; returns the step's difference.
+fn agrees_with_fresh(
+    planner: &Planner,
+    method: Method,
+    bodies: &[Body],
+    flow: &Flow,
+    cond: &FlowConditions,
+    rng: &mut Rng,
+    step: usize,
+) -> f64 {
+    let fresh = |c: &FlowConditions| {
+        PanelSystem::new(method, bodies.to_vec())
+            .unwrap()
+            .solve(c)
+            .unwrap()
+    };
+    let d = difference(flow, &fresh(cond));
+    assert!(
+        d <= TOLERANCE,
+        "{}: step {step}: {d:e} from a fresh factorisation ({:?})",
+        method.name(),
+        planner.last
+    );
+    let other = conditions(bodies, rng);
+    let again = planner.solve_rhs(bodies, &other).unwrap();
+    assert!(difference(&again, &fresh(&other)) <= TOLERANCE);
+    d
+}
+
 fn translate(body: &mut Body, delta: DVec2) {
     body.contour.iter_mut().for_each(|p| *p += delta);
     body.interior += delta;
@@ -135,7 +165,10 @@ fn random_drags_match_fresh_factorisations_for_every_method() {
             let (flow, replanned) = planner.plan(method, &bodies, &cond).unwrap();
             assert!(replanned);
             // A body moved twice in a row starts a drag: the Schur path is incremental too.
-            if matches!(planner.last.path, SolvePath::Incremental | SolvePath::Schur) {
+            if matches!(
+                planner.last.path,
+                SolvePath::Incremental | SolvePath::Schur | SolvePath::FarDrag
+            ) {
                 incremental += 1;
                 assert!(
                     planner.last.relative_residual <= 1e-10,
@@ -332,7 +365,7 @@ fn drags_on_the_schur_path_match_fresh_factorisations_for_every_method() {
             let cond = conditions(&bodies, &mut rng);
             let (flow, replanned) = planner.plan(method, &bodies, &cond).unwrap();
             assert!(replanned);
-            if planner.last.path == SolvePath::Schur {
+            if matches!(planner.last.path, SolvePath::Schur | SolvePath::FarDrag) {
                 on_schur += 1;
                 assert!(
                     planner.last.relative_residual <= 1e-11,
@@ -340,33 +373,24 @@ fn drags_on_the_schur_path_match_fresh_factorisations_for_every_method() {
                     planner.last
                 );
             }
-            let fresh = PanelSystem::new(method, bodies.clone())
-                .unwrap()
-                .solve(&cond)
-                .unwrap();
-            let d = difference(&flow, &fresh);
-            worst = worst.max(d);
-            assert!(
-                d <= TOLERANCE,
-                "{}: step {step}: {d:e} from a fresh factorisation ({:?})",
-                method.name(),
-                planner.last
-            );
-            // Another right-hand side on the dragged geometry goes through the drag too.
-            let other = conditions(&bodies, &mut rng);
-            let again = planner.solve_rhs(&bodies, &other).unwrap();
-            let fresh_other = PanelSystem::new(method, bodies.clone())
-                .unwrap()
-                .solve(&other)
-                .unwrap();
-            assert!(difference(&again, &fresh_other) <= TOLERANCE);
+            worst = worst.max(agrees_with_fresh(
+                &planner, method, &bodies, &flow, &cond, &mut rng, step,
+            ));
         }
         println!(
             "{}: {on_schur} of 16 drag steps on the Schur path, worst difference {worst:.1e}",
             method.name()
         );
         assert_eq!(on_schur, 16, "{}: {:?}", method.name(), planner.last);
-        assert_eq!(planner.static_factorizations, 1);
+        // The far drag prepared at the announcement takes the steps until body 1 comes within
+        // its frame (step 6); the Schur drag's static block is factorised then.
+        let far_capable = method != Method::SourceVortex;
+        assert_eq!(
+            planner.static_factorizations,
+            if far_capable { 2 } else { 1 },
+            "{}",
+            method.name()
+        );
     }
 }
 
@@ -443,5 +467,97 @@ fn a_large_grove_plans_hierarchically_and_drags_on_the_compressed_factorisation(
         assert_eq!(planner.last.path, SolvePath::Schur, "{:?}", planner.last);
         let d = difference(&flow, &dense(&bodies, &cond));
         assert!(d <= 1e-9, "drag step {step}: {d:e} from the dense solve");
+    }
+}
+
+/// paper-fig4's drag at fine panels: a disc far from the polygon, announced and translated.
+/// Every translation steps on the far drag (no entry refilled, no product) and agrees with a
+/// fresh factorisation; a long pull rebuilds the frame, a turn falls back to the refilled
+/// paths, and a new announcement starts the far drag again.
+#[test]
+fn a_far_body_dragged_by_translation_refills_nothing_and_matches_fresh_factorisations() {
+    for method in Method::ALL {
+        let mut rng = Rng::new(12);
+        let mut bodies = vec![
+            rectangle("polygon", DVec2::new(1.15, 1.35), 0.6, 0.4, 0.1, 60),
+            circle("disc", DVec2::new(1.6, 2.3), 0.15, 150),
+        ];
+        let mut planner = Planner::new();
+        planner
+            .plan(method, &bodies, &conditions(&bodies, &mut rng))
+            .unwrap();
+        let far_capable = method != Method::SourceVortex;
+        // Source-vortex keeps vortex columns the far drag does not update, and the disc holds
+        // over a third of the unknowns: no drag is prepared; the steps solve incrementally.
+        assert_eq!(
+            planner.prepare_motion(&[1]),
+            far_capable,
+            "{}",
+            method.name()
+        );
+        let mut worst: f64 = 0.0;
+        for step in 0..16 {
+            match step {
+                // A long pull: out of the frame's inner disc, which is rebuilt about the disc.
+                8 => translate(&mut bodies[1], DVec2::new(-0.25, -0.1)),
+                12 => rotate(&mut bodies[1], 0.3),
+                _ => translate(&mut bodies[1], DVec2::new(0.01, -0.0067)),
+            }
+            if step == 13 {
+                assert_eq!(planner.prepare_motion(&[1]), far_capable);
+            }
+            let cond = conditions(&bodies, &mut rng);
+            let (flow, replanned) = planner.plan(method, &bodies, &cond).unwrap();
+            assert!(replanned);
+            let far = planner.last.path == SolvePath::FarDrag;
+            let turned = step == 12;
+            if far_capable {
+                assert_eq!(
+                    far,
+                    !turned,
+                    "{} step {step}: {:?}",
+                    method.name(),
+                    planner.last
+                );
+            } else {
+                assert!(!far, "{}", method.name());
+            }
+            if far {
+                assert!(
+                    planner.last.relative_residual <= 1e-11,
+                    "{:?}",
+                    planner.last
+                );
+                assert!(
+                    planner.last.entries_filled < 40 * 1000,
+                    "{:?}",
+                    planner.last
+                );
+            }
+            worst = worst.max(agrees_with_fresh(
+                &planner, method, &bodies, &flow, &cond, &mut rng, step,
+            ));
+        }
+        // After the drag the polygon moves: the kept matrix, stale in the disc's couplings
+        // since the last refill, is brought up to date before the incremental solve.
+        planner.end_motion();
+        translate(&mut bodies[0], DVec2::new(0.0, -0.05));
+        let cond = conditions(&bodies, &mut rng);
+        let (flow, _) = planner.plan(method, &bodies, &cond).unwrap();
+        let fresh = PanelSystem::new(method, bodies.clone())
+            .unwrap()
+            .solve(&cond)
+            .unwrap();
+        let d = difference(&flow, &fresh);
+        assert!(
+            d <= TOLERANCE,
+            "{}: after the drag {d:e} ({:?})",
+            method.name(),
+            planner.last
+        );
+        println!(
+            "{}: worst difference {worst:.1e} over 16 steps, after the drag {d:.1e}",
+            method.name()
+        );
     }
 }

@@ -102,18 +102,18 @@ fn an_edit_may_change_the_scene_only() {
 }
 
 /// A drag announced before it starts (as a pointer going down on an obstacle does) re-plans
-/// each step on the Schur path, and every step's flow is the one a fresh simulation of the
-/// same world plans, to 1e-9 relative in the velocity.
+/// each step on the far drag (cluttered's obstacle 1 lies clear of the others: nothing is
+/// refilled), and every step's flow is the one a fresh simulation of the same world plans, to
+/// 1e-9 relative in the velocity.
 #[test]
-fn an_announced_obstacle_drag_replans_on_the_schur_path_as_a_fresh_plan_would() {
+fn an_announced_obstacle_drag_replans_on_the_far_drag_as_a_fresh_plan_would() {
     let mut sc = presets::preset("cluttered").expect("preset");
     sc.sensor.known_map = true;
     sc.flow.panel_length = 0.0075;
     let mut s = Simulation::new(sc, PlannerKind::Flow).expect("valid");
     let panels: usize = s.bodies().iter().map(|b| b.panel_count()).sum();
     assert!(panels > 800, "{panels} panels: too few for the drag path");
-    // Obstacle 1, a circle with about a seventh of the unknowns (a body with over a third of
-    // them, as either of paper-fig4's two, re-plans incrementally instead).
+    // Obstacle 1, a circle with about a seventh of the unknowns.
     assert!(s.prepare_obstacle_drag(1), "the drag is prepared");
     let probes = [
         DVec2::new(0.3, 0.5),
@@ -125,7 +125,7 @@ fn an_announced_obstacle_drag_replans_on_the_schur_path_as_a_fresh_plan_would() 
         let mut moved = s.scenario().obstacles[1].clone();
         moved.translate(DVec2::new(0.01, 0.004));
         s.set_obstacle(1, moved).expect("the obstacle moves");
-        assert_eq!(s.last_replan().path, SolvePath::Schur);
+        assert_eq!(s.last_replan().path, SolvePath::FarDrag);
         let fresh = Simulation::new(s.scenario().clone(), PlannerKind::Flow).expect("valid");
         for p in probes {
             let (a, b) = (s.flow().velocity(p), fresh.flow().velocity(p));

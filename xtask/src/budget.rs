@@ -18,8 +18,12 @@ use anyhow::{Result, bail};
 /// the figures). 1.23 MB until the vectorised velocity field with multipole far fields that
 /// traces the leader's predicted path at every drag step (issue 25: 1.224 -> 1.231 MB for the
 /// page's pointer-move handling in a paper-fig4 drag 84.9 -> 44.5 ms on WebGL2, 109 -> 70 ms
-/// on WebGPU; docs/performance.md).
-const WASM_GZIP_BUDGET_BYTES: usize = 1_240_000;
+/// on WebGPU; docs/performance.md). 1.24 MB until the far drag (issue 25: a translated body
+/// clear of the others drags without refilling its couplings, `panel/far_drag.rs` and
+/// `panel/refill.rs`), 1.230 -> 1.246 MB for the page's drag re-plan at about 1000 panels
+/// going 24.7 -> 4.0 ms (paper-fig4) and 33.2 -> 4.1 ms (cluttered) on WebGL2, 38.8 -> 4.5 and
+/// 53.2 -> 7.8 ms on WebGPU (medians, the two builds side by side; docs/performance.md).
+const WASM_GZIP_BUDGET_BYTES: usize = 1_250_000;
 
 /// Check the gzipped wasm of `gzip_bytes` against [`WASM_GZIP_BUDGET_BYTES`]. Over budget (or
 /// not optimised) fails in CI; elsewhere it is a note (returned) and the site is still built.

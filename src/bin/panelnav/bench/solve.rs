@@ -31,7 +31,7 @@ fn family(p: SolvePath) -> &'static str {
     match p {
         SolvePath::Factorised | SolvePath::Reused | SolvePath::None => "dense",
         SolvePath::Incremental => "incremental",
-        SolvePath::Schur => "schur",
+        SolvePath::Schur | SolvePath::FarDrag => "schur",
         SolvePath::Hierarchical => "hierarchical",
     }
 }
@@ -239,7 +239,9 @@ fn measure(
         result?;
         last = planner.last;
         // The path the drag runs on: the one most steps took.
-        if drag_path == SolvePath::None || last.path == SolvePath::Schur {
+        if drag_path == SolvePath::None
+            || matches!(last.path, SolvePath::Schur | SolvePath::FarDrag)
+        {
             drag_path = last.path;
         }
         steps.push(ms);
