@@ -651,6 +651,54 @@ impl FarDrag {
 mod tests {
     use super::*;
     use crate::panel::expansion::tests::circle;
+    use crate::panel::flow::Sink;
+    use crate::panel::solver::{FlowConditions, right_hand_side};
+
+    /// The outright check is what makes a step's answer trusted: solved on the geometry it was
+    /// prepared for, it passes; checked against a geometry a millimetre off, it refuses.
+    #[test]
+    fn the_outright_residual_check_refuses_an_answer_for_another_geometry() {
+        let at = |x: f64| {
+            vec![
+                circle(DVec2::ZERO, 0.3, 80),
+                circle(DVec2::new(x, 0.2), 0.2, 60),
+            ]
+        };
+        let start = at(2.0);
+        let layout = Layout::new(Method::LinearVortex, &start);
+        let (matrix, _) = crate::panel::assembly::assemble_rows(&layout);
+        let mut drag = FarDrag::new(&layout, &start, &[1], &matrix).expect("a far drag");
+        let conditions = FlowConditions {
+            freestream: DVec2::new(1.0, 0.3),
+            sink: Some(Sink {
+                position: DVec2::new(3.0, 1.0),
+                strength: 1.0,
+            }),
+            circulations: vec![0.1, -0.2],
+            wall_motions: Vec::new(),
+        };
+        let moved = at(2.03);
+        let moved_layout = Layout::new(Method::LinearVortex, &moved);
+        drag.step(&moved_layout, &moved).expect("a translation");
+        let rhs = right_hand_side(&moved_layout, &moved, &[], &conditions).expect("rhs");
+        let (_, report) = drag.solve(&moved_layout, &rhs).expect("solved");
+        assert!(report.relative_residual <= RESIDUAL_BOUND, "{report:?}");
+        assert!(report.checked_rows >= 2 * SPOT_WORST, "{report:?}");
+        let off = at(2.031);
+        let off_layout = Layout::new(Method::LinearVortex, &off);
+        assert_eq!(
+            drag.solve(&off_layout, &rhs).map(|(_, r)| r),
+            Err(Refusal::Residual)
+        );
+        // A turn is no translation.
+        let mut turned = moved.clone();
+        turned[1].contour.rotate_left(1);
+        assert!(!drag.covers(&turned));
+        assert_eq!(
+            drag.step(&Layout::new(Method::LinearVortex, &turned), &turned),
+            Err(Refusal::NotTranslated)
+        );
+    }
 
     /// The shifts reproduce the series of the moved body: its multipole coefficients and its
     /// rows' local basis at the new place, to rounding.
