@@ -24,7 +24,8 @@ pub struct Readout {
     pub last_solve_ms: f64,
     /// Mean re-plan time (ms).
     pub mean_solve_ms: f64,
-    /// How the planner solved the last re-plan: `schur` (a drag step on the static bodies'
+    /// How the planner solved the last re-plan: `far-drag` (a drag step of a translated body
+    /// clear of the others, nothing refilled), `schur` (a drag step on the static bodies'
     /// factorisation), `incremental`, `factorised`, `hierarchical`.
     pub last_replan_path: &'static str,
     /// Time of the last re-plan (ms), the same re-plan as `last_replan_path`.
