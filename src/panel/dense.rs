@@ -45,6 +45,17 @@ impl std::fmt::Debug for DenseLu {
 }
 
 impl DenseLu {
+    /// Factorise the block of the row-major `matrix` (`size` columns) at the rows and columns
+    /// `idx`.
+    pub fn factor_block(matrix: &[f64], size: usize, idx: &[usize]) -> Self {
+        let mut block = Vec::with_capacity(idx.len() * idx.len());
+        for &i in idx {
+            let row = &matrix[i * size..(i + 1) * size];
+            block.extend(idx.iter().map(|&j| row[j]));
+        }
+        Self::factor_rows(block, idx.len())
+    }
+
     /// Factorise the row-major `n x n` matrix in `rows` (consumed).
     pub fn factor_rows(mut rows: Vec<f64>, n: usize) -> Self {
         assert_eq!(rows.len(), n * n, "matrix buffer of the wrong size");

@@ -42,8 +42,9 @@ pub struct Frame {
     pub points: usize,
 }
 
+/// The complex product of `a` and `b` (as `x + i y`).
 #[inline]
-fn mul(a: DVec2, b: DVec2) -> DVec2 {
+pub(crate) fn mul(a: DVec2, b: DVec2) -> DVec2 {
     DVec2::new(a.x * b.x - a.y * b.y, a.x * b.y + a.y * b.x)
 }
 

@@ -29,13 +29,15 @@
 use super::assembly::{Layout, Scratch};
 use super::body::Body;
 use super::dense::DenseLu;
-use super::expansion::Frame;
+use super::expansion::{Frame, mul};
+use super::gmres::norm;
 use super::planner::RESIDUAL_BOUND;
+use super::schur::SchurDrag;
 use super::solver::Method;
+use super::static_block::SolveCache;
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatMut, MatRef, Par};
 use glam::DVec2;
-use std::sync::Mutex;
 
 /// Preferred `r_in / r_out`: fewer terms (a narrower step) against less room to drag.
 const RATIO: f64 = 0.4;
@@ -134,27 +136,7 @@ pub(crate) struct FarDrag {
     framed: Framed,
     step: Option<Step>,
     /// The last static right-hand side and `A_FF^-1 b_F`.
-    static_cache: Mutex<Option<(Vec<f64>, Vec<f64>)>>,
-}
-
-/// Layout indices of the moving and of the static unknowns, and the moving bodies as a mask.
-fn split(layout: &Layout, moving: &[usize]) -> (Vec<usize>, Vec<usize>, Vec<bool>) {
-    let mut mask = vec![false; layout.bodies()];
-    for &b in moving {
-        mask[b] = true;
-    }
-    let (m_idx, f_idx) = (0..layout.size()).partition(|&i| mask[layout.row_body(i)]);
-    (m_idx, f_idx, mask)
-}
-
-/// The row-major block of `matrix` (`size` columns) at `rows x cols`, factorised.
-fn block_lu(matrix: &[f64], size: usize, idx: &[usize]) -> DenseLu {
-    let mut block = Vec::with_capacity(idx.len() * idx.len());
-    for &i in idx {
-        let row = &matrix[i * size..(i + 1) * size];
-        block.extend(idx.iter().map(|&j| row[j]));
-    }
-    DenseLu::factor_rows(block, idx.len())
+    static_cache: SolveCache,
 }
 
 fn mean(points: &[DVec2]) -> DVec2 {
@@ -201,10 +183,6 @@ fn spot_rows(scored: &[(f64, usize)]) -> Vec<usize> {
     rows
 }
 
-fn norm(v: &[f64]) -> f64 {
-    v.iter().map(|x| x * x).sum::<f64>().sqrt()
-}
-
 /// The real form (`2P x 2P`) of the complex matrix whose `(row, col)` entry `coefficient(row,
 /// col)` gives, acting on coefficients stored as `Re`, `Im` pairs.
 fn real_form(terms: usize, coefficient: impl Fn(usize, usize) -> Option<DVec2>) -> Mat<f64> {
@@ -224,7 +202,6 @@ fn real_form(terms: usize, coefficient: impl Fn(usize, usize) -> Option<DVec2>) 
 
 /// `binom(n, j) delta^j` for `j = 0..=n`, for every `n < terms` (row `n`), complex.
 fn shifted_binomials(terms: usize, delta: DVec2) -> Vec<Vec<DVec2>> {
-    let mul = |a: DVec2, b: DVec2| DVec2::new(a.x * b.x - a.y * b.y, a.x * b.y + a.y * b.x);
     (0..terms)
         .map(|n| {
             let mut row = Vec::with_capacity(n + 1);
@@ -238,18 +215,17 @@ fn shifted_binomials(terms: usize, delta: DVec2) -> Vec<Vec<DVec2>> {
         .collect()
 }
 
-/// The multipole shift: the coefficients of bodies moved by `delta` (in units of the check
-/// radius), `a'_m = sum_{k<=m} binom(m, m-k) delta^(m-k) a_k`.
-fn multipole_shift(terms: usize, delta: DVec2) -> Mat<f64> {
-    let table = shifted_binomials(terms, delta);
-    real_form(terms, |m, k| (k <= m).then(|| table[m][m - k]))
+/// The multipole shift from [`shifted_binomials`] of `delta` (in units of the check radius):
+/// the coefficients of bodies moved by `delta`, `a'_m = sum_{k<=m} binom(m, m-k)
+/// delta^(m-k) a_k`.
+fn multipole_shift(table: &[Vec<DVec2>]) -> Mat<f64> {
+    real_form(table.len(), |m, k| (k <= m).then(|| table[m][m - k]))
 }
 
-/// The local shift: rows at points moved by `delta` read coefficients `b'_j = sum_{l>=j}
-/// binom(l, j) delta^(l-j) b_l` at the old points.
-fn local_shift(terms: usize, delta: DVec2) -> Mat<f64> {
-    let table = shifted_binomials(terms, delta);
-    real_form(terms, |j, l| (j <= l).then(|| table[l][l - j]))
+/// The local shift from [`shifted_binomials`] of `delta`: rows at points moved by `delta` read
+/// coefficients `b'_j = sum_{l>=j} binom(l, j) delta^(l-j) b_l` at the old points.
+fn local_shift(table: &[Vec<DVec2>]) -> Mat<f64> {
+    real_form(table.len(), |j, l| (j <= l).then(|| table[l][l - j]))
 }
 
 impl FarDrag {
@@ -267,12 +243,12 @@ impl FarDrag {
         if moving.is_empty() || moving.iter().any(|&b| b >= bodies.len()) {
             return Err(Refusal::NotTranslated);
         }
-        let (m_idx, f_idx, mask) = split(layout, moving);
+        let (m_idx, f_idx, _, mask) = SchurDrag::split(layout, moving);
         let size = layout.size();
         // Both blocks are factorised only once a frame exists: a refused drag costs nothing.
         let frame = Self::choose_frame(bodies, &mask, None).ok_or(Refusal::NoFrame)?;
-        let a_ff = block_lu(matrix, size, &f_idx);
-        let a_mm = block_lu(matrix, size, &m_idx);
+        let a_ff = DenseLu::factor_block(matrix, size, &f_idx);
+        let a_mm = DenseLu::factor_block(matrix, size, &m_idx);
         let framed = Self::build_frame(layout, bodies, &mask, &m_idx, &f_idx, &a_ff, &a_mm, frame)?;
         Ok(FarDrag {
             moving: moving.to_vec(),
@@ -284,7 +260,7 @@ impl FarDrag {
             a_mm,
             framed,
             step: None,
-            static_cache: Mutex::new(None),
+            static_cache: SolveCache::default(),
         })
     }
 
@@ -509,8 +485,8 @@ impl FarDrag {
         let f = &self.framed;
         let terms = f.frame.terms;
         let delta = d / f.frame.r_check;
-        let t_m = multipole_shift(terms, delta);
-        let t_l = local_shift(terms, delta);
+        let table = shifted_binomials(terms, delta);
+        let (t_m, t_l) = (multipole_shift(&table), local_shift(&table));
         let c = product(product(t_l.as_ref(), f.k.as_ref()).as_ref(), t_m.as_ref());
         let hc = product(f.h.as_ref(), c.as_ref());
         let width = f.frame.width();
@@ -545,22 +521,6 @@ impl FarDrag {
         Ok(())
     }
 
-    /// `A_FF^-1 b_F`, from the last solve when `b_F` is the same.
-    fn static_solve(&self, b_f: &[f64]) -> Vec<f64> {
-        if let Ok(cache) = self.static_cache.lock()
-            && let Some((b, y)) = cache.as_ref()
-            && b.as_slice() == b_f
-        {
-            return y.clone();
-        }
-        let mut y = b_f.to_vec();
-        self.a_ff.solve(&mut y);
-        if let Ok(mut cache) = self.static_cache.lock() {
-            *cache = Some((b_f.to_vec(), y.clone()));
-        }
-        y
-    }
-
     /// Solve the prepared geometry (on `layout`) for `rhs` (layout order), checked outright on
     /// the weakest rows.
     pub(crate) fn solve(
@@ -578,7 +538,7 @@ impl FarDrag {
             return Ok((vec![0.0; size], FarReport::default()));
         }
         let b_f: Vec<f64> = self.f_idx.iter().map(|&i| rhs[i]).collect();
-        let y = self.static_solve(&b_f);
+        let y = self.static_cache.solve(&b_f, |y| self.a_ff.solve(y));
         // g = b_m - L_0 T_L P y.
         let mut py = vec![0.0; width];
         apply(f.p.as_ref(), &y, &mut py);
@@ -717,7 +677,8 @@ mod tests {
         let delta = d / frame.r_check;
         let m0 = frame.multipole(&la, &[true], &cols);
         let m1 = frame.multipole(&lb, &[true], &cols);
-        let t = multipole_shift(frame.terms, delta);
+        let table = shifted_binomials(frame.terms, delta);
+        let t = multipole_shift(&table);
         let w = frame.width();
         let scale = m1.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         for j in 0..n {
@@ -730,7 +691,7 @@ mod tests {
                 );
             }
         }
-        let tl = local_shift(frame.terms, delta);
+        let tl = local_shift(&table);
         let (mut b0, mut b1) = (vec![0.0; w], vec![0.0; w]);
         for i in 0..la.size() {
             let (Some((z0, n0)), Some((z1, n1))) = (la.row_control(i), lb.row_control(i)) else {

@@ -291,12 +291,7 @@ impl State {
                 Some(k) => old.swap_remove(k).lu,
                 None => {
                     factorised += 1;
-                    let k = indices.len();
-                    let mut local = Vec::with_capacity(k * k);
-                    for &r in &indices {
-                        local.extend(indices.iter().map(|&c| self.matrix[r * size + c]));
-                    }
-                    DenseLu::factor_rows(local, k)
+                    DenseLu::factor_block(&self.matrix, size, &indices)
                 }
             };
             blocks.push(Block {
@@ -756,11 +751,16 @@ impl Planner {
         };
         let size = layout.size();
         let same_layout = old.layout.counts() == layout.counts() && !old.matrix.is_empty();
+        // The bodies this re-plan moved (none when the layout changed: all is new).
+        let moved: Vec<usize> = if same_layout {
+            (0..bodies.len())
+                .filter(|&b| old.bodies[b] != bodies[b])
+                .collect()
+        } else {
+            Vec::new()
+        };
         let mut far_fallback = None;
         if let Some(mut far) = old.far.take().filter(|_| same_layout) {
-            let moved: Vec<usize> = (0..bodies.len())
-                .filter(|&b| old.bodies[b] != bodies[b])
-                .collect();
             if !moved.is_empty() && moved.iter().all(|b| far.moving().contains(b)) {
                 let solved = far.step(&layout, bodies).and_then(|()| {
                     solver::right_hand_side(&layout, bodies, &old.vortex, conditions)
@@ -798,11 +798,7 @@ impl Planner {
             // The drag is over or refused: the refill below brings the matrix up to date.
         }
         let mut entries_filled = size * size;
-        let mut moved = Vec::new();
         let (matrix, vortex, start) = if same_layout {
-            moved = (0..bodies.len())
-                .filter(|&b| old.bodies[b] != bodies[b])
-                .collect();
             let (mut matrix, mut vortex) = (
                 std::mem::take(&mut old.matrix),
                 std::mem::take(&mut old.vortex),

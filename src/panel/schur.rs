@@ -25,13 +25,13 @@ use super::assembly::{Layout, Scratch};
 use super::body::Body;
 use super::dense::DenseLu;
 use super::expansion::Frame;
+use super::gmres::norm;
 use super::hodlr::Hodlr;
 use super::planner::RESIDUAL_BOUND;
-use super::static_block::StaticSolver;
+use super::static_block::{SolveCache, StaticSolver};
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatMut, MatRef, Par};
 use glam::DVec2;
-use std::sync::Mutex;
 
 /// How far the frame's inner disc reaches beyond the moving bodies, relative to their radius
 /// (at least two panel lengths): the drag distance before the frame is re-centred.
@@ -125,7 +125,7 @@ pub(crate) struct SchurDrag {
     /// Frames built so far (the first included).
     pub(crate) frames: usize,
     /// The last static right-hand side and its solve `A_FF^-1 b_F`.
-    static_cache: Mutex<Option<(Vec<f64>, Vec<f64>)>>,
+    static_cache: SolveCache,
 }
 
 /// `y = A x` for a row-major `rows x x.len()` block.
@@ -134,10 +134,6 @@ fn block_product(a: &[f64], x: &[f64], out: &mut [f64]) {
     for (o, row) in out.iter_mut().zip(a.chunks_exact(n.max(1))) {
         *o = row.iter().zip(x).map(|(p, q)| p * q).sum();
     }
-}
-
-fn norm(v: &[f64]) -> f64 {
-    v.iter().map(|x| x * x).sum::<f64>().sqrt()
 }
 
 impl SchurDrag {
@@ -149,15 +145,8 @@ impl SchurDrag {
         moving: &[usize],
         matrix: &[f64],
     ) -> Self {
-        let size = layout.size();
         let (_, f_idx, _, _) = Self::split(layout, moving);
-        let nf = f_idx.len();
-        let mut block = Vec::with_capacity(nf * nf);
-        for &i in &f_idx {
-            let row = &matrix[i * size..(i + 1) * size];
-            block.extend(f_idx.iter().map(|&j| row[j]));
-        }
-        let solver = StaticSolver::Dense(DenseLu::factor_rows(block, nf));
+        let solver = StaticSolver::Dense(DenseLu::factor_block(matrix, layout.size(), &f_idx));
         Self::with_solver(layout, bodies, moving, solver)
     }
 
@@ -193,11 +182,16 @@ impl SchurDrag {
             expansion: None,
             step: None,
             frames: 0,
-            static_cache: Mutex::new(None),
+            static_cache: SolveCache::default(),
         }
     }
 
-    fn split(layout: &Layout, moving: &[usize]) -> (Vec<usize>, Vec<usize>, Vec<usize>, Vec<bool>) {
+    /// Layout indices of the moving and of the static unknowns, each static one's position
+    /// among them (`usize::MAX` for a moving one), and the moving bodies as a mask.
+    pub(crate) fn split(
+        layout: &Layout,
+        moving: &[usize],
+    ) -> (Vec<usize>, Vec<usize>, Vec<usize>, Vec<bool>) {
         let size = layout.size();
         let mut mask = vec![false; layout.bodies()];
         for &b in moving {
@@ -581,21 +575,6 @@ impl SchurDrag {
         })
     }
 
-    /// `A_FF^-1 b_f` when `b_f` is the static right-hand side solved last.
-    fn cached_static(&self, b_f: &[f64]) -> Option<Vec<f64>> {
-        let cache = self.static_cache.lock().ok()?;
-        cache
-            .as_ref()
-            .filter(|(b, _)| b.as_slice() == b_f)
-            .map(|(_, y)| y.clone())
-    }
-
-    fn keep_static(&self, b_f: &[f64], y: &[f64]) {
-        if let Ok(mut cache) = self.static_cache.lock() {
-            *cache = Some((b_f.to_vec(), y.to_vec()));
-        }
-    }
-
     /// Solve the current geometry for the right-hand side `rhs` (layout order).
     pub(crate) fn solve(&self, rhs: &[f64]) -> Result<(Vec<f64>, SchurReport), Refusal> {
         let (Some(step), Some(e)) = (&self.step, &self.expansion) else {
@@ -625,22 +604,12 @@ impl SchurDrag {
             // y = A_FF^-1 r_F, laid out over all unknowns (zero at the moving ones). The static
             // rows' right-hand side rarely changes during a drag: the first sweep's solve is
             // kept for the next step.
-            let first = report.sweeps == 1;
-            let cached = if first {
-                self.cached_static(&r_f)
+            let mut y = if report.sweeps == 1 {
+                self.static_cache.solve(&r_f, |y| self.solver.solve(y))
             } else {
-                None
-            };
-            let mut y = match cached {
-                Some(y) => y,
-                None => {
-                    let mut y = r_f.clone();
-                    self.solver.solve(&mut y);
-                    if first {
-                        self.keep_static(&r_f, &y);
-                    }
-                    y
-                }
+                let mut y = r_f.clone();
+                self.solver.solve(&mut y);
+                y
             };
             full.iter_mut().for_each(|v| *v = 0.0);
             for (p, &i) in self.f_idx.iter().enumerate() {

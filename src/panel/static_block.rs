@@ -10,6 +10,7 @@
 
 use super::dense::DenseLu;
 use super::hodlr::Hodlr;
+use std::sync::Mutex;
 
 /// The factorised static block.
 pub(crate) enum StaticSolver {
@@ -113,5 +114,29 @@ impl StaticSolver {
                 }
             }
         }
+    }
+}
+
+/// The last static right-hand side and its solve: during a drag the static rows' right-hand
+/// side rarely changes, so the next step skips that solve.
+#[derive(Default)]
+pub(crate) struct SolveCache(Mutex<Option<(Vec<f64>, Vec<f64>)>>);
+
+impl SolveCache {
+    /// The solve of `b`: the kept one when `b` is the right-hand side solved last, else
+    /// `solve` on a copy of `b` (kept for next time).
+    pub(crate) fn solve(&self, b: &[f64], solve: impl FnOnce(&mut [f64])) -> Vec<f64> {
+        if let Ok(cache) = self.0.lock()
+            && let Some((kept, y)) = cache.as_ref()
+            && kept.as_slice() == b
+        {
+            return y.clone();
+        }
+        let mut y = b.to_vec();
+        solve(&mut y);
+        if let Ok(mut cache) = self.0.lock() {
+            *cache = Some((b.to_vec(), y.clone()));
+        }
+        y
     }
 }
