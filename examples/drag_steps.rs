@@ -4,8 +4,11 @@
 //! and the leader's predicted path) and by part.
 //!
 //! ```sh
-//! cargo run --release --example drag_steps
+//! cargo run --release --example drag_steps [-- [--forest] [--each]]
 //! ```
+//!
+//! `--forest` measures `forest` instead (obstacle 1 at the scene's own panel length, 9 cm and
+//! 6 cm steps: the page's 3 px and 2 px at its scale); `--each` lists every step's re-plan.
 
 use panelnav::Scenario;
 use panelnav::glam::DVec2;
@@ -32,10 +35,30 @@ fn main() -> Result<(), panelnav::Error> {
     );
     // The e2e's scenes and panel lengths (m), and its steps: 3 px right and 2 px down a step,
     // about 1 cm and 0.67 cm at the page's scale.
-    for (preset, panel_length) in [("paper-fig4", "0.0043"), ("cluttered", "0.0075")] {
+    // `forest`'s page step: its arena is 9x paper-fig4's across the same canvas, so 3 px is
+    // about 9 cm there; its panel length is the scenario's own.
+    let mut scenes = vec![
+        (
+            "paper-fig4".to_string(),
+            Some("0.0043"),
+            DVec2::new(0.01, -0.0067),
+        ),
+        (
+            "cluttered".to_string(),
+            Some("0.0075"),
+            DVec2::new(0.01, -0.0067),
+        ),
+    ];
+    if std::env::args().any(|a| a == "--forest") {
+        scenes = vec![("forest".to_string(), None, DVec2::new(0.09, -0.06))];
+    }
+    for (preset, panel_length, step_m) in scenes {
+        let preset = preset.as_str();
         let mut session = Session::new(Scenario::load(preset)?, Some(clock_ms))?;
         session.set_param("sensor.known_map", "true")?;
-        session.set_param("flow.panel_length", panel_length)?;
+        if let Some(panel_length) = panel_length {
+            session.set_param("flow.panel_length", panel_length)?;
+        }
         session.paused = true;
         let Some(at) = session.obstacle_center(1) else {
             return Err(panelnav::Error::InvalidArgument(format!(
@@ -45,10 +68,11 @@ fn main() -> Result<(), panelnav::Error> {
         session.begin_drag(at);
         let (mut replan, mut path, mut step) = (Vec::new(), Vec::new(), Vec::new());
         let mut kind = "";
+        let mut each = Vec::new();
         for k in 1..=12 {
             let before = Readout::of(&session).replans;
             let t0 = clock_ms();
-            session.drag_to(at + DVec2::new(0.01, -0.0067) * k as f64)?;
+            session.drag_to(at + step_m * k as f64)?;
             step.push(clock_ms() - t0);
             let readout = Readout::of(&session);
             if readout.replans == before {
@@ -56,6 +80,13 @@ fn main() -> Result<(), panelnav::Error> {
             }
             replan.push(readout.last_replan_ms);
             kind = readout.last_replan_path;
+            each.push(format!(
+                "{:.1} {kind}{}",
+                readout.last_replan_ms,
+                readout
+                    .last_replan_fallback
+                    .map_or(String::new(), |f| format!(" ({f})"))
+            ));
             // The path the step traced, traced again alone.
             let t0 = clock_ms();
             let traced = session.sim.predicted_path();
@@ -63,6 +94,9 @@ fn main() -> Result<(), panelnav::Error> {
             std::hint::black_box(traced);
         }
         session.end_drag();
+        if std::env::args().any(|a| a == "--each") {
+            println!("  each re-plan (ms): {}", each.join(", "));
+        }
         let worst = replan.iter().copied().fold(0.0, f64::max);
         println!(
             "{preset:<12} {:>6}  {kind:<12} {:>10.1} {:>7.1}  {:>17.1}  {:>12.1}",

@@ -17,6 +17,8 @@
 //! imaginary part, so the maps here are plain real matrices.
 
 use super::assembly::{Layout, Scratch};
+use faer::linalg::matmul::matmul;
+use faer::{Accum, MatMut, MatRef, Par};
 use glam::DVec2;
 use std::f64::consts::TAU;
 
@@ -24,6 +26,33 @@ use std::f64::consts::TAU;
 pub const TOLERANCE: f64 = 1e-14;
 /// Most complex terms a frame uses (a ratio of radii close to 1 would need more).
 pub const MAX_TERMS: usize = 96;
+
+/// Rows of each kind a drag checks outright where a frame's series are weakest, and rows spread
+/// over the rest ([`spot_rows`]).
+pub(crate) const SPOT_WORST: usize = 8;
+const SPOT_SPREAD: usize = 4;
+
+/// The rows to check outright, from `(score, row)` pairs: the [`SPOT_WORST`] of highest score
+/// (where the series are weakest) and [`SPOT_SPREAD`] spread over all, ascending.
+pub(crate) fn spot_rows(scored: &[(f64, usize)]) -> Vec<usize> {
+    let mut worst: Vec<(f64, usize)> = Vec::with_capacity(SPOT_WORST + 1);
+    for &(score, row) in scored {
+        let at = worst
+            .iter()
+            .position(|w| score > w.0)
+            .unwrap_or(worst.len());
+        if at < SPOT_WORST {
+            worst.insert(at, (score, row));
+            worst.truncate(SPOT_WORST);
+        }
+    }
+    let mut rows: Vec<usize> = worst.iter().map(|w| w.1).collect();
+    let stride = (scored.len() / SPOT_SPREAD).max(1);
+    rows.extend(scored.iter().step_by(stride).map(|s| s.1));
+    rows.sort_unstable();
+    rows.dedup();
+    rows
+}
 
 /// The expansion frame: a centre, the check circle and the number of terms.
 #[derive(Clone, Debug, PartialEq)]
@@ -137,11 +166,12 @@ impl Frame {
         let n = columns.len();
         let q_count = self.points;
         let samples = self.samples(layout, mask, columns);
-        let (u_rows, v_rows) = samples.split_at(q_count * n);
         let width = self.width();
-        let mut out = vec![0.0; width * n];
+        // One product of the Fourier weights (`width x 2 points`: the `u` samples' weights,
+        // then the `v` samples') with the samples (`2 points x n`): a dense kernel rather than
+        // a loop per term, the bulk of a frame's cost over a whole scene's unknowns.
         let inv = 1.0 / q_count as f64;
-        let mut cos_sin = vec![(0.0, 0.0); q_count];
+        let mut weights = vec![0.0; width * 2 * q_count];
         for t in 0..self.terms {
             // Multipole a_k: frequency -(k+1), w e^{i(k+1)phi}; local b_l: w e^{-i l phi}.
             let freq = if outgoing {
@@ -149,21 +179,29 @@ impl Frame {
             } else {
                 -(t as f64)
             };
-            for (q, cs) in cos_sin.iter_mut().enumerate() {
+            let (re, im) =
+                weights[2 * t * 2 * q_count..(2 * t + 2) * 2 * q_count].split_at_mut(2 * q_count);
+            for q in 0..q_count {
                 let (_, phi) = self.check_point(q);
                 let theta = freq * phi;
-                *cs = (theta.cos() * inv, theta.sin() * inv);
-            }
-            let (re, im) = out[2 * t * n..(2 * t + 2) * n].split_at_mut(n);
-            for (q, &(c, s)) in cos_sin.iter().enumerate() {
-                let u = &u_rows[q * n..(q + 1) * n];
-                let v = &v_rows[q * n..(q + 1) * n];
+                let (c, s) = (theta.cos() * inv, theta.sin() * inv);
                 // (u - i v)(c + i s) = (u c + v s) + i (u s - v c).
-                for j in 0..n {
-                    re[j] += u[j] * c + v[j] * s;
-                    im[j] += u[j] * s - v[j] * c;
-                }
+                re[q] = c;
+                re[q_count + q] = s;
+                im[q] = s;
+                im[q_count + q] = -c;
             }
+        }
+        let mut out = vec![0.0; width * n];
+        if n > 0 {
+            matmul(
+                MatMut::from_row_major_slice_mut(&mut out, width, n),
+                Accum::Replace,
+                MatRef::from_row_major_slice(&weights, width, 2 * q_count),
+                MatRef::from_row_major_slice(&samples, 2 * q_count, n),
+                1.0,
+                Par::Seq,
+            );
         }
         out
     }

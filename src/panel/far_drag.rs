@@ -29,7 +29,7 @@
 use super::assembly::{Layout, Scratch};
 use super::body::Body;
 use super::dense::DenseLu;
-use super::expansion::{Frame, mul};
+use super::expansion::{Frame, mul, spot_rows};
 use super::gmres::norm;
 use super::planner::RESIDUAL_BOUND;
 use super::schur::SchurDrag;
@@ -45,9 +45,6 @@ const RATIO: f64 = 0.4;
 const MAX_RATIO: f64 = 0.6;
 /// `r_out` as a share of the distance from the centre to the nearest static panel.
 const REACH: f64 = 0.95;
-/// Rows of each kind checked outright where the series are weakest, and spread over the rest.
-const SPOT_WORST: usize = 8;
-const SPOT_SPREAD: usize = 4;
 
 /// Why the far drag did not solve a step.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -159,28 +156,6 @@ fn apply(a: MatRef<'_, f64>, x: &[f64], out: &mut [f64]) {
         1.0,
         Par::Seq,
     );
-}
-
-/// The rows to check outright, from `(score, row)` pairs: the [`SPOT_WORST`] of highest score
-/// (where the series are weakest) and [`SPOT_SPREAD`] spread over all, ascending.
-fn spot_rows(scored: &[(f64, usize)]) -> Vec<usize> {
-    let mut worst: Vec<(f64, usize)> = Vec::with_capacity(SPOT_WORST + 1);
-    for &(score, row) in scored {
-        let at = worst
-            .iter()
-            .position(|w| score > w.0)
-            .unwrap_or(worst.len());
-        if at < SPOT_WORST {
-            worst.insert(at, (score, row));
-            worst.truncate(SPOT_WORST);
-        }
-    }
-    let mut rows: Vec<usize> = worst.iter().map(|w| w.1).collect();
-    let stride = (scored.len() / SPOT_SPREAD).max(1);
-    rows.extend(scored.iter().step_by(stride).map(|s| s.1));
-    rows.sort_unstable();
-    rows.dedup();
-    rows
 }
 
 /// The real form (`2P x 2P`) of the complex matrix whose `(row, col)` entry `coefficient(row,
@@ -610,6 +585,7 @@ impl FarDrag {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::panel::expansion::SPOT_WORST;
     use crate::panel::expansion::tests::circle;
     use crate::panel::flow::Sink;
     use crate::panel::solver::{FlowConditions, right_hand_side};

@@ -381,8 +381,8 @@ impl Planner {
     }
 
     /// [`Planner::prepare_motion`] above [`INCREMENTAL_MAX_SIZE`]: a drag on the hierarchical
-    /// factorisation of the current geometry, or on the base of the drag in progress with the
-    /// moving set grown (no new factorisation either way), stepped once on the current
+    /// factorisation of the current geometry, or the drag in progress narrowed to more moving
+    /// bodies on its own base (no new factorisation either way), stepped once on the current
     /// geometry so that it solves it.
     fn prepare_large(state: &mut State, moving: &[usize], count: &mut usize, step: bool) -> bool {
         if state
@@ -392,29 +392,28 @@ impl Planner {
         {
             return true;
         }
-        let (base, mut set) = match (state.hier.take(), state.schur.take()) {
-            (Some(h), _) => (Some(h), Vec::new()),
-            (None, Some(d)) => {
-                let set = d.moving().to_vec();
-                (d.into_base(), set)
-            }
-            (None, None) => (None, Vec::new()),
-        };
-        let Some(base) = base else {
-            return false;
-        };
-        set.extend_from_slice(moving);
-        set.sort_unstable();
-        set.dedup();
-        let unknowns: usize = set
+        let size = state.layout.size();
+        let unknowns: usize = moving
             .iter()
             .map(|&b| state.layout.body_indices(b).len())
             .sum();
-        if unknowns * 3 > state.layout.size() {
-            state.hier = Some(base);
-            return false;
-        }
-        let mut drag = SchurDrag::hierarchical(&state.layout, &state.bodies, &set, base);
+        // `hier` factorises the current geometry and is given back if no drag comes of it; a
+        // drag's base is its start's, which only a drag can use.
+        let (mut drag, from_current) = match (state.hier.take(), state.schur.take()) {
+            (Some(h), _) if unknowns * 3 <= size => (
+                SchurDrag::hierarchical(&state.layout, &state.bodies, moving, h),
+                true,
+            ),
+            (Some(h), _) => {
+                state.hier = Some(h);
+                return false;
+            }
+            (None, Some(d)) => match d.narrowed(&state.layout, &state.bodies, moving, false) {
+                Some(d) if d.moving_unknowns() * 3 <= size => (d, false),
+                _ => return false,
+            },
+            (None, None) => return false,
+        };
         *count += 1;
         if !step {
             state.schur = Some(drag);
@@ -426,7 +425,9 @@ impl Planner {
                 true
             }
             Err(_) => {
-                state.hier = drag.into_base();
+                if from_current {
+                    state.hier = drag.into_base();
+                }
                 false
             }
         }
@@ -450,22 +451,41 @@ impl Planner {
             _ => Vec::new(),
         };
         let mut fallback = None;
-        if let Some(o) = old.as_mut().filter(|_| !moved.is_empty()) {
-            let covered = o
-                .schur
-                .as_ref()
-                .is_some_and(|d| d.covers(bodies) && moved.iter().all(|b| d.moving().contains(b)));
-            if !covered && self.starts_drag(&moved, &o.last_moved, &layout) {
+        if let Some(o) = old.as_mut().filter(|o| o.method == layout.method()) {
+            // A drag whose static bodies are no longer all there (the dragged body merged with
+            // one, or another changed): the rest stay static on the same base. Where they are
+            // all back (the merged body separated), the drag from before.
+            if let Some(d) = o.schur.take() {
+                o.schur = Some(d.widest(bodies));
+            }
+            if o.schur.as_ref().is_some_and(|d| !d.covers(bodies))
+                && let Some(d) = o.schur.take()
+            {
+                match d.narrowed(&layout, bodies, &[], true) {
+                    Some(d) if d.moving_unknowns() * 3 <= layout.size() => {
+                        o.schur = Some(d);
+                        self.static_factorizations += 1;
+                    }
+                    _ => fallback = Some("static bodies gone from the drag"),
+                }
+            }
+            let covered = o.schur.as_ref().is_some_and(|d| d.covers(bodies));
+            if !covered && !moved.is_empty() && self.starts_drag(&moved, &o.last_moved, &layout) {
                 // A new drag on the current factorisation, or on the base of the last drag
                 // with its moving set grown by these bodies.
                 Self::prepare_large(o, &moved, &mut self.static_factorizations, false);
             }
-            let usable = o
-                .schur
-                .as_ref()
-                .is_some_and(|d| d.covers(bodies) && moved.iter().all(|b| d.moving().contains(b)));
+            let usable = o.schur.as_ref().is_some_and(|d| d.covers(bodies));
             if let (true, Some(mut drag)) = (usable, o.schur.take()) {
-                let mut vortex = std::mem::take(&mut o.vortex);
+                // The vortex columns (source-vortex) follow the layout: new ones where the
+                // bodies changed in number or panels.
+                let mut vortex = if o.layout.counts() == layout.counts() {
+                    std::mem::take(&mut o.vortex)
+                } else if layout.method() == Method::SourceVortex {
+                    assembly::vortex_columns(&layout)
+                } else {
+                    Vec::new()
+                };
                 let solved = drag
                     .step_computed(&layout, bodies, &mut vortex)
                     .and_then(|()| {
@@ -555,6 +575,15 @@ impl Planner {
         let unknowns: usize = moved.iter().map(|&b| layout.body_indices(b).len()).sum();
         unknowns * 3 <= layout.size()
             && (moved.iter().all(|b| self.motion_hint.contains(b)) || moved == last_moved)
+    }
+
+    /// Expansion frames the Schur drag in progress has built, its first included (0 without
+    /// one): a steady drag builds one every few steps, each a static solve per column.
+    pub fn drag_frames(&self) -> usize {
+        self.state
+            .as_ref()
+            .and_then(|s| s.schur.as_ref())
+            .map_or(0, |d| d.frames)
     }
 
     /// The bodies of the current plan.

@@ -10,7 +10,9 @@
 
 use super::dense::DenseLu;
 use super::hodlr::Hodlr;
-use std::sync::Mutex;
+use faer::linalg::matmul::matmul;
+use faer::{Accum, MatMut, MatRef, Par};
+use std::sync::{Arc, Mutex};
 
 /// The factorised static block.
 pub(crate) enum StaticSolver {
@@ -18,8 +20,9 @@ pub(crate) enum StaticSolver {
     Dense(DenseLu),
     /// Through the whole system's hierarchical factorisation.
     Hierarchical {
-        /// `A` of the drag's first geometry, factorised.
-        full: Box<Hodlr>,
+        /// `A` of the drag's first geometry, factorised (shared with the solvers of the same
+        /// drag's other static sets).
+        full: Arc<Hodlr>,
         /// Layout indices of the moving and the static unknowns.
         m_idx: Vec<usize>,
         f_idx: Vec<usize>,
@@ -31,16 +34,25 @@ pub(crate) enum StaticSolver {
 }
 
 impl StaticSolver {
-    /// The whole system's factorisation a hierarchical solver works through (taken out).
+    /// The whole system's factorisation a hierarchical solver works through (taken out; `None`
+    /// while another solver shares it).
     pub(crate) fn take_base(self) -> Option<Hodlr> {
         match self {
-            StaticSolver::Hierarchical { full, .. } => Some(*full),
+            StaticSolver::Hierarchical { full, .. } => Arc::try_unwrap(full).ok(),
+            StaticSolver::Dense(_) => None,
+        }
+    }
+
+    /// The whole system's factorisation a hierarchical solver works through, shared.
+    pub(crate) fn base(&self) -> Option<Arc<Hodlr>> {
+        match self {
+            StaticSolver::Hierarchical { full, .. } => Some(Arc::clone(full)),
             StaticSolver::Dense(_) => None,
         }
     }
 
     /// The static block's solver from `full`, the factorised whole system.
-    pub(crate) fn hierarchical(full: Hodlr, m_idx: Vec<usize>, f_idx: Vec<usize>) -> Self {
+    pub(crate) fn hierarchical(full: Arc<Hodlr>, m_idx: Vec<usize>, f_idx: Vec<usize>) -> Self {
         let n = full.size();
         let nm = m_idx.len();
         let mut g = vec![0.0; n * nm];
@@ -53,7 +65,7 @@ impl StaticSolver {
             h_rows.extend((0..nm).map(|c| g[c * n + i]));
         }
         StaticSolver::Hierarchical {
-            full: Box::new(full),
+            full,
             m_idx,
             f_idx,
             g,
@@ -104,12 +116,21 @@ impl StaticSolver {
                 } else {
                     h.solve_columns(&mut t, columns);
                 }
+                // p -= G t over all rows at once (a dense product: a frame's solve has a hundred
+                // columns or more), then the static rows are read out.
+                if nm > 0 {
+                    matmul(
+                        MatMut::from_column_major_slice_mut(&mut p, n, columns),
+                        Accum::Add,
+                        MatRef::from_column_major_slice(g, n, nm),
+                        MatRef::from_column_major_slice(&t, nm, columns),
+                        -1.0,
+                        Par::Seq,
+                    );
+                }
                 for c in 0..columns {
-                    let tc = &t[c * nm..(c + 1) * nm];
                     for (q, &i) in f_idx.iter().enumerate() {
-                        let correction: f64 =
-                            tc.iter().enumerate().map(|(k, tk)| g[k * n + i] * tk).sum();
-                        b[c * nf + q] = p[c * n + i] - correction;
+                        b[c * nf + q] = p[c * n + i];
                     }
                 }
             }

@@ -18,7 +18,7 @@ import { DESKTOP, frames, until } from "./wait.mjs";
 import { checkLessonScreens } from "./lesson_screens.mjs";
 import { checkKeyboard } from "./keyboard.mjs";
 import { axeCheck, checkA11y } from "./a11y.mjs";
-import { describeDragReplans, measureDragReplans } from "./drag_replan.mjs";
+import { DRAG_SCENES, FOREST_SCENE, describeDragReplans, measureDragReplans } from "./drag_replan.mjs";
 import { chromiumArgs } from "./chromium.mjs";
 
 const [url, mode, executablePath, scope] = process.argv.slice(2);
@@ -344,9 +344,12 @@ try {
     check(value !== "1e-300", `the field shows the panel length in use again (${value})`);
   }
 
-  // Drag re-plans in dense known-map scenes, on both backends (measured and reported, not
-  // asserted; see drag_replan.mjs).
-  for (const result of await measureDragReplans(page)) console.log(`info [${mode}] ${describeDragReplans(result)}`);
+  // Drag re-plans in dense known-map scenes, forest's thousands of panels among them, on both
+  // backends (measured and reported, not asserted; see drag_replan.mjs).
+  const dragScenes = [...DRAG_SCENES, ...FOREST_SCENE];
+  for (const result of await measureDragReplans(page, { scenes: dragScenes })) {
+    console.log(`info [${mode}] ${describeDragReplans(result)}`);
+  }
   await page.evaluate(() => { window.panelnav.load_preset("paper-fig4"); window.panelnav.set_paused(false); });
   // A dense scene's redraws can queue up GPU work on a software renderer on a loaded machine,
   // and no animation frame runs until it has drained. Wait for frames to flow again

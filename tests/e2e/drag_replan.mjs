@@ -13,13 +13,18 @@ import { frames, until } from "./wait.mjs";
  * refilled; `far-drag`). */
 export const DRAG_SCENES = [["paper-fig4", "0.0043"], ["cluttered", "0.0075"]];
 
+/** `forest` at its own panel length (5 745 panels, on the hierarchical factorisation): its
+ * dragged pillar passes others, so steps take the Schur path with a near set, and where the
+ * inflated pillars touch they merge into one body (a new topology, a full factorisation). */
+export const FOREST_SCENE = [["forest", null]];
+
 /**
  * Drag obstacle 1 of each scene in `steps` separate steps, `rounds` times, the field layers off
  * (restored after). Resolves to one entry per scene: `{ preset, panels, times_ms, paths }`,
  * `times_ms` the solve time of each step's re-plan (steps that re-planned nothing left out) and
  * `paths` how many re-plans took each planner path.
  */
-export async function measureDragReplans(page, { steps = 12, rounds = 1 } = {}) {
+export async function measureDragReplans(page, { steps = 12, rounds = 1, scenes = DRAG_SCENES } = {}) {
   const box = await (await page.$("#view")).boundingBox();
   const status = async () => JSON.parse(await page.evaluate(() => window.panelnav.status()));
   // The layers are the page's, not the scene's: read once, off for every scene, restored after.
@@ -33,13 +38,15 @@ export async function measureDragReplans(page, { steps = 12, rounds = 1 } = {}) 
     window.addEventListener("pointermove", () => { start = performance.now(); }, true);
     window.addEventListener("pointermove", () => { window.__dragStepMs = performance.now() - start; });
   });
-  const results = DRAG_SCENES.map(([preset]) => ({ preset, panels: 0, times_ms: [], step_ms: [], paths: {} }));
+  const results = scenes.map(([preset]) => ({ preset, panels: 0, times_ms: [], step_ms: [], paths: {}, each: [] }));
   for (let round = 0; round < rounds; round++) {
-    for (const [k, [preset, panelLength]] of DRAG_SCENES.entries()) {
+    for (const [k, [preset, panelLength]] of scenes.entries()) {
       const result = results[k];
       await page.evaluate((name) => window.panelnav.load_preset(name), preset);
       await page.evaluate(() => window.panelnav.set_param("sensor.known_map", "true"));
-      await page.evaluate((l) => window.panelnav.set_param("flow.panel_length", l), panelLength);
+      if (panelLength !== null) {
+        await page.evaluate((l) => window.panelnav.set_param("flow.panel_length", l), panelLength);
+      }
       await page.evaluate(() => window.panelnav.set_paused(true));
       await frames(page, 2);
       const p = await page.evaluate(() => window.panelnav.obstacleScreenPosition(1));
@@ -56,6 +63,7 @@ export async function measureDragReplans(page, { steps = 12, rounds = 1 } = {}) 
         result.times_ms.push(now.last_replan_ms);
         result.step_ms.push(await page.evaluate(() => window.__dragStepMs));
         result.paths[now.last_replan_path] = (result.paths[now.last_replan_path] || 0) + 1;
+        result.each.push(`${now.last_replan_ms.toFixed(1)} ${now.last_replan_path}`);
       }
       await page.mouse.up();
       result.panels = (await status()).panels;

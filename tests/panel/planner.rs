@@ -427,9 +427,9 @@ fn a_second_move_of_the_same_body_starts_a_drag_without_an_announcement() {
 
 /// A grove of pillars above the dense planner's size: the hierarchical path and drags on it
 /// agree with fresh dense solves (the compressed path's agreement test).
-#[test]
-fn a_large_grove_plans_hierarchically_and_drags_on_the_compressed_factorisation() {
-    let mut bodies: Vec<Body> = (0..78)
+/// 78 pillars of 40 panels, 0.9 m and 0.8 m apart: above the dense sizes.
+fn grove() -> Vec<Body> {
+    (0..78)
         .map(|k| {
             let (i, j) = ((k % 9) as f64, (k / 9) as f64);
             let c = DVec2::new(
@@ -438,7 +438,12 @@ fn a_large_grove_plans_hierarchically_and_drags_on_the_compressed_factorisation(
             );
             circle(&format!("p{k}"), c, 0.2 + 0.03 * (k % 3) as f64, 40)
         })
-        .collect();
+        .collect()
+}
+
+#[test]
+fn a_large_grove_plans_hierarchically_and_drags_on_the_compressed_factorisation() {
+    let mut bodies = grove();
     let method = Method::LinearVortex;
     let size: usize = bodies.iter().map(|b| b.contour.len() + 1).sum();
     assert!(
@@ -467,6 +472,89 @@ fn a_large_grove_plans_hierarchically_and_drags_on_the_compressed_factorisation(
         assert_eq!(planner.last.path, SolvePath::Schur, "{:?}", planner.last);
         let d = difference(&flow, &dense(&bodies, &cond));
         assert!(d <= 1e-9, "drag step {step}: {d:e} from the dense solve");
+    }
+    // A steady pull of 8 cm a step toward the gap between pillars 40, 41, 49 and 50, more than
+    // the first frame's room (7 cm): each new frame leaves room for two such steps and leads
+    // the pillar by half of it, so a frame lasts three steps, where a frame about the pillar
+    // alone would last one.
+    let before = planner.drag_frames();
+    let pull = DVec2::new(0.666, 0.746) * 0.08;
+    for step in 0..6 {
+        translate(&mut bodies[40], pull);
+        let cond = conditions(&bodies, &mut rng);
+        let (flow, _) = planner.plan(method, &bodies, &cond).unwrap();
+        assert_eq!(planner.last.path, SolvePath::Schur, "{:?}", planner.last);
+        if step % 3 == 0 || step == 5 {
+            let d = difference(&flow, &dense(&bodies, &cond));
+            assert!(d <= 1e-9, "pull step {step}: {d:e} from the dense solve");
+        }
+    }
+    let built = planner.drag_frames() - before;
+    assert!(
+        (1..=2).contains(&built),
+        "{built} frames for 6 steps of a steady pull"
+    );
+}
+
+/// A dragged pillar that reaches its neighbour: the two become one body (as inflated contours
+/// that touch merge), then part again. The drag narrows to the other pillars on the same
+/// hierarchical factorisation, then widens back to its first static set; no step factorises,
+/// every one agrees with the dense solve.
+#[test]
+fn a_dragged_pillar_merging_with_another_narrows_the_drag_and_widens_it_back() {
+    for method in [Method::LinearVortex, Method::SourceVortex] {
+        let mut bodies = grove();
+        let mut rng = Rng::new(9);
+        let mut planner = Planner::new();
+        planner
+            .plan(method, &bodies, &conditions(&bodies, &mut rng))
+            .unwrap();
+        assert_eq!(planner.last.path, SolvePath::Hierarchical);
+        assert!(planner.prepare_motion(&[40]));
+        let dense = |bodies: &[Body], cond: &FlowConditions| {
+            PanelSystem::new(method, bodies.to_vec())
+                .unwrap()
+                .solve(cond)
+                .unwrap()
+        };
+        let mut step = |planner: &mut Planner, bodies: &[Body], what: &str| {
+            let cond = conditions(bodies, &mut rng);
+            let (flow, replanned) = planner.plan(method, bodies, &cond).unwrap();
+            assert!(replanned);
+            assert_eq!(
+                planner.last.path,
+                SolvePath::Schur,
+                "{what}, {}: {:?}",
+                method.name(),
+                planner.last
+            );
+            let d = difference(&flow, &dense(bodies, &cond));
+            assert!(
+                d <= 1e-9,
+                "{what}, {}: {d:e} from the dense solve",
+                method.name()
+            );
+        };
+        translate(&mut bodies[40], DVec2::new(0.02, 0.0));
+        step(&mut planner, &bodies, "a first step");
+        let (factorizations, alone) = (planner.factorizations, planner.last.entries_filled);
+        // Pillars 40 and 41 as one body (77 bodies).
+        let (a, b) = (bodies[40].interior, bodies[41].interior);
+        let mut merged = bodies.clone();
+        merged[40] = circle("p40+p41", 0.5 * (a + b), 0.5 * a.distance(b) + 0.05, 90);
+        merged.remove(41);
+        step(&mut planner, &merged, "merged");
+        assert!(planner.last.entries_filled > alone, "{}", method.name());
+        // Apart again, pillar 41 where it always was: only pillar 40 moves.
+        translate(&mut bodies[40], DVec2::new(0.02, 0.0));
+        step(&mut planner, &bodies, "apart");
+        assert_eq!(
+            planner.last.entries_filled,
+            alone,
+            "{}: the first static set again",
+            method.name()
+        );
+        assert_eq!(planner.factorizations, factorizations, "{}", method.name());
     }
 }
 

@@ -22,8 +22,12 @@ use anyhow::{Result, bail};
 /// clear of the others drags without refilling its couplings, `panel/far_drag.rs` and
 /// `panel/refill.rs`), 1.230 -> 1.246 MB for the page's drag re-plan at about 1000 panels
 /// going 24.7 -> 4.0 ms (paper-fig4) and 33.2 -> 4.1 ms (cluttered) on WebGL2, 38.8 -> 4.5 and
-/// 53.2 -> 7.8 ms on WebGPU (medians, the two builds side by side; docs/performance.md).
-const WASM_GZIP_BUDGET_BYTES: usize = 1_250_000;
+/// 53.2 -> 7.8 ms on WebGPU (medians, the two builds side by side; docs/performance.md). 1.25 MB
+/// until the Schur drag's frames that lead the drag, keep their near columns, check far rows on
+/// spots, and narrow the static set where a dragged pillar merges with another (issue 25:
+/// 1.246 -> 1.251 MB for `forest`'s page drag going 495 -> 29 ms on WebGL2 and to 49 ms on
+/// WebGPU, its merges no longer a 2.5 s factorisation).
+const WASM_GZIP_BUDGET_BYTES: usize = 1_260_000;
 
 /// Check the gzipped wasm of `gzip_bytes` against [`WASM_GZIP_BUDGET_BYTES`]. Over budget (or
 /// not optimised) fails in CI; elsewhere it is a note (returned) and the site is still built.
