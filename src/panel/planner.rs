@@ -408,10 +408,23 @@ impl Planner {
                 state.hier = Some(h);
                 return false;
             }
-            (None, Some(d)) => match d.narrowed(&state.layout, &state.bodies, moving, false) {
-                Some(d) if d.moving_unknowns() * 3 <= size => (d, false),
-                _ => return false,
-            },
+            (None, Some(d)) => {
+                // Too many moving unknowns for a drag: the one in progress stays, so the
+                // current geometry keeps a solver.
+                let extra: usize = moving
+                    .iter()
+                    .filter(|b| !d.moving().contains(b))
+                    .map(|&b| state.layout.body_indices(b).len())
+                    .sum();
+                if (d.moving_unknowns() + extra) * 3 > size {
+                    state.schur = Some(d);
+                    return false;
+                }
+                match d.narrowed(&state.layout, &state.bodies, moving, false) {
+                    Some(d) => (d, false),
+                    None => return false,
+                }
+            }
             (None, None) => return false,
         };
         *count += 1;

@@ -496,6 +496,34 @@ fn a_large_grove_plans_hierarchically_and_drags_on_the_compressed_factorisation(
     );
 }
 
+/// A drag announced for more bodies than a drag takes (over a third of the unknowns) while one
+/// is in progress is refused, and the drag in progress still solves the current geometry.
+#[test]
+fn an_announcement_too_large_for_a_drag_keeps_the_drag_in_progress() {
+    let method = Method::LinearVortex;
+    let mut bodies = grove();
+    let mut rng = Rng::new(11);
+    let mut planner = Planner::new();
+    planner
+        .plan(method, &bodies, &conditions(&bodies, &mut rng))
+        .unwrap();
+    assert!(planner.prepare_motion(&[40]));
+    translate(&mut bodies[40], DVec2::new(0.02, 0.01));
+    let cond = conditions(&bodies, &mut rng);
+    planner.plan(method, &bodies, &cond).unwrap();
+    assert_eq!(planner.last.path, SolvePath::Schur);
+    let many: Vec<usize> = (0..30).collect();
+    assert!(!planner.prepare_motion(&many));
+    let cond = conditions(&bodies, &mut rng);
+    let flow = planner.solve_rhs(&bodies, &cond).unwrap();
+    let fresh = PanelSystem::new(method, bodies.clone())
+        .unwrap()
+        .solve(&cond)
+        .unwrap();
+    let d = difference(&flow, &fresh);
+    assert!(d <= 1e-9, "{d:e} from the dense solve");
+}
+
 /// A dragged pillar that reaches its neighbour: the two become one body (as inflated contours
 /// that touch merge), then part again. The drag narrows to the other pillars on the same
 /// hierarchical factorisation, then widens back to its first static set; no step factorises,
