@@ -36,6 +36,7 @@ use super::solver::{self, FlowConditions, Method};
 use crate::error::{Error, Result};
 use glam::DVec2;
 use std::borrow::Cow;
+use std::sync::Arc;
 
 /// Relative residual `||b - A x|| / ||b||` an iterative solve must reach: a decade inside the
 /// 1e-10 to which its solution must agree with a fresh factorisation.
@@ -143,8 +144,9 @@ struct State {
     schur: Option<SchurDrag>,
     /// The bodies the last re-plan moved (a second re-plan moving the same ones starts a drag).
     last_moved: Vec<usize>,
-    /// Above [`INCREMENTAL_MAX_SIZE`]: the hierarchical factorisation of this geometry.
-    hier: Option<Hodlr>,
+    /// Above [`INCREMENTAL_MAX_SIZE`]: the hierarchical factorisation of this geometry (shared
+    /// with a drag announced on it).
+    hier: Option<Arc<Hodlr>>,
     /// The far drag in progress (`panel/far_drag.rs`), when one was announced and applies.
     far: Option<FarDrag>,
     /// The geometry `matrix` was filled for, when a far drag has moved on from it (its steps
@@ -381,9 +383,10 @@ impl Planner {
     }
 
     /// [`Planner::prepare_motion`] above [`INCREMENTAL_MAX_SIZE`]: a drag on the hierarchical
-    /// factorisation of the current geometry, or the drag in progress narrowed to more moving
-    /// bodies on its own base (no new factorisation either way), stepped once on the current
-    /// geometry so that it solves it.
+    /// factorisation of the current geometry (shared: it goes on solving this geometry, and the
+    /// drag's first frame waits for its first step, which knows the stride), or the drag in
+    /// progress narrowed to more moving bodies on its own base (no new factorisation either
+    /// way), then stepped once on the current geometry so that it solves it.
     fn prepare_large(state: &mut State, moving: &[usize], count: &mut usize, step: bool) -> bool {
         if state
             .schur
@@ -397,17 +400,16 @@ impl Planner {
             .iter()
             .map(|&b| state.layout.body_indices(b).len())
             .sum();
-        // `hier` factorises the current geometry and is given back if no drag comes of it; a
-        // drag's base is its start's, which only a drag can use.
-        let (mut drag, from_current) = match (state.hier.take(), state.schur.take()) {
-            (Some(h), _) if unknowns * 3 <= size => (
-                SchurDrag::hierarchical(&state.layout, &state.bodies, moving, h),
-                true,
-            ),
-            (Some(h), _) => {
-                state.hier = Some(h);
-                return false;
+        // `hier` factorises the current geometry and stays; a drag's base is its start's,
+        // which only a drag can use.
+        let mut drag = match (state.hier.as_ref(), state.schur.take()) {
+            (Some(h), _) if unknowns * 3 <= size => {
+                let drag = SchurDrag::hierarchical(&state.layout, &state.bodies, moving, h.clone());
+                *count += 1;
+                state.schur = Some(drag);
+                return true;
             }
+            (Some(_), _) => return false,
             (None, Some(d)) => {
                 // Too many moving unknowns for a drag: the one in progress stays, so the
                 // current geometry keeps a solver.
@@ -421,7 +423,7 @@ impl Planner {
                     return false;
                 }
                 match d.narrowed(&state.layout, &state.bodies, moving, false) {
-                    Some(d) => (d, false),
+                    Some(d) => d,
                     None => return false,
                 }
             }
@@ -432,18 +434,13 @@ impl Planner {
             state.schur = Some(drag);
             return true;
         }
-        match drag.step_computed(&state.layout, &state.bodies, &mut state.vortex) {
-            Ok(()) => {
-                state.schur = Some(drag);
-                true
-            }
-            Err(_) => {
-                if from_current {
-                    state.hier = drag.into_base();
-                }
-                false
-            }
+        let stepped = drag
+            .step_computed(&state.layout, &state.bodies, &mut state.vortex)
+            .is_ok();
+        if stepped {
+            state.schur = Some(drag);
         }
+        stepped
     }
 
     /// A re-plan above [`INCREMENTAL_MAX_SIZE`]: on the Schur path when only bodies of a drag
@@ -550,7 +547,7 @@ impl Planner {
             fallback,
             ..PlanStats::default()
         };
-        state.hier = Some(hodlr);
+        state.hier = Some(Arc::new(hodlr));
         state.last_moved = last_moved;
         state.solution.clone_from(&x);
         let flow = solver::flow_from_strengths(state.method, &state.bodies, &x, conditions);

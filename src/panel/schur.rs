@@ -243,10 +243,10 @@ impl SchurDrag {
         layout: &Layout,
         bodies: &[Body],
         moving: &[usize],
-        full: Hodlr,
+        full: Arc<Hodlr>,
     ) -> Self {
         let (m_idx, f_idx, _, _) = Self::split(layout, moving);
-        let solver = StaticSolver::hierarchical(Arc::new(full), m_idx, f_idx);
+        let solver = StaticSolver::hierarchical(full, m_idx, f_idx);
         Self::with_solver(layout, bodies, moving, solver, bodies.to_vec())
     }
 
@@ -444,13 +444,6 @@ impl SchurDrag {
             f_pos[i] = p;
         }
         (m_idx, f_idx, f_pos, mask)
-    }
-
-    /// The whole system's factorisation a hierarchical drag works through (the drag ends).
-    pub(crate) fn into_base(mut self) -> Option<Hodlr> {
-        // A drag kept inside shares the factorisation.
-        self.wider = None;
-        self.solver.take_base()
     }
 
     /// The moving bodies.

@@ -34,15 +34,6 @@ pub(crate) enum StaticSolver {
 }
 
 impl StaticSolver {
-    /// The whole system's factorisation a hierarchical solver works through (taken out; `None`
-    /// while another solver shares it).
-    pub(crate) fn take_base(self) -> Option<Hodlr> {
-        match self {
-            StaticSolver::Hierarchical { full, .. } => Arc::try_unwrap(full).ok(),
-            StaticSolver::Dense(_) => None,
-        }
-    }
-
     /// The whole system's factorisation a hierarchical solver works through, shared.
     pub(crate) fn base(&self) -> Option<Arc<Hodlr>> {
         match self {

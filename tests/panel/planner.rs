@@ -463,8 +463,16 @@ fn a_large_grove_plans_hierarchically_and_drags_on_the_compressed_factorisation(
     };
     let d = difference(&flow, &dense(&bodies, &cond));
     assert!(d <= 1e-9, "hierarchical plan {d:e} from the dense solve");
-    // Pillar 40 is dragged: its static block is solved through the factorisation above.
+    // Pillar 40 is dragged: its static block is solved through the factorisation above, which
+    // goes on solving this geometry; the first frame waits for the first step's stride.
     assert!(planner.prepare_motion(&[40]));
+    assert_eq!(planner.drag_frames(), 0);
+    let cond = conditions(&bodies, &mut rng);
+    let d = difference(
+        &planner.solve_rhs(&bodies, &cond).unwrap(),
+        &dense(&bodies, &cond),
+    );
+    assert!(d <= 1e-9, "announced, unchanged: {d:e} from the dense solve");
     for step in 0..2 {
         translate(&mut bodies[40], DVec2::new(0.03, 0.02 * step as f64));
         let cond = conditions(&bodies, &mut rng);
