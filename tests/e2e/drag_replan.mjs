@@ -37,8 +37,12 @@ export async function measureDragReplans(page, { steps = 12, rounds = 1, scenes 
     let start = 0;
     window.addEventListener("pointermove", () => { start = performance.now(); }, true);
     window.addEventListener("pointermove", () => { window.__dragStepMs = performance.now() - start; });
+    // The pointer going down announces the drag to the planner (its static block solved).
+    let down = 0;
+    window.addEventListener("pointerdown", () => { down = performance.now(); }, true);
+    window.addEventListener("pointerdown", () => { window.__dragDownMs = performance.now() - down; });
   });
-  const results = scenes.map(([preset]) => ({ preset, panels: 0, times_ms: [], step_ms: [], paths: {}, each: [] }));
+  const results = scenes.map(([preset]) => ({ preset, panels: 0, times_ms: [], step_ms: [], down_ms: [], paths: {}, each: [] }));
   for (let round = 0; round < rounds; round++) {
     for (const [k, [preset, panelLength]] of scenes.entries()) {
       const result = results[k];
@@ -54,6 +58,8 @@ export async function measureDragReplans(page, { steps = 12, rounds = 1, scenes 
       const sx = box.x + p[0], sy = box.y + p[1];
       await page.mouse.move(sx, sy);
       await page.mouse.down();
+      const downMs = await page.evaluate(() => window.__dragDownMs);
+      if (typeof downMs === "number") result.down_ms.push(downMs);
       for (let s = 1; s <= steps; s++) {
         const before = (await status()).replans;
         await page.mouse.move(sx + 3 * s, sy + 2 * s);
@@ -75,12 +81,13 @@ export async function measureDragReplans(page, { steps = 12, rounds = 1, scenes 
 
 /** One line for a scene's result: median and worst solve time over its steps, the paths, and
  * the median time the page's pointer-move handling took (the re-plan, the leader's predicted
- * path and the rest of the edit: what a drag step holds the main thread for, frames aside). */
-export function describeDragReplans({ preset, panels, times_ms, step_ms, paths }) {
+ * path and the rest of the edit: what a drag step holds the main thread for, frames aside),
+ * and the worst pointer-down handling (the drag's announcement). */
+export function describeDragReplans({ preset, panels, times_ms, step_ms, down_ms, paths }) {
   if (times_ms.length === 0) return `drag re-plan, ${preset}, ${panels} panels: no step re-planned`;
   const sorted = [...times_ms].sort((a, b) => a - b);
   const median = sorted[Math.floor(sorted.length / 2)];
   const steps = [...step_ms].sort((a, b) => a - b);
   const kinds = Object.entries(paths).map(([k, v]) => `${k} ${v}`).join(", ");
-  return `drag re-plan, ${preset}, ${panels} panels: median ${median.toFixed(1)} ms, worst ${sorted[sorted.length - 1].toFixed(1)} ms over ${sorted.length} steps (${kinds}); pointer move handled in (median) ${steps[Math.floor(steps.length / 2)].toFixed(1)} ms`;
+  return `drag re-plan, ${preset}, ${panels} panels: median ${median.toFixed(1)} ms, worst ${sorted[sorted.length - 1].toFixed(1)} ms over ${sorted.length} steps (${kinds}); pointer move handled in (median) ${steps[Math.floor(steps.length / 2)].toFixed(1)} ms, pointer down in ${down_ms.length ? `${Math.max(...down_ms).toFixed(1)} ms (worst)` : "(not measured)"}`;
 }
