@@ -472,7 +472,10 @@ fn a_large_grove_plans_hierarchically_and_drags_on_the_compressed_factorisation(
         &planner.solve_rhs(&bodies, &cond).unwrap(),
         &dense(&bodies, &cond),
     );
-    assert!(d <= 1e-9, "announced, unchanged: {d:e} from the dense solve");
+    assert!(
+        d <= 1e-9,
+        "announced, unchanged: {d:e} from the dense solve"
+    );
     for step in 0..2 {
         translate(&mut bodies[40], DVec2::new(0.03, 0.02 * step as f64));
         let cond = conditions(&bodies, &mut rng);
