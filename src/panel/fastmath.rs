@@ -14,6 +14,48 @@
 
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 
+/// `(atanh s - s) / s^3` as a polynomial in `s^2` on `s^2 <= (3 - 2 sqrt 2)^2` (the reduced
+/// mantissa's range), highest power first: a Chebyshev fit of degree 7, within 1.1e-18 of
+/// the function there, so `ln` is within 2e-20 before rounding (the Taylor series needs 10
+/// terms for the same).
+const ATANH_TAIL: [f64; 8] = [
+    0.065_433_130_739_200_51,
+    0.066_343_865_693_284_43,
+    0.076_931_198_514_073_29,
+    0.090_908_978_200_664_53,
+    0.111_111_111_958_569_58,
+    0.142_857_142_854_018_07,
+    0.200_000_000_000_004_4,
+    0.333_333_333_333_333_3,
+];
+
+/// `(atan t - t) / t^3` as a polynomial in `t^2` on `t <= tan(pi/8)`, highest power first: a
+/// Chebyshev fit of degree 10, within 3.2e-17 of the function there, so `atan` is within
+/// 2.3e-18 before rounding (the Taylor series needs 21 terms for the same).
+const ATAN_TAIL: [f64; 11] = [
+    -0.019_176_887_119_062_26,
+    0.039_231_658_295_587_19,
+    -0.050_854_497_379_402_6,
+    0.058_581_489_128_022_1,
+    -0.066_645_114_473_819_48,
+    0.076_921_831_908_260_87,
+    -0.090_909_045_781_239_03,
+    0.111_111_110_152_563_61,
+    -0.142_857_142_846_665_42,
+    0.199_999_999_999_955_2,
+    -0.333_333_333_333_333_3,
+];
+
+/// Horner's rule over `coefficients`, highest power first (plain multiply-adds, see above).
+#[inline(always)]
+fn horner<const N: usize>(coefficients: &[f64; N], x: f64) -> f64 {
+    let mut p = coefficients[0];
+    for &c in &coefficients[1..] {
+        p = p * x + c;
+    }
+    p
+}
+
 /// `ln 2` split so that `k * LN2_HI` is exact for every binary exponent `k`.
 const LN2_HI: f64 = 6.931_471_803_691_238e-1;
 /// `ln 2 - LN2_HI`.
@@ -26,7 +68,7 @@ const TWO_52: f64 = 4_503_599_627_370_496.0;
 /// Natural logarithm of a positive, normal, finite `x` (the callers clamp `r^2` from below).
 ///
 /// `x = 2^k m` with `m` in `[sqrt(1/2), sqrt 2)`; `ln m = 2 atanh s` with `s = (m-1)/(m+1)`,
-/// `|s| < 0.172`, summed as the odd series `2 s (1 + s^2/3 + s^4/5 + ...)` to `s^20`.
+/// `|s| < 0.172`, and `2 atanh s = 2 s + 2 s^3 P(s^2)` with `P` the fit [`ATANH_TAIL`].
 #[inline(always)]
 pub fn ln(x: f64) -> f64 {
     let bits = x.to_bits();
@@ -40,17 +82,7 @@ pub fn ln(x: f64) -> f64 {
     let f = m - 1.0;
     let s = f / (2.0 + f);
     let s2 = s * s;
-    // Horner over 1/(2j+1), j = 10 down to 1.
-    let mut p: f64 = 1.0 / 21.0;
-    p = p * s2 + 1.0 / 19.0;
-    p = p * s2 + 1.0 / 17.0;
-    p = p * s2 + 1.0 / 15.0;
-    p = p * s2 + 1.0 / 13.0;
-    p = p * s2 + 1.0 / 11.0;
-    p = p * s2 + 1.0 / 9.0;
-    p = p * s2 + 1.0 / 7.0;
-    p = p * s2 + 1.0 / 5.0;
-    p = p * s2 + 1.0 / 3.0;
+    let p = horner(&ATANH_TAIL, s2);
     // The leading term apart keeps the rounding of the small tail out of it.
     let ln_m = 2.0 * s + 2.0 * s * s2 * p;
     k * LN2_HI + (k * LN2_LO + ln_m)
@@ -58,41 +90,26 @@ pub fn ln(x: f64) -> f64 {
 
 /// `atan2(y, x)` in `(-pi, pi]`, with `atan2(0, 0) = 0`, branch-free.
 ///
-/// The ratio `min(|x|,|y|) / max(|x|,|y|)` lies in `[0, 1]`; above `tan(pi/8)` it is mapped
-/// to `(a-1)/(a+1)`, so the odd Taylor series of `atan` runs on `|t| <= 0.4143` (to `t^45`).
+/// The ratio `a = min(|x|,|y|) / max(|x|,|y|)` lies in `[0, 1]`; above `tan(pi/8)` it is mapped
+/// to `(a-1)/(a+1)`, so `atan t = t + t^3 P(t^2)` runs on `|t| <= 0.4143`, with `P` the fit
+/// [`ATAN_TAIL`].
 #[inline(always)]
 pub fn atan2(y: f64, x: f64) -> f64 {
     let ax = x.abs();
     let ay = y.abs();
     let big = ax.max(ay);
     let small = ax.min(ay);
-    let a = if big > 0.0 { small / big } else { 0.0 };
-    let reduce = a > TAN_PI_8;
-    let t = if reduce { (a - 1.0) / (a + 1.0) } else { a };
+    // One division: above tan(pi/8), `(a-1)/(a+1)` of `a = small/big` is
+    // `(small-big)/(small+big)`.
+    let reduce = small > TAN_PI_8 * big;
+    let (num, den) = if reduce {
+        (small - big, small + big)
+    } else {
+        (small, big)
+    };
+    let t = if big > 0.0 { num / den } else { 0.0 };
     let t2 = t * t;
-    // Horner over (-1)^j / (2j+1), j = 22 down to 1.
-    let mut p: f64 = 1.0 / 45.0;
-    p = p * t2 + -1.0 / 43.0;
-    p = p * t2 + 1.0 / 41.0;
-    p = p * t2 + -1.0 / 39.0;
-    p = p * t2 + 1.0 / 37.0;
-    p = p * t2 + -1.0 / 35.0;
-    p = p * t2 + 1.0 / 33.0;
-    p = p * t2 + -1.0 / 31.0;
-    p = p * t2 + 1.0 / 29.0;
-    p = p * t2 + -1.0 / 27.0;
-    p = p * t2 + 1.0 / 25.0;
-    p = p * t2 + -1.0 / 23.0;
-    p = p * t2 + 1.0 / 21.0;
-    p = p * t2 + -1.0 / 19.0;
-    p = p * t2 + 1.0 / 17.0;
-    p = p * t2 + -1.0 / 15.0;
-    p = p * t2 + 1.0 / 13.0;
-    p = p * t2 + -1.0 / 11.0;
-    p = p * t2 + 1.0 / 9.0;
-    p = p * t2 + -1.0 / 7.0;
-    p = p * t2 + 1.0 / 5.0;
-    p = p * t2 + -1.0 / 3.0;
+    let p = horner(&ATAN_TAIL, t2);
     let atan_t = t + t * t2 * p;
     let atan_a = if reduce { FRAC_PI_4 + atan_t } else { atan_t };
     let first_octant = if ay > ax { FRAC_PI_2 - atan_a } else { atan_a };
