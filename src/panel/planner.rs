@@ -70,7 +70,7 @@ pub enum SolvePath {
     /// GMRES on the updated matrix with the body-block preconditioner.
     Incremental,
     /// The Schur complement of the moving bodies on the static block's factorisation
-    /// (`panel/schur.rs`).
+    /// (`panel/schur/`).
     Schur,
     /// A far drag's step: the moving bodies translated, their couplings through expansions,
     /// nothing refilled (`panel/far_drag.rs`).
@@ -317,7 +317,7 @@ impl Planner {
     /// Announce that the bodies `moving` (indices into the current plan's bodies) are about
     /// to move, as when a drag starts: the static bodies' block is factorised now, so that
     /// each step of the move costs only the moving bodies' couplings and their small Schur
-    /// complement (`panel/schur.rs`; above [`INCREMENTAL_MAX_SIZE`] unknowns on the
+    /// complement (`panel/schur/`; above [`INCREMENTAL_MAX_SIZE`] unknowns on the
     /// hierarchical factorisation). Where every other body lies beyond an expansion frame about
     /// the moving ones (and the method keeps no vortex columns), the moving bodies' own block
     /// is factorised too, and each translation refills nothing (`panel/far_drag.rs`), whatever

@@ -81,6 +81,15 @@ fn strengths(flow: &Flow) -> Vec<f64> {
         .collect()
 }
 
+/// The flow of `bodies` under `cond` from a fresh dense factorisation: the reference every
+/// re-plan is held to.
+fn dense(method: Method, bodies: &[Body], cond: &FlowConditions) -> Flow {
+    PanelSystem::new(method, bodies.to_vec())
+        .unwrap()
+        .solve(cond)
+        .unwrap()
+}
+
 /// Largest strength difference relative to the largest strength.
 fn difference(a: &Flow, b: &Flow) -> f64 {
     let (x, y) = (strengths(a), strengths(b));
@@ -103,12 +112,7 @@ fn agrees_with_fresh(
     rng: &mut Rng,
     step: usize,
 ) -> f64 {
-    let fresh = |c: &FlowConditions| {
-        PanelSystem::new(method, bodies.to_vec())
-            .unwrap()
-            .solve(c)
-            .unwrap()
-    };
+    let fresh = |c: &FlowConditions| dense(method, bodies, c);
     let d = difference(flow, &fresh(cond));
     assert!(
         d <= TOLERANCE,
@@ -176,10 +180,7 @@ fn random_drags_match_fresh_factorisations_for_every_method() {
                     planner.last
                 );
             }
-            let fresh = PanelSystem::new(method, bodies.clone())
-                .unwrap()
-                .solve(&cond)
-                .unwrap();
+            let fresh = dense(method, &bodies, &cond);
             let d = difference(&flow, &fresh);
             worst = worst.max(d);
             assert!(
@@ -190,10 +191,7 @@ fn random_drags_match_fresh_factorisations_for_every_method() {
             // The followers' right-hand sides on the same geometry agree too.
             let other = conditions(&bodies, &mut rng);
             let again = planner.solve_rhs(&bodies, &other).unwrap();
-            let fresh_other = PanelSystem::new(method, bodies.clone())
-                .unwrap()
-                .solve(&other)
-                .unwrap();
+            let fresh_other = dense(method, &bodies, &other);
             assert!(difference(&again, &fresh_other) <= TOLERANCE);
         }
         println!(
@@ -236,10 +234,7 @@ fn a_rigid_move_reuses_every_block_and_a_grown_body_refactors_only_its_own() {
     let size = bodies.iter().map(|b| b.contour.len() + 1).sum::<usize>();
     let moved = bodies[2].contour.len() + 1;
     assert_eq!(planner.last.entries_filled, 2 * moved * (size - moved));
-    let fresh = PanelSystem::new(method, bodies.clone())
-        .unwrap()
-        .solve(&cond)
-        .unwrap();
+    let fresh = dense(method, &bodies, &cond);
     assert!(difference(&flow, &fresh) <= TOLERANCE);
     // A sensed hull grows: more panels, a new shape. Only its block is factorised.
     bodies[3] = circle("c3", DVec2::new(-1.0, 1.0), 0.42, 110);
@@ -247,10 +242,7 @@ fn a_rigid_move_reuses_every_block_and_a_grown_body_refactors_only_its_own() {
     let (flow, _) = planner.plan(method, &bodies, &cond).unwrap();
     assert_eq!(planner.last.path, SolvePath::Incremental);
     assert_eq!(planner.last.blocks_factorised, 1);
-    let fresh = PanelSystem::new(method, bodies.clone())
-        .unwrap()
-        .solve(&cond)
-        .unwrap();
+    let fresh = dense(method, &bodies, &cond);
     assert!(difference(&flow, &fresh) <= TOLERANCE);
     // Right-hand sides on the unchanged geometry: iterative at first, then a factorisation
     // once it pays for itself; the answers stay those of a fresh factorisation.
@@ -259,10 +251,7 @@ fn a_rigid_move_reuses_every_block_and_a_grown_body_refactors_only_its_own() {
         let cond = conditions(&bodies, &mut rng);
         let (flow, replanned) = planner.plan(method, &bodies, &cond).unwrap();
         assert!(!replanned);
-        let fresh = PanelSystem::new(method, bodies.clone())
-            .unwrap()
-            .solve(&cond)
-            .unwrap();
+        let fresh = dense(method, &bodies, &cond);
         assert!(difference(&flow, &fresh) <= TOLERANCE);
     }
     assert_eq!(planner.factorizations, before + 1);
@@ -277,10 +266,7 @@ fn a_body_bent_by_a_micrometre_has_its_own_rows_refilled_whole() {
     let mut replan = |planner: &mut Planner, bodies: &[Body], method: Method| {
         let cond = conditions(bodies, &mut rng);
         let (flow, _) = planner.plan(method, bodies, &cond).unwrap();
-        let fresh = PanelSystem::new(method, bodies.to_vec())
-            .unwrap()
-            .solve(&cond)
-            .unwrap();
+        let fresh = dense(method, bodies, &cond);
         assert!(difference(&flow, &fresh) <= TOLERANCE, "{}", method.name());
         planner.last.entries_filled
     };
@@ -412,10 +398,7 @@ fn a_second_move_of_the_same_body_starts_a_drag_without_an_announcement() {
     let cond = conditions(&bodies, &mut rng);
     let (flow, _) = planner.plan(method, &bodies, &cond).unwrap();
     assert_eq!(planner.last.path, SolvePath::Schur);
-    let fresh = PanelSystem::new(method, bodies.clone())
-        .unwrap()
-        .solve(&cond)
-        .unwrap();
+    let fresh = dense(method, &bodies, &cond);
     assert!(difference(&flow, &fresh) <= TOLERANCE);
     // Another body moves: the drag does not cover it; GMRES solves it.
     translate(&mut bodies[0], DVec2::new(0.0, 0.02));
@@ -455,13 +438,7 @@ fn a_large_grove_plans_hierarchically_and_drags_on_the_compressed_factorisation(
     let cond = conditions(&bodies, &mut rng);
     let (flow, _) = planner.plan(method, &bodies, &cond).unwrap();
     assert_eq!(planner.last.path, SolvePath::Hierarchical);
-    let dense = |bodies: &[Body], cond: &FlowConditions| {
-        PanelSystem::new(method, bodies.to_vec())
-            .unwrap()
-            .solve(cond)
-            .unwrap()
-    };
-    let d = difference(&flow, &dense(&bodies, &cond));
+    let d = difference(&flow, &dense(method, &bodies, &cond));
     assert!(d <= 1e-9, "hierarchical plan {d:e} from the dense solve");
     // Pillar 40 is dragged: its static block is solved through the factorisation above, which
     // goes on solving this geometry; the first frame waits for the first step's stride.
@@ -470,7 +447,7 @@ fn a_large_grove_plans_hierarchically_and_drags_on_the_compressed_factorisation(
     let cond = conditions(&bodies, &mut rng);
     let d = difference(
         &planner.solve_rhs(&bodies, &cond).unwrap(),
-        &dense(&bodies, &cond),
+        &dense(method, &bodies, &cond),
     );
     assert!(
         d <= 1e-9,
@@ -481,7 +458,7 @@ fn a_large_grove_plans_hierarchically_and_drags_on_the_compressed_factorisation(
         let cond = conditions(&bodies, &mut rng);
         let (flow, _) = planner.plan(method, &bodies, &cond).unwrap();
         assert_eq!(planner.last.path, SolvePath::Schur, "{:?}", planner.last);
-        let d = difference(&flow, &dense(&bodies, &cond));
+        let d = difference(&flow, &dense(method, &bodies, &cond));
         assert!(d <= 1e-9, "drag step {step}: {d:e} from the dense solve");
     }
     // A steady pull of 8 cm a step toward the gap between pillars 40, 41, 49 and 50, more than
@@ -496,7 +473,7 @@ fn a_large_grove_plans_hierarchically_and_drags_on_the_compressed_factorisation(
         let (flow, _) = planner.plan(method, &bodies, &cond).unwrap();
         assert_eq!(planner.last.path, SolvePath::Schur, "{:?}", planner.last);
         if step % 3 == 0 || step == 5 {
-            let d = difference(&flow, &dense(&bodies, &cond));
+            let d = difference(&flow, &dense(method, &bodies, &cond));
             assert!(d <= 1e-9, "pull step {step}: {d:e} from the dense solve");
         }
     }
@@ -527,10 +504,7 @@ fn an_announcement_too_large_for_a_drag_keeps_the_drag_in_progress() {
     assert!(!planner.prepare_motion(&many));
     let cond = conditions(&bodies, &mut rng);
     let flow = planner.solve_rhs(&bodies, &cond).unwrap();
-    let fresh = PanelSystem::new(method, bodies.clone())
-        .unwrap()
-        .solve(&cond)
-        .unwrap();
+    let fresh = dense(method, &bodies, &cond);
     let d = difference(&flow, &fresh);
     assert!(d <= 1e-9, "{d:e} from the dense solve");
 }
@@ -550,12 +524,6 @@ fn a_dragged_pillar_merging_with_another_narrows_the_drag_and_widens_it_back() {
             .unwrap();
         assert_eq!(planner.last.path, SolvePath::Hierarchical);
         assert!(planner.prepare_motion(&[40]));
-        let dense = |bodies: &[Body], cond: &FlowConditions| {
-            PanelSystem::new(method, bodies.to_vec())
-                .unwrap()
-                .solve(cond)
-                .unwrap()
-        };
         let mut step = |planner: &mut Planner, bodies: &[Body], what: &str| {
             let cond = conditions(bodies, &mut rng);
             let (flow, replanned) = planner.plan(method, bodies, &cond).unwrap();
@@ -567,7 +535,7 @@ fn a_dragged_pillar_merging_with_another_narrows_the_drag_and_widens_it_back() {
                 method.name(),
                 planner.last
             );
-            let d = difference(&flow, &dense(bodies, &cond));
+            let d = difference(&flow, &dense(method, bodies, &cond));
             assert!(
                 d <= 1e-9,
                 "{what}, {}: {d:e} from the dense solve",
@@ -671,10 +639,7 @@ fn a_far_body_dragged_by_translation_refills_nothing_and_matches_fresh_factorisa
         translate(&mut bodies[0], DVec2::new(0.0, -0.05));
         let cond = conditions(&bodies, &mut rng);
         let (flow, _) = planner.plan(method, &bodies, &cond).unwrap();
-        let fresh = PanelSystem::new(method, bodies.clone())
-            .unwrap()
-            .solve(&cond)
-            .unwrap();
+        let fresh = dense(method, &bodies, &cond);
         let d = difference(&flow, &fresh);
         assert!(
             d <= TOLERANCE,
