@@ -209,21 +209,40 @@ impl Layout {
         }
     }
 
-    /// Fill `row` (length [`Layout::size`]) with the normal velocity along `normal` at the
-    /// field point `p` (on no panel) per unit strength of every unknown, and `vortex` as in
-    /// [`Layout::fill_row`]; with `only` just the columns of the marked bodies. With the unit
-    /// normals `(1, 0)` and `(0, 1)` this is the velocity each unknown induces at `p`.
-    pub fn fill_point(
+    /// Fill `row_u` and `row_v` (length [`Layout::size`]) with the velocity (its `x` and `y`
+    /// components) that every unknown induces per unit strength at the field point `p` (on no
+    /// panel); with `only` just the columns of the marked bodies. The rows
+    /// [`Layout::fill_row`]'s kernels give with the normals `(1, 0)` and `(0, 1)`, for half their
+    /// `ln` and `atan2` work.
+    pub fn fill_velocity(
         &self,
         p: DVec2,
-        normal: DVec2,
-        row: &mut [f64],
-        vortex: &mut [f64],
+        row_u: &mut [f64],
+        row_v: &mut [f64],
         only: Option<&[bool]>,
         scratch: &mut Scratch,
     ) {
-        scratch.reserve(self.max_vertices);
-        self.fill_panel_row(None, p, normal, row, vortex, only, scratch);
+        // Both components' per-panel coefficients side by side.
+        scratch.reserve(2 * self.max_vertices);
+        for (b, g) in self.geometry.iter().enumerate() {
+            if only.is_some_and(|mask| !mask[b]) {
+                continue;
+            }
+            let range = self.offsets[b]..self.offsets[b] + self.counts[b];
+            row_kernel::segment_velocity(
+                self.method,
+                g,
+                p,
+                &mut row_u[range.clone()],
+                &mut row_v[range],
+                scratch,
+            );
+            if self.method.has_body_unknowns() {
+                let velocity = elements::point_source(p, g.interior, 1.0).0;
+                row_u[self.panels + b] = velocity.x;
+                row_v[self.panels + b] = velocity.y;
+            }
+        }
     }
 
     /// The panel-row part of [`Layout::fill_row`]: `own` is the row's `(body, local panel)`.
@@ -461,6 +480,60 @@ pub fn assemble_rows(layout: &Layout) -> (Vec<f64>, Vec<f64>) {
 mod tests {
     use super::*;
     use crate::geometry;
+
+    /// The velocity rows at a field point are the normal-velocity rows along `x` and `y`, for
+    /// every method and with a mask (the shared vertex pass changes no value).
+    #[test]
+    fn velocity_rows_are_the_normal_rows_along_x_and_y() {
+        let bodies = vec![
+            Body {
+                name: "a".into(),
+                sources: Vec::new(),
+                interior: DVec2::new(0.1, 0.0),
+                contour: geometry::circle_polygon(DVec2::new(0.1, 0.0), 0.3, 23, 0.1),
+            },
+            Body {
+                name: "b".into(),
+                sources: Vec::new(),
+                interior: DVec2::new(1.0, 0.5),
+                contour: vec![
+                    DVec2::new(0.8, 0.3),
+                    DVec2::new(1.2, 0.35),
+                    DVec2::new(1.15, 0.7),
+                    DVec2::new(0.85, 0.65),
+                ],
+            },
+        ];
+        for method in Method::ALL {
+            let layout = Layout::new(method, &bodies);
+            let n = layout.size();
+            let mut scratch = Scratch::default();
+            scratch.reserve(layout.max_vertices);
+            for (p, only) in [
+                (DVec2::new(0.55, 0.9), None),
+                (DVec2::new(-0.7, -0.2), Some(&[false, true][..])),
+                (DVec2::new(1.0, 0.5), Some(&[true, false][..])),
+            ] {
+                let (mut u, mut v) = (vec![7.0; n], vec![7.0; n]);
+                layout.fill_velocity(p, &mut u, &mut v, only, &mut scratch);
+                for (normal, got) in [(DVec2::X, &u), (DVec2::Y, &v)] {
+                    let mut row = vec![7.0; n];
+                    let mut vortex = vec![0.0; layout.bodies()];
+                    layout.fill_panel_row(
+                        None,
+                        p,
+                        normal,
+                        &mut row,
+                        &mut vortex,
+                        only,
+                        &mut scratch,
+                    );
+                    assert!(row.iter().any(|&x| x != 7.0 && x != 0.0));
+                    assert_eq!(got, &row, "{}: at {p} along {normal}", method.name());
+                }
+            }
+        }
+    }
 
     #[test]
     fn single_entries_are_the_filled_rows_bit_for_bit() {

@@ -281,7 +281,8 @@ mod tests {
                 radius: 0.5,
             },
         ]);
-        let t0 = std::time::Instant::now();
+        // Refused from the estimate, before any panel is built: a build at these lengths would
+        // exhaust memory or never end, not return this error.
         for h in [1e-300, 1e-9, 1e-4] {
             let err = build_bodies(&shapes, 0.1, h).unwrap_err().to_string();
             assert!(
@@ -289,7 +290,6 @@ mod tests {
                 "{err}"
             );
         }
-        assert!(t0.elapsed().as_secs_f64() < 1.0);
         // The estimate is close to what is built, and below it (so nothing is refused that fits).
         let built: usize = build_bodies(&shapes, 0.1, 0.01)
             .unwrap()

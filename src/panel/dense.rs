@@ -14,8 +14,10 @@ use faer::{Conj, MatMut, MatRef, Par};
 #[cfg(not(target_arch = "wasm32"))]
 const PARALLEL_SIZE: usize = 400;
 
+/// The threads a dense kernel of size `n` runs on: two natively from [`PARALLEL_SIZE`], else
+/// one.
 #[cfg(not(target_arch = "wasm32"))]
-fn parallelism(n: usize) -> Par {
+pub(crate) fn parallelism(n: usize) -> Par {
     if n >= PARALLEL_SIZE {
         Par::rayon(2)
     } else {
@@ -25,7 +27,7 @@ fn parallelism(n: usize) -> Par {
 
 /// The browser build has one thread.
 #[cfg(target_arch = "wasm32")]
-fn parallelism(_n: usize) -> Par {
+pub(crate) fn parallelism(_n: usize) -> Par {
     Par::Seq
 }
 

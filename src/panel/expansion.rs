@@ -7,9 +7,9 @@
 //! singularities outside `|z - c| > r_out` is, inside, the local series
 //! `w(z) = sum_l b_l ((z - c) / r)^l`. On the check circle `|z - c| = r` (between the two radii)
 //! both are Fourier series, so `a_k` and `b_l` are discrete Fourier coefficients of `w` sampled
-//! there by the same row kernels that fill the matrix ([`Layout::fill_point`]): no element needs
-//! its own moment formula, and the expansion of a body does not depend on how it got where it is
-//! (a rigid move or turn only changes the samples).
+//! there by the same row kernels that fill the matrix ([`Layout::fill_velocity`]): no element
+//! needs its own moment formula, and the expansion of a body does not depend on how it got where
+//! it is (a rigid move or turn only changes the samples).
 //!
 //! Accuracy: the series are cut after `P` terms with `(r_in / r_out)^P` below [`TOLERANCE`], and
 //! the circle carries enough points that aliasing stays below it too. The normal velocity at a
@@ -31,6 +31,10 @@ pub const MAX_TERMS: usize = 96;
 /// over the rest ([`spot_rows`]).
 pub(crate) const SPOT_WORST: usize = 8;
 const SPOT_SPREAD: usize = 4;
+/// Samples (check points x unknowns) from which a transform's samples are taken on two
+/// threads (natively): a frame's local series over a whole scene, not a step's multipole.
+#[cfg(not(target_arch = "wasm32"))]
+const PARALLEL_SAMPLES: usize = 20_000;
 
 /// The rows to check outright, from `(score, row)` pairs: the [`SPOT_WORST`] of highest score
 /// (where the series are weakest) and [`SPOT_SPREAD`] spread over all, ascending.
@@ -87,11 +91,18 @@ impl Frame {
     /// A frame about `centre` for singularities within `r_in` and rows and other singularities
     /// beyond `r_out`; `None` when the radii are too close for [`MAX_TERMS`] terms.
     pub fn new(centre: DVec2, r_in: f64, r_out: f64) -> Option<Self> {
-        if !(r_in > 0.0 && r_out > r_in && centre.is_finite()) {
+        Self::with_tolerance(centre, r_in, r_out, TOLERANCE)
+    }
+
+    /// [`Frame::new`] with the series cut at `tolerance` instead of [`TOLERANCE`] (for a caller
+    /// that refines what the series miss).
+    pub fn with_tolerance(centre: DVec2, r_in: f64, r_out: f64, tolerance: f64) -> Option<Self> {
+        if !(r_in > 0.0 && r_out > r_in && centre.is_finite() && tolerance > 0.0 && tolerance < 1.0)
+        {
             return None;
         }
         let ratio = r_in / r_out;
-        let terms = (TOLERANCE.ln() / ratio.ln()).ceil() as usize;
+        let terms = (tolerance.ln() / ratio.ln()).ceil() as usize;
         if terms > MAX_TERMS {
             return None;
         }
@@ -127,18 +138,44 @@ impl Frame {
         let q_count = self.points;
         let n = columns.len();
         let mut out = vec![0.0; 2 * q_count * n];
-        let mut row = vec![0.0; layout.size()];
-        let mut vortex = vec![0.0; layout.bodies()];
-        let mut scratch = Scratch::default();
-        for q in 0..q_count {
-            let (p, _) = self.check_point(q);
-            for (axis, normal) in [DVec2::X, DVec2::Y].into_iter().enumerate() {
-                layout.fill_point(p, normal, &mut row, &mut vortex, Some(mask), &mut scratch);
-                let dst = &mut out[(axis * q_count + q) * n..(axis * q_count + q + 1) * n];
-                for (d, &c) in dst.iter_mut().zip(columns) {
-                    *d = row[c];
+        let (out_u, out_v) = out.split_at_mut(q_count * n);
+        let sample =
+            |q: usize,
+             dst_u: &mut [f64],
+             dst_v: &mut [f64],
+             (row_u, row_v, scratch): &mut (Vec<f64>, Vec<f64>, Scratch)| {
+                let (p, _) = self.check_point(q);
+                layout.fill_velocity(p, row_u, row_v, Some(mask), scratch);
+                for ((du, dv), &c) in dst_u.iter_mut().zip(dst_v.iter_mut()).zip(columns) {
+                    *du = row_u[c];
+                    *dv = row_v[c];
                 }
-            }
+            };
+        let buffers = || {
+            (
+                vec![0.0; layout.size()],
+                vec![0.0; layout.size()],
+                Scratch::default(),
+            )
+        };
+        if n == 0 {
+            return out;
+        }
+        // Natively the check points are spread over the cores: a frame samples every far
+        // static unknown at each of them.
+        #[cfg(not(target_arch = "wasm32"))]
+        if n * q_count >= PARALLEL_SAMPLES {
+            use rayon::prelude::*;
+            out_u
+                .par_chunks_mut(n)
+                .zip(out_v.par_chunks_mut(n))
+                .enumerate()
+                .for_each_init(buffers, |b, (q, (du, dv))| sample(q, du, dv, b));
+            return out;
+        }
+        let mut b = buffers();
+        for (q, (du, dv)) in out_u.chunks_mut(n).zip(out_v.chunks_mut(n)).enumerate() {
+            sample(q, du, dv, &mut b);
         }
         out
     }
@@ -251,10 +288,14 @@ pub(crate) mod tests {
     }
 
     /// The series reproduce the kernel's own entries: a body's multipole at rows far away and
-    /// the far body's local series at the near body's rows, to the tolerance, for every method.
+    /// the far body's local series at the near body's rows, to the tolerance, for every method;
+    /// and cut at a looser tolerance, to that one.
     #[test]
     fn both_series_reproduce_the_matrix_entries() {
-        for method in Method::ALL {
+        for (method, tolerance, bound) in Method::ALL
+            .into_iter()
+            .flat_map(|m| [(m, TOLERANCE, 1e-12), (m, 1e-8, 1e-8)])
+        {
             let bodies = vec![
                 circle(DVec2::new(0.1, -0.2), 0.3, 40),
                 circle(DVec2::new(1.9, 0.4), 0.4, 50),
@@ -262,7 +303,8 @@ pub(crate) mod tests {
             let layout = Layout::new(method, &bodies);
             let size = layout.size();
             let (matrix, _) = crate::panel::assembly::assemble_rows(&layout);
-            let frame = Frame::new(DVec2::new(0.1, -0.2), 0.35, 1.2).expect("frame");
+            let frame =
+                Frame::with_tolerance(DVec2::new(0.1, -0.2), 0.35, 1.2, tolerance).expect("frame");
             let near = layout.body_indices(0);
             let far = layout.body_indices(1);
             let scale = matrix.iter().fold(0.0f64, |m, v| m.max(v.abs()));
@@ -284,8 +326,8 @@ pub(crate) mod tests {
                 }
             }
             assert!(
-                worst <= 1e-12 * scale,
-                "{}: multipole off by {worst:e}",
+                worst <= bound * scale,
+                "{} at {tolerance:e}: multipole off by {worst:e}",
                 method.name()
             );
             // Body 1's columns at body 0's rows through body 1's local series.
@@ -304,8 +346,8 @@ pub(crate) mod tests {
                 }
             }
             assert!(
-                worst <= 1e-12 * scale,
-                "{}: local off by {worst:e}",
+                worst <= bound * scale,
+                "{} at {tolerance:e}: local off by {worst:e}",
                 method.name()
             );
         }
@@ -317,5 +359,9 @@ pub(crate) mod tests {
         assert!(Frame::new(DVec2::ZERO, 1.0, 0.5).is_none());
         let f = Frame::new(DVec2::ZERO, 1.0, 2.0).expect("frame");
         assert!(0.5f64.powi(f.terms as i32) <= TOLERANCE);
+        let loose = Frame::with_tolerance(DVec2::ZERO, 1.0, 2.0, 1e-8).expect("frame");
+        assert_eq!(loose.terms, 27);
+        assert!(Frame::with_tolerance(DVec2::ZERO, 1.0, 2.0, 1.0).is_none());
+        assert!(Frame::with_tolerance(DVec2::ZERO, 1.0, 2.0, f64::NAN).is_none());
     }
 }

@@ -27,6 +27,10 @@ use faer::{Accum, Mat, MatMut, Par};
 /// Relative tolerance of each compressed block.
 pub const TOLERANCE: f64 = 1e-12;
 
+/// Right-hand sides from which a solve halves them over two threads (natively).
+#[cfg(not(target_arch = "wasm32"))]
+const PARALLEL_COLUMNS: usize = 16;
+
 /// A node of the factorised tree.
 #[allow(
     clippy::large_enum_variant,
@@ -209,6 +213,19 @@ fn build(layout: &Layout, order: &[usize], c: &Cluster, stats: &mut HodlrStats) 
 
 /// Overwrite the tree-ordered right-hand sides `b` (rows: the node's unknowns) with the node's
 /// block solved against them.
+/// [`solve_node`], natively with the right-hand sides halved over two threads where there
+/// are enough of them (a drag's frame solves a hundred or more).
+fn solve_split(node: &Node, b: MatMut<'_, f64>) {
+    #[cfg(not(target_arch = "wasm32"))]
+    if b.ncols() >= PARALLEL_COLUMNS {
+        let half = b.ncols() / 2;
+        let (left, right) = b.split_at_col_mut(half);
+        rayon::join(|| solve_node(node, left), || solve_node(node, right));
+        return;
+    }
+    solve_node(node, b);
+}
+
 fn solve_node(node: &Node, mut b: MatMut<'_, f64>) {
     match node {
         Node::Leaf { lu } => lu.solve_mat(b),
@@ -307,7 +324,7 @@ impl Hodlr {
         let n = self.n;
         assert_eq!(b.len(), n * columns, "right-hand sides of the wrong size");
         let mut t = Mat::<f64>::from_fn(n, columns, |p, c| b[c * n + self.order[p]]);
-        solve_node(&self.root, t.as_mut());
+        solve_split(&self.root, t.as_mut());
         for c in 0..columns {
             for (p, &i) in self.order.iter().enumerate() {
                 b[c * n + i] = t[(p, c)];

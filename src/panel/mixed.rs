@@ -7,6 +7,7 @@
 //! otherwise it is refused with [`Fallback::Conditioned`] and the caller factorises in `f64`. A
 //! solve that stops improving is refused with [`Fallback::Stalled`].
 
+use super::dense::parallelism;
 use super::matvec;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::lu::partial_pivoting::{factor, solve};
@@ -37,16 +38,6 @@ impl Fallback {
             Fallback::Stalled(_) => "mixed-precision refinement stalled",
         }
     }
-}
-
-#[cfg(not(target_arch = "wasm32"))]
-fn parallelism(n: usize) -> Par {
-    if n >= 400 { Par::rayon(2) } else { Par::Seq }
-}
-
-#[cfg(target_arch = "wasm32")]
-fn parallelism(_n: usize) -> Par {
-    Par::Seq
 }
 
 /// The `f32` LU factors of a square matrix, as the in-place factorisation of its transpose

@@ -187,22 +187,8 @@ fn segment_kernel(
         first,
         second,
     } = scratch;
-    // Every slice is cut to the loop length so that the loops carry no bounds checks and
-    // vectorise.
+    vertex_pass(g, control, m + 1, wx, wy, ln_r2, theta);
     let v = m + 1;
-    let (vx, vy) = (&g.vx[..v], &g.vy[..v]);
-    let (wx, wy) = (&mut wx[..v], &mut wy[..v]);
-    let (ln_r2, theta) = (&mut ln_r2[..v], &mut theta[..v]);
-    // Vertex pass: offset from each vertex to the control point, its log distance and the
-    // angle of the vertex seen from the control point.
-    for k in 0..v {
-        let dx = cx - vx[k];
-        let dy = cy - vy[k];
-        wx[k] = dx;
-        wy[k] = dy;
-        ln_r2[k] = fastmath::ln((dx * dx + dy * dy).max(elements::CORE_RADIUS2));
-        theta[k] = fastmath::atan2(-dy, -dx);
-    }
     let (first, second) = (&mut first[..m], &mut second[..m]);
     let (tx, ty, len, inv_len) = (&g.tx[..m], &g.ty[..m], &g.len[..m], &g.inv_len[..m]);
     let (ln0, ln1) = (&ln_r2[..m], &ln_r2[1..v]);
@@ -252,14 +238,141 @@ fn segment_kernel(
                 first[k] = -1.0 / TAU;
                 second[k] = 1.0 / TAU;
             }
-            // Node k collects the start of panel k and the end of panel k - 1.
-            out[0] = first[0] + second[m - 1];
-            for k in 1..m {
-                out[k] = first[k] + second[k - 1];
-            }
+            nodes(first, second, out);
         }
     }
     vortex_sum
+}
+
+/// The vertex pass of a row segment: the offset from each of the `v` vertices of `g` to
+/// `control`, its log squared distance and the angle of the vertex seen from `control`.
+// Every slice is cut to the loop length so that the loop carries no bounds checks and
+// vectorises.
+#[allow(clippy::needless_range_loop)]
+#[inline(always)]
+fn vertex_pass(
+    g: &BodyGeometry,
+    control: DVec2,
+    v: usize,
+    wx: &mut [f64],
+    wy: &mut [f64],
+    ln_r2: &mut [f64],
+    theta: &mut [f64],
+) {
+    let (cx, cy) = (control.x, control.y);
+    let (vx, vy) = (&g.vx[..v], &g.vy[..v]);
+    let (wx, wy) = (&mut wx[..v], &mut wy[..v]);
+    let (ln_r2, theta) = (&mut ln_r2[..v], &mut theta[..v]);
+    for k in 0..v {
+        let dx = cx - vx[k];
+        let dy = cy - vy[k];
+        wx[k] = dx;
+        wy[k] = dy;
+        ln_r2[k] = fastmath::ln((dx * dx + dy * dy).max(elements::CORE_RADIUS2));
+        theta[k] = fastmath::atan2(-dy, -dx);
+    }
+}
+
+/// Linear-vortex node coefficients from the per-panel ones: node `k` collects the start of
+/// panel `k` and the end of panel `k - 1`.
+#[inline(always)]
+fn nodes(first: &[f64], second: &[f64], out: &mut [f64]) {
+    let m = out.len();
+    out[0] = first[0] + second[m - 1];
+    for k in 1..m {
+        out[k] = first[k] + second[k - 1];
+    }
+}
+
+/// The velocity (both components) that body `g`'s panel unknowns induce at the field point
+/// `p` (on none of its panels), per unit strength: `u` to `out_u`, `v` to `out_v`. The values
+/// [`segment`] gives with the normals `(1, 0)` and `(0, 1)`, for half the `ln` and `atan2`
+/// work: the vertex pass is shared.
+pub(super) fn segment_velocity(
+    method: Method,
+    g: &BodyGeometry,
+    p: DVec2,
+    out_u: &mut [f64],
+    out_v: &mut [f64],
+    scratch: &mut Scratch,
+) {
+    fastmath::vectorized(
+        #[inline(always)]
+        || velocity_kernel(method, g, p, out_u, out_v, scratch),
+    )
+}
+
+#[allow(clippy::needless_range_loop)]
+#[inline(always)]
+fn velocity_kernel(
+    method: Method,
+    g: &BodyGeometry,
+    p: DVec2,
+    out_u: &mut [f64],
+    out_v: &mut [f64],
+    scratch: &mut Scratch,
+) {
+    let m = out_u.len();
+    let out_v = &mut out_v[..m];
+    if method == Method::LumpedVortex {
+        let (px, py) = (&g.px[..m], &g.py[..m]);
+        for k in 0..m {
+            let dx = p.x - px[k];
+            let dy = p.y - py[k];
+            let r2 = dx * dx + dy * dy;
+            let scale = if r2 < elements::CORE_RADIUS2 {
+                0.0
+            } else {
+                1.0 / (TAU * r2)
+            };
+            out_u[k] = -dy * scale;
+            out_v[k] = dx * scale;
+        }
+        return;
+    }
+    let Scratch {
+        wx,
+        wy,
+        ln_r2,
+        theta,
+        first,
+        second,
+    } = scratch;
+    let v = m + 1;
+    vertex_pass(g, p, v, wx, wy, ln_r2, theta);
+    // The per-panel coefficients of both components: `u` in the first halves of `first` and
+    // `second`, `v` in the second halves.
+    let (first_u, first_v) = first[..2 * m].split_at_mut(m);
+    let (second_u, second_v) = second[..2 * m].split_at_mut(m);
+    let (tx, ty, len, inv_len) = (&g.tx[..m], &g.ty[..m], &g.len[..m], &g.inv_len[..m]);
+    let (ln0, ln1) = (&ln_r2[..m], &ln_r2[1..v]);
+    let (th0, th1) = (&theta[..m], &theta[1..v]);
+    let (wx, wy) = (&wx[..m], &wy[..m]);
+    if method == Method::SourceVortex {
+        for k in 0..m {
+            let beta = angle_between(th0[k], th1[k]);
+            let u_s = (ln0[k] - ln1[k]) * (1.0 / (4.0 * PI));
+            let v_s = beta * (1.0 / TAU);
+            // The source panel's velocity along its tangent and its left perpendicular,
+            // turned into x and y: t = (tx, ty), perp = (-ty, tx).
+            out_u[k] = u_s * tx[k] - v_s * ty[k];
+            out_v[k] = u_s * ty[k] + v_s * tx[k];
+        }
+        return;
+    }
+    for k in 0..m {
+        let beta = angle_between(th0[k], th1[k]);
+        let xi = wx[k] * tx[k] + wy[k] * ty[k];
+        let eta = tx[k] * wy[k] - ty[k] * wx[k];
+        let j0 = 0.5 * (ln0[k] - ln1[k]);
+        let (ua, va, ub, vb) = linear_vortex_local(beta, xi, eta, j0, len[k], inv_len[k]);
+        first_u[k] = ua * tx[k] - va * ty[k];
+        first_v[k] = ua * ty[k] + va * tx[k];
+        second_u[k] = ub * tx[k] - vb * ty[k];
+        second_v[k] = ub * ty[k] + vb * tx[k];
+    }
+    nodes(first_u, second_u, out_u);
+    nodes(first_v, second_v, &mut out_v[..m]);
 }
 
 /// The `(first, second)` normal-velocity coefficients of panel `p` of `g` at `control` (the

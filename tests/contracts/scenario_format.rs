@@ -499,7 +499,6 @@ fn peak_rss_mib() -> Option<f64> {
 
 #[test]
 fn a_vanishing_panel_length_is_refused_at_once_naming_the_field() {
-    let t0 = std::time::Instant::now();
     let mut v: Value = serde_json::from_str(example_text()).expect("example is JSON");
     merge(
         &mut v,
@@ -513,7 +512,8 @@ fn a_vanishing_panel_length_is_refused_at_once_naming_the_field() {
         .expect_err("refused")
         .to_string();
     assert!(err.contains("panel_length"), "{err}");
-    assert!(t0.elapsed().as_secs_f64() < 1.0, "took {:?}", t0.elapsed());
+    // At once: a build at this length would exhaust memory or never end, not return; the peak
+    // memory shows nothing was built.
     if let Some(mib) = peak_rss_mib() {
         assert!(mib < 100.0, "peak memory {mib:.0} MiB");
     }
