@@ -334,7 +334,7 @@ impl Hodlr {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::geometry;
     use crate::panel::solver::Method;

@@ -59,9 +59,9 @@ impl Expansion {
 /// Columns of `A_FF^-1` by static position, kept across a drag's frames.
 #[derive(Default)]
 pub(super) struct NearColumns {
-    columns: Vec<Option<Vec<f64>>>,
+    pub(super) columns: Vec<Option<Vec<f64>>>,
     /// Columns held.
-    stored: usize,
+    pub(super) stored: usize,
 }
 
 impl NearColumns {
