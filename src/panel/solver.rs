@@ -104,10 +104,14 @@ pub fn unknowns(method: Method, bodies: &[Body]) -> usize {
 
 /// Dense influence matrix of `bodies` for `method` (row = condition, column = unknown).
 pub fn assemble(method: Method, bodies: &[Body]) -> Mat<f64> {
-    let layout = Layout::new(method, bodies);
-    let n = layout.size();
-    let (rows, _) = assembly::assemble_rows(&layout);
+    let rows = assemble_row_major(method, bodies);
+    let n = unknowns(method, bodies);
     Mat::from_fn(n, n, |i, j| rows[i * n + j])
+}
+
+/// The same matrix row-major (`a[i * n + j]`), as the planner assembles and factorises it.
+pub fn assemble_row_major(method: Method, bodies: &[Body]) -> Vec<f64> {
+    assembly::assemble_rows(&Layout::new(method, bodies)).0
 }
 
 /// The right-hand side of the boundary conditions under `conditions`.

@@ -187,20 +187,18 @@ fn measure(
     let n = unknowns(method, bodies);
     let repeats = if n > INCREMENTAL_MAX_SIZE { 2 } else { 3 };
     let (assemble_ms, factor_ms, nalgebra_lu_ms) = if n <= DENSE_MAX {
+        // The row-major assembly the planner makes (no copy into another layout).
         let assemble_ms = best(3, &mut || {
-            time_ms(|| panel::solver::assemble(method, bodies)).1
+            time_ms(|| panel::solver::assemble_row_major(method, bodies)).1
         });
-        let matrix = panel::solver::assemble(method, bodies);
-        let size = matrix.nrows();
-        let rows: Vec<f64> = (0..size * size)
-            .map(|k| matrix[(k / size, k % size)])
-            .collect();
+        let rows = panel::solver::assemble_row_major(method, bodies);
+        let size = n;
         let factor_ms = best(3, &mut || {
             let copy = rows.clone();
             time_ms(|| panel::dense::DenseLu::factor_rows(copy, size)).1
         });
         let nalgebra_lu_ms = best(3, &mut || {
-            let m = nalgebra::DMatrix::from_fn(size, size, |i, j| matrix[(i, j)]);
+            let m = nalgebra::DMatrix::from_row_slice(size, size, &rows);
             time_ms(move || m.lu()).1
         });
         (Some(assemble_ms), Some(factor_ms), Some(nalgebra_lu_ms))
