@@ -20,6 +20,12 @@ pub const MAX_CONDITION: f64 = 1e5;
 pub const REFINED_RESIDUAL: f64 = 1e-14;
 /// Refinement sweeps before a solve is refused.
 const MAX_SWEEPS: usize = 8;
+/// Size from which the `f32` factorisation is the two-thread blocked LU with look-ahead
+/// ([`blocked_lu`](super::blocked_lu)), natively: a fresh full re-plan of 1000 unknowns about
+/// 15-20 % faster than faer's recursive LU on two threads (in `f64` faer's is as fast, so the
+/// exact factorisation keeps it).
+#[cfg(not(target_arch = "wasm32"))]
+const BLOCKED_SIZE: usize = 400;
 
 /// Why the mixed-precision path was not used.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -62,6 +68,16 @@ impl MixedLu {
         let mut factors: Vec<f32> = rows.iter().map(|&v| v as f32).collect();
         let mut forward = vec![0usize; n];
         let mut inverse = vec![0usize; n];
+        #[cfg(not(target_arch = "wasm32"))]
+        if n >= BLOCKED_SIZE {
+            super::blocked_lu::factor_in_place(&mut factors, n, &mut forward, &mut inverse);
+            return MixedLu {
+                n,
+                factors,
+                forward,
+                inverse,
+            };
+        }
         let par = parallelism(n);
         let mut buffer = MemBuffer::new(factor::lu_in_place_scratch::<usize, f32>(
             n,

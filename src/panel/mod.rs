@@ -43,6 +43,8 @@
 
 pub mod accuracy;
 pub(crate) mod assembly;
+#[cfg(not(target_arch = "wasm32"))]
+pub(crate) mod blocked_lu;
 pub mod body;
 pub mod circulation;
 pub(crate) mod cluster;
