@@ -481,11 +481,9 @@ mod tests {
     use super::*;
     use crate::geometry;
 
-    /// The velocity rows at a field point are the normal-velocity rows along `x` and `y`, for
-    /// every method and with a mask (the shared vertex pass changes no value).
-    #[test]
-    fn velocity_rows_are_the_normal_rows_along_x_and_y() {
-        let bodies = vec![
+    /// A 23-gon and a quadrilateral: the shapes the entry and velocity tests fill.
+    fn two_bodies() -> Vec<Body> {
+        vec![
             Body {
                 name: "a".into(),
                 sources: Vec::new(),
@@ -503,7 +501,14 @@ mod tests {
                     DVec2::new(0.85, 0.65),
                 ],
             },
-        ];
+        ]
+    }
+
+    /// The velocity rows at a field point are the normal-velocity rows along `x` and `y`, for
+    /// every method and with a mask (the shared vertex pass changes no value).
+    #[test]
+    fn velocity_rows_are_the_normal_rows_along_x_and_y() {
+        let bodies = two_bodies();
         for method in Method::ALL {
             let layout = Layout::new(method, &bodies);
             let n = layout.size();
@@ -537,25 +542,7 @@ mod tests {
 
     #[test]
     fn single_entries_are_the_filled_rows_bit_for_bit() {
-        let bodies = vec![
-            Body {
-                name: "a".into(),
-                sources: Vec::new(),
-                interior: DVec2::new(0.1, 0.0),
-                contour: geometry::circle_polygon(DVec2::new(0.1, 0.0), 0.3, 23, 0.1),
-            },
-            Body {
-                name: "b".into(),
-                sources: Vec::new(),
-                interior: DVec2::new(1.0, 0.5),
-                contour: vec![
-                    DVec2::new(0.8, 0.3),
-                    DVec2::new(1.2, 0.35),
-                    DVec2::new(1.15, 0.7),
-                    DVec2::new(0.85, 0.65),
-                ],
-            },
-        ];
+        let bodies = two_bodies();
         for method in Method::ALL {
             let layout = Layout::new(method, &bodies);
             let n = layout.size();

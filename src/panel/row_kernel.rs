@@ -103,6 +103,17 @@ impl Scratch {
     }
 }
 
+/// A lumped vortex's velocity per unit strength and per unit offset at squared distance `r2`:
+/// `1 / (2 pi r^2)`, and none inside the core.
+#[inline(always)]
+fn lumped_scale(r2: f64) -> f64 {
+    if r2 < elements::CORE_RADIUS2 {
+        0.0
+    } else {
+        1.0 / (TAU * r2)
+    }
+}
+
 /// `to - from` wrapped into `(-pi, pi]`: the angle a panel subtends (branch-free).
 #[inline(always)]
 pub(super) fn angle_between(from: f64, to: f64) -> f64 {
@@ -169,12 +180,7 @@ fn segment_kernel(
         for k in 0..m {
             let dx = cx - g.px[k];
             let dy = cy - g.py[k];
-            let r2 = dx * dx + dy * dy;
-            let scale = if r2 < elements::CORE_RADIUS2 {
-                0.0
-            } else {
-                1.0 / (TAU * r2)
-            };
+            let scale = lumped_scale(dx * dx + dy * dy);
             out[k] = (-dy * nx + dx * ny) * scale;
         }
         return 0.0;
@@ -319,12 +325,7 @@ fn velocity_kernel(
         for k in 0..m {
             let dx = p.x - px[k];
             let dy = p.y - py[k];
-            let r2 = dx * dx + dy * dy;
-            let scale = if r2 < elements::CORE_RADIUS2 {
-                0.0
-            } else {
-                1.0 / (TAU * r2)
-            };
+            let scale = lumped_scale(dx * dx + dy * dy);
             out_u[k] = -dy * scale;
             out_v[k] = dx * scale;
         }
@@ -430,12 +431,7 @@ pub(super) fn entry(
         Method::LumpedVortex => {
             let dx = control.x - g.px[k];
             let dy = control.y - g.py[k];
-            let r2 = dx * dx + dy * dy;
-            let scale = if r2 < elements::CORE_RADIUS2 {
-                0.0
-            } else {
-                1.0 / (TAU * r2)
-            };
+            let scale = lumped_scale(dx * dx + dy * dy);
             (-dy * normal.x + dx * normal.y) * scale
         }
         Method::SourceVortex => {
@@ -522,12 +518,7 @@ fn column_kernel(method: Method, g: &BodyGeometry, k: usize, rows: &mut Controls
         for r in 0..n {
             let dx = cx[r] - px;
             let dy = cy[r] - py;
-            let r2 = dx * dx + dy * dy;
-            let scale = if r2 < elements::CORE_RADIUS2 {
-                0.0
-            } else {
-                1.0 / (TAU * r2)
-            };
+            let scale = lumped_scale(dx * dx + dy * dy);
             out[r] = (-dy * nx[r] + dx * ny[r]) * scale;
         }
         return;
