@@ -27,15 +27,32 @@ pub fn steer(
     max_speed_mps: f64,
     max_turn_radps: f64,
 ) -> Command {
+    steer_turning(theta, desired, gain, 0.0, max_speed_mps, max_turn_radps)
+}
+
+/// [`steer`] with the desired heading's rate of turn fed forward:
+/// `w = heading_rate - K wrap(theta - theta_d)`, clamped to `max_turn_radps`, so a robot keeps
+/// up with a turning desired heading instead of trailing it by `heading_rate / K` (see
+/// [`super::heading_rate`]). A zero rate is [`steer`].
+pub fn steer_turning(
+    theta: f64,
+    desired: DVec2,
+    gain: f64,
+    heading_rate_radps: f64,
+    max_speed_mps: f64,
+    max_turn_radps: f64,
+) -> Command {
     let speed = desired.length();
     if !(speed.is_finite() && speed > 1e-12) {
         return Command::default();
     }
     let theta_d = desired.y.atan2(desired.x);
     let err = wrap_angle(theta - theta_d);
+    let w_radps = heading_rate_radps - gain * err;
     Command {
         v_mps: speed.min(max_speed_mps) * err.cos().max(0.0),
-        w_radps: (-gain * err).clamp(-max_turn_radps, max_turn_radps),
+        w_radps: if w_radps.is_finite() { w_radps } else { 0.0 }
+            .clamp(-max_turn_radps, max_turn_radps),
     }
 }
 
@@ -153,6 +170,36 @@ mod tests {
         assert!(c.v_mps.abs() < 1e-12);
         let c = steer(0.0, DVec2::new(1.0, 0.0), 1.0, 0.05, 2.0);
         assert!((c.v_mps - 0.05).abs() < 1e-12 && c.w_radps.abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_fed_forward_rate_removes_the_lag_of_a_steady_turn() {
+        // A desired heading turning at 0.1 rad/s, the followers' paper gain K = 0.225 1/s: the
+        // plain law settles r / K = 0.444 rad behind it, the fed-forward one on it.
+        let (rate_radps, gain, dt_s) = (0.1, 0.225, 0.05);
+        let lag_after_a_minute = |feed: f64| {
+            let (mut theta, mut theta_d) = (0.0_f64, 0.0_f64);
+            for _ in 0..1200 {
+                let desired = DVec2::from_angle(theta_d) * 0.03;
+                let c = steer_turning(theta, desired, gain, feed * rate_radps, 0.05, 2.0);
+                theta += c.w_radps * dt_s;
+                theta_d += rate_radps * dt_s;
+            }
+            wrap_angle(theta_d - theta)
+        };
+        let plain = lag_after_a_minute(0.0);
+        assert!(
+            (plain - rate_radps / gain).abs() < 1e-3,
+            "plain law lags {plain} rad"
+        );
+        let fed = lag_after_a_minute(1.0);
+        assert!(fed.abs() < 1e-6, "fed-forward law lags {fed} rad");
+        // No rate: exactly the paper's law.
+        let desired = DVec2::new(0.02, 0.01);
+        assert_eq!(
+            steer_turning(0.3, desired, gain, 0.0, 0.05, 2.0),
+            steer(0.3, desired, gain, 0.05, 2.0)
+        );
     }
 
     #[test]

@@ -16,7 +16,7 @@ use super::world::World;
 use crate::error::{Error, Result};
 use crate::panel::{self, Body, CirculationName, CirculationPolicy, Flow};
 use crate::robot::safety::Plan;
-use crate::robot::{Command, FormationPotential, Unicycle};
+use crate::robot::{Command, FormationPotential, HeadingRate, Unicycle};
 use crate::sensor::{Scan, Sensing, TrackedMotion};
 use glam::DVec2;
 
@@ -40,6 +40,8 @@ pub struct Simulation {
     goals: FollowerGoals,
     /// Per follower: the circulations its own flow used last (it keeps their sides).
     kept_circulations: Vec<Vec<f64>>,
+    /// Per robot: its desired heading's rate, for the steering law's feed-forward.
+    heading_rates: Vec<HeadingRate>,
     totals: MetricsAccumulator,
     stall: StallDetector,
     /// Latest commands, one per robot.
@@ -86,6 +88,7 @@ impl Simulation {
             plan: Replanner::new(options.clock),
             goals: FollowerGoals::new(&world),
             kept_circulations: vec![Vec::new(); n],
+            heading_rates: vec![HeadingRate::default(); n],
             totals: MetricsAccumulator::new(n),
             stall,
             commands: vec![Command::default(); n],
@@ -155,6 +158,8 @@ impl Simulation {
             &self.world.robots,
             &intents,
             &self.world.scenario.control,
+            &mut self.heading_rates,
+            self.world.scenario.sim.dt,
         );
         clock.lap(Stage::Guard, times);
         let commands = if self.options.without_safety_filter {

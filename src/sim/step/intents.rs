@@ -7,6 +7,7 @@ use crate::sim::PlannerKind;
 use crate::sim::followers::{FollowerGoals, LawInput, follower_velocity};
 use crate::sim::plan::flow_probe::flow_or_escape;
 use crate::sim::plan::{Replanner, apf};
+use crate::sim::scenario::FollowerLaw;
 use crate::sim::world::World;
 use glam::DVec2;
 
@@ -19,6 +20,11 @@ pub(crate) struct Intent {
     pub gain: f64,
     /// Speed cap (m/s).
     pub max_speed_mps: f64,
+    /// Steer with the desired heading's rate fed forward ([`crate::robot::steer_turning`]):
+    /// the slot-flow followers, whose paper gain trails every bend; the leader and eq. (20)
+    /// followers keep the paper's law, and so does every robot among movers (the guard reads
+    /// this only in a still world).
+    pub feed_heading_rate: bool,
 }
 
 /// The parts of the simulation the intents stage reads.
@@ -60,6 +66,7 @@ pub(crate) fn run(
                     velocity_mps: leader_velocity(ctx, world, planners),
                     gain: ctl.k_leader,
                     max_speed_mps: ctl.max_speed * ctl.leader_speed_fraction.min(1.0),
+                    feed_heading_rate: false,
                 }
             } else {
                 let mut none = Vec::new();
@@ -68,6 +75,7 @@ pub(crate) fn run(
                     velocity_mps: follower_velocity(&input, i, kept),
                     gain: ctl.k_follower,
                     max_speed_mps: ctl.max_speed,
+                    feed_heading_rate: ctl.follower_law == FollowerLaw::SlotFlow,
                 }
             }
         })
