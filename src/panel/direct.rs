@@ -23,6 +23,8 @@ pub enum Direct {
         lu: MixedLu,
         /// The `f64` factorisation made after a stalled refinement.
         fallback: OnceLock<DenseLu>,
+        /// What a refined solve must reach.
+        target: mixed::Target,
     },
 }
 
@@ -76,6 +78,7 @@ pub fn factor(rows: std::borrow::Cow<'_, [f64]>, n: usize, mixed: bool) -> Resul
                 direct: Direct::Mixed {
                     lu,
                     fallback: OnceLock::new(),
+                    target: mixed::Target::new(norm, condition),
                 },
                 condition,
                 fallback: None,
@@ -107,13 +110,17 @@ impl Direct {
                 lu.solve(&mut x);
                 Ok((x, None))
             }
-            Direct::Mixed { lu, fallback } => {
+            Direct::Mixed {
+                lu,
+                fallback,
+                target,
+            } => {
                 if let Some(exact) = fallback.get() {
                     let mut x = b.to_vec();
                     exact.solve(&mut x);
                     return Ok((x, Some(Fallback::Stalled(f64::NAN).name())));
                 }
-                match lu.solve_refined(matrix, b) {
+                match lu.solve_refined(matrix, b, *target) {
                     Ok((x, _)) => Ok((x, None)),
                     Err(why) => {
                         let n = lu.size();
@@ -121,7 +128,9 @@ impl Direct {
                         let (exact, _) = exact(matrix.to_vec(), n, norm)?;
                         let mut x = b.to_vec();
                         exact.solve(&mut x);
-                        let _ = fallback.set(exact);
+                        // A solve beside this one may have kept its own meanwhile: the same
+                        // matrix's factors, so either serves.
+                        fallback.get_or_init(|| exact);
                         Ok((x, Some(why.name())))
                     }
                 }

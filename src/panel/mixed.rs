@@ -2,10 +2,15 @@
 //! twice the vector width of an `f64` one), refined in `f64` to the `f64` answer.
 //!
 //! Iterative refinement: `x = LU32^-1 b`, then `x += LU32^-1 (b - A x)` with the residual in `f64`
-//! on the kept matrix. Each sweep shrinks the error by about `condition * 6e-8`, so it converges
-//! where the condition estimate is below [`MAX_CONDITION`]; there the factorisation is accepted,
-//! otherwise it is refused with [`Fallback::Conditioned`] and the caller factorises in `f64`. A
-//! solve that stops improving is refused with [`Fallback::Stalled`].
+//! on the kept matrix. Each sweep shrinks the error by at most about `condition * 6e-8` (in
+//! practice by far more: paper-fig4's 976 unknowns at a condition of 1.03e5 reach the `f64`
+//! answer in 3 sweeps), so it converges where the condition estimate is below
+//! [`MAX_CONDITION`]; there the factorisation is accepted, otherwise it is refused with
+//! [`Fallback::Conditioned`] and the caller factorises in `f64`. A refined solve reaches the
+//! relative residual [`REFINED_RESIDUAL`] and, above a condition of `1e5`, a normwise backward
+//! error small enough that its forward error, at most the condition times the backward error,
+//! stays within [`FORWARD_ERROR`] ([`Target`]). A solve that stops improving before it gets there
+//! is refused with [`Fallback::Stalled`].
 
 use super::dense::parallelism;
 use super::matvec;
@@ -14,12 +19,49 @@ use faer::linalg::lu::partial_pivoting::{factor, solve};
 use faer::perm::PermRef;
 use faer::{Conj, MatMut, MatRef, Par};
 
-/// Condition estimate above which refinement is not trusted to converge quickly.
-pub const MAX_CONDITION: f64 = 1e5;
+/// Condition estimate above which refinement is not trusted to converge: a backward error of
+/// `FORWARD_ERROR / condition` would be `1e-15`, a few ulps of `f64`.
+pub const MAX_CONDITION: f64 = 1e6;
 /// Relative residual `||b - A x|| / ||b||` a refined solve reaches (a few ulps of `f64`).
 pub const REFINED_RESIDUAL: f64 = 1e-14;
+/// Relative forward error (1-norm) a refined solve is held to, through its backward error.
+pub const FORWARD_ERROR: f64 = 1e-9;
 /// Refinement sweeps before a solve is refused.
 const MAX_SWEEPS: usize = 8;
+
+/// What a refined solve must reach: the relative residual [`REFINED_RESIDUAL`] and, where the
+/// condition estimate is above `FORWARD_ERROR / REFINED_RESIDUAL` (`1e5`), the normwise backward
+/// error `||b - A x||_1 / (||A||_1 ||x||_1) <= FORWARD_ERROR / condition`. The relative forward
+/// error is at most the condition times that backward error, so it stays within
+/// [`FORWARD_ERROR`]; below `1e5` the residual alone keeps it there.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Target {
+    /// `||A||_1`.
+    a_norm1: f64,
+    /// The backward error to reach, where the condition calls for one.
+    backward_error: Option<f64>,
+}
+
+impl Target {
+    /// The target for a matrix of 1-norm `a_norm1` and condition estimate `condition`.
+    pub fn new(a_norm1: f64, condition: f64) -> Self {
+        let backward = FORWARD_ERROR / condition;
+        Target {
+            a_norm1,
+            backward_error: (backward < REFINED_RESIDUAL).then_some(backward),
+        }
+    }
+
+    /// Whether `x`, whose residual is `r` at the relative residual `relative`, meets the target.
+    fn met(&self, relative: f64, r: &[f64], x: &[f64]) -> bool {
+        let one = |v: &[f64]| v.iter().map(|e| e.abs()).sum::<f64>();
+        relative <= REFINED_RESIDUAL
+            && self
+                .backward_error
+                .is_none_or(|eta| one(r) <= eta * self.a_norm1 * one(x))
+    }
+}
+
 /// Size from which the `f32` factorisation is the two-thread blocked LU with look-ahead
 /// ([`blocked_lu`](super::blocked_lu)), natively: a fresh full re-plan of 1000 unknowns about
 /// 15-20 % faster than faer's recursive LU on two threads (in `f64` faer's is as fast, so the
@@ -195,8 +237,13 @@ impl MixedLu {
     }
 
     /// Solve `A x = b` for the row-major `f64` matrix `matrix` these factors approximate, refined
-    /// to [`REFINED_RESIDUAL`]. Returns the solution and the sweeps spent, or why it stopped.
-    pub fn solve_refined(&self, matrix: &[f64], b: &[f64]) -> Result<(Vec<f64>, usize), Fallback> {
+    /// to `target`. Returns the solution and the sweeps spent, or why it stopped.
+    pub fn solve_refined(
+        &self,
+        matrix: &[f64],
+        b: &[f64],
+        target: Target,
+    ) -> Result<(Vec<f64>, usize), Fallback> {
         let n = self.n;
         let b_norm = b.iter().map(|v| v * v).sum::<f64>().sqrt();
         if b_norm == 0.0 {
@@ -209,7 +256,7 @@ impl MixedLu {
             matvec::product(matrix, &x, &mut ax);
             let r: Vec<f64> = b.iter().zip(&ax).map(|(p, q)| p - q).collect();
             let residual = r.iter().map(|v| v * v).sum::<f64>().sqrt() / b_norm;
-            if residual <= REFINED_RESIDUAL {
+            if target.met(residual, &r, &x) {
                 return Ok((x, sweep));
             }
             // A residual that is not at least halved (or is not a number) has stalled.
@@ -249,8 +296,12 @@ mod tests {
         let n = 60;
         let a = matrix(n, 1.0);
         let lu = MixedLu::factor_rows(&a, n);
+        let norm = super::super::dense::norm1_rows(&a, n);
+        let cond = norm * lu.inverse_norm1_estimate();
         let b: Vec<f64> = (0..n).map(|i| (i as f64 * 0.37).cos()).collect();
-        let (x, sweeps) = lu.solve_refined(&a, &b).expect("refined");
+        let (x, sweeps) = lu
+            .solve_refined(&a, &b, Target::new(norm, cond))
+            .expect("refined");
         assert!(
             sweeps >= 2,
             "an f32 solve alone is not f64-accurate ({sweeps})"
@@ -267,8 +318,61 @@ mod tests {
             .zip(&exact)
             .fold(0.0f64, |m, (p, q)| m.max((p - q).abs()));
         assert!(err <= 1e-13 * scale, "refined solve off by {err:e}");
-        let cond = super::super::dense::norm1_rows(&a, n) * lu.inverse_norm1_estimate();
         assert!(cond > 1.0 && cond < 100.0, "condition {cond}");
+    }
+
+    #[test]
+    fn a_condition_above_1e5_refines_to_the_forward_error_it_is_held_to() {
+        // Two rows equal but for 1e-5: a condition between 1e5 and the limit, where the
+        // residual alone would not keep the forward error within FORWARD_ERROR. The right-hand
+        // side is that of a solution of order one, as a flow's is.
+        let n = 40;
+        let mut a = matrix(n, 0.5);
+        for j in 0..n {
+            a[n + j] = a[j] * (1.0 + 1e-5) + if j == 1 { 1e-5 } else { 0.0 };
+        }
+        let lu = MixedLu::factor_rows(&a, n);
+        let norm = super::super::dense::norm1_rows(&a, n);
+        let cond = norm * lu.inverse_norm1_estimate();
+        assert!(cond > 1e5 && cond < MAX_CONDITION, "condition {cond:e}");
+        let truth: Vec<f64> = (0..n).map(|i| (i as f64 * 0.61).sin() + 0.2).collect();
+        let mut b = vec![0.0; n];
+        matvec::product(&a, &truth, &mut b);
+        let target = Target::new(norm, cond);
+        let (x, sweeps) = match lu.solve_refined(&a, &b, target) {
+            Ok(v) => v,
+            Err(e) => panic!("condition {cond:e}: {e:?}"),
+        };
+        let mut ax = vec![0.0; n];
+        matvec::product(&a, &x, &mut ax);
+        let r: Vec<f64> = b.iter().zip(&ax).map(|(p, q)| p - q).collect();
+        let one = |v: &[f64]| v.iter().map(|e| e.abs()).sum::<f64>();
+        let backward = one(&r) / (norm * one(&x));
+        assert!(
+            backward * cond <= FORWARD_ERROR,
+            "backward error {backward:e} at condition {cond:e} ({sweeps} sweeps)"
+        );
+        let err = x
+            .iter()
+            .zip(&truth)
+            .map(|(p, q)| (p - q).abs())
+            .sum::<f64>()
+            / one(&truth);
+        assert!(err <= FORWARD_ERROR, "refined solve off by {err:e}");
+    }
+
+    #[test]
+    fn above_1e5_the_target_asks_for_the_backward_error_as_well() {
+        // A residual of 5e-15 of ||b|| on a solution of 1-norm 1 with ||A||_1 = 1: a backward
+        // error of 5e-15 (r and x of one entry each). Enough at a condition of 1e4 (forward
+        // error at most 5e-11) and at 1e5; not at 5e5 (2.5e-9 > FORWARD_ERROR).
+        let (r, x) = ([5e-15], [1.0]);
+        assert!(Target::new(1.0, 1e4).met(5e-15, &r, &x));
+        assert!(Target::new(1.0, 1e5).met(5e-15, &r, &x));
+        assert!(!Target::new(1.0, 5e5).met(5e-15, &r, &x));
+        assert!(Target::new(1.0, 5e5).met(1e-15, &[1e-15], &x));
+        // The relative residual is asked for at every condition.
+        assert!(!Target::new(1.0, 1.0).met(2e-14, &[1e-20], &x));
     }
 
     #[test]
@@ -280,10 +384,11 @@ mod tests {
             a[n + j] = a[j] * (1.0 + 1e-9);
         }
         let lu = MixedLu::factor_rows(&a, n);
-        let cond = super::super::dense::norm1_rows(&a, n) * lu.inverse_norm1_estimate();
+        let norm = super::super::dense::norm1_rows(&a, n);
+        let cond = norm * lu.inverse_norm1_estimate();
         assert!(cond > MAX_CONDITION, "condition {cond:e}");
         let b: Vec<f64> = (0..n).map(|i| 1.0 + i as f64).collect();
-        match lu.solve_refined(&a, &b) {
+        match lu.solve_refined(&a, &b, Target::new(norm, 1.0)) {
             Err(Fallback::Stalled(r)) => assert!(r > REFINED_RESIDUAL),
             Ok((x, _)) => panic!("refinement claimed convergence: {x:?}"),
             Err(other) => panic!("unexpected {other:?}"),
