@@ -70,7 +70,14 @@ pub struct HodlrStats {
     /// Off-diagonal blocks whose approximation missed the tolerance (then the solve is not to
     /// be trusted; the planner factorises densely instead).
     pub unconverged: usize,
+    /// The compressed solve's relative residual `||b - A x|| / ||b||`, estimated on
+    /// [`RESIDUAL_SAMPLES`] rows of its first solve ([`Hodlr::measure_residual`]; 0 before).
+    pub sampled_residual: f64,
 }
+
+/// Rows on which [`Hodlr::measure_residual`] computes a solve's residual outright (their
+/// kernel rows: `64 N` entries, about 1 % of the matrix at 6000 unknowns).
+pub const RESIDUAL_SAMPLES: usize = 64;
 
 /// A factorised HODLR matrix of one panel system.
 pub struct Hodlr {
@@ -313,6 +320,49 @@ impl Hodlr {
         self.n
     }
 
+    /// Estimate the compressed solve's relative residual from its solve `x` of `b`, the system
+    /// of `layout`: the residual of [`RESIDUAL_SAMPLES`] rows spread evenly over the layout,
+    /// scaled to all rows, `sqrt(N / S sum r_i^2) / ||b||`, kept in
+    /// [`HodlrStats::sampled_residual`]. The compressed blocks' error is spread over every row
+    /// block, so evenly spread rows see it; it is an estimate, not a bound.
+    pub fn measure_residual(&mut self, layout: &Layout, x: &[f64], b: &[f64]) -> f64 {
+        let n = self.n;
+        let b_norm = b.iter().map(|v| v * v).sum::<f64>().sqrt();
+        if n == 0 || b_norm == 0.0 {
+            return 0.0;
+        }
+        let stride = n.div_ceil(RESIDUAL_SAMPLES).max(1);
+        let rows: Vec<usize> = (stride / 2..n).step_by(stride).collect();
+        let residual_of =
+            |i: usize, row: &mut Vec<f64>, vortex: &mut Vec<f64>, scratch: &mut Scratch| {
+                layout.fill_row(i, row, vortex, None, scratch);
+                b[i] - row.iter().zip(x).map(|(a, v)| a * v).sum::<f64>()
+            };
+        let squares: f64 = {
+            #[cfg(not(target_arch = "wasm32"))]
+            {
+                use rayon::prelude::*;
+                rows.par_iter()
+                    .map_init(
+                        || (vec![0.0; n], vec![0.0; layout.bodies()], Scratch::default()),
+                        |(row, vortex, scratch), &i| residual_of(i, row, vortex, scratch).powi(2),
+                    )
+                    .sum()
+            }
+            #[cfg(target_arch = "wasm32")]
+            {
+                let (mut row, mut vortex, mut scratch) =
+                    (vec![0.0; n], vec![0.0; layout.bodies()], Scratch::default());
+                rows.iter()
+                    .map(|&i| residual_of(i, &mut row, &mut vortex, &mut scratch).powi(2))
+                    .sum()
+            }
+        };
+        let estimate = (squares * n as f64 / rows.len() as f64).sqrt() / b_norm;
+        self.stats.sampled_residual = estimate;
+        estimate
+    }
+
     /// Overwrite `b` (layout order) with `A^-1 b`.
     pub fn solve(&self, b: &mut [f64]) {
         self.solve_columns(b, 1);
@@ -416,6 +466,36 @@ pub(crate) mod tests {
             assert!(
                 gap <= 1e-13,
                 "{}: one column and two differ by {gap:e}",
+                method.name()
+            );
+        }
+    }
+
+    #[test]
+    fn the_sampled_residual_estimates_the_compressed_solves_own() {
+        let bodies = grove(48, 40);
+        for method in Method::ALL {
+            let layout = Layout::new(method, &bodies);
+            let n = layout.size();
+            let mut h = Hodlr::new(&layout, &bodies);
+            let b: Vec<f64> = (0..n).map(|i| ((i * 7 % 13) as f64 - 6.0) / 6.0).collect();
+            let mut x = b.clone();
+            h.solve(&mut x);
+            let estimate = h.measure_residual(&layout, &x, &b);
+            assert_eq!(h.stats.sampled_residual, estimate);
+            let (matrix, _) = crate::panel::assembly::assemble_rows(&layout);
+            let mut ax = vec![0.0; n];
+            crate::panel::matvec::product(&matrix, &x, &mut ax);
+            let norm = |v: &mut dyn Iterator<Item = f64>| v.map(|e| e * e).sum::<f64>().sqrt();
+            let truth =
+                norm(&mut b.iter().zip(&ax).map(|(p, q)| p - q)) / norm(&mut b.iter().copied());
+            println!(
+                "{}: sampled {estimate:.2e}, outright {truth:.2e}",
+                method.name()
+            );
+            assert!(
+                truth > 0.0 && estimate > truth / 2.0 && estimate < truth * 2.0,
+                "{}: sampled {estimate:e} against {truth:e}",
                 method.name()
             );
         }

@@ -103,7 +103,10 @@ pub struct PlanStats {
     /// Matrix-vector products of the iterative solve, or the Schur drag's refinement sweeps
     /// (0 on the direct paths and on a far drag's step, which makes no product).
     pub products: usize,
-    /// Relative residual of the iterative solve (0 on the direct paths).
+    /// Relative residual of the iterative solve (0 on the dense direct paths): on the
+    /// hierarchical path the compressed solve's, estimated on sampled rows; on the Schur path
+    /// the step's checked residual with, on a hierarchical factorisation, that estimate added
+    /// in quadrature.
     pub relative_residual: f64,
     /// Matrix entries computed (the whole matrix on a fresh assembly).
     pub entries_filled: usize,
@@ -506,12 +509,15 @@ impl Planner {
                 match solved {
                     Ok((x, report)) => {
                         let entries = drag.moving_unknowns() * layout.size() * 2;
+                        // The step's check covers the expansions and the moving rows; the
+                        // static solves through the compressed factorisation add its own.
+                        let residual = report.relative_residual.hypot(drag.static_residual());
                         let mut state = State::new(layout, bodies, Vec::new(), vortex);
                         state.schur = Some(drag);
                         let stats = PlanStats {
                             path: SolvePath::Schur,
                             products: report.sweeps,
-                            relative_residual: report.relative_residual,
+                            relative_residual: residual,
                             entries_filled: entries,
                             blocks_factorised: 0,
                             fallback: None,
@@ -524,7 +530,7 @@ impl Planner {
         }
         let last_moved = moved;
         drop(old);
-        let hodlr = Hodlr::new(&layout, bodies);
+        let mut hodlr = Hodlr::new(&layout, bodies);
         if hodlr.stats.unconverged > 0 {
             drop(hodlr);
             let flow = self.plan_direct(layout, bodies, conditions)?;
@@ -537,12 +543,14 @@ impl Planner {
             Vec::new()
         };
         let mut state = State::new(layout, bodies, Vec::new(), vortex);
-        let mut x =
-            solver::right_hand_side(&state.layout, &state.bodies, &state.vortex, conditions)?;
+        let rhs = solver::right_hand_side(&state.layout, &state.bodies, &state.vortex, conditions)?;
+        let mut x = rhs.clone();
         hodlr.solve(&mut x);
+        let residual = hodlr.measure_residual(&state.layout, &x, &rhs);
         self.factorizations += 1;
         self.last = PlanStats {
             path: SolvePath::Hierarchical,
+            relative_residual: residual,
             entries_filled: hodlr.stats.entries,
             fallback,
             ..PlanStats::default()

@@ -34,6 +34,15 @@ pub(crate) enum StaticSolver {
 }
 
 impl StaticSolver {
+    /// The relative residual of the static solves' own error: the hierarchical factorisation's
+    /// sampled estimate ([`Hodlr::measure_residual`]), 0 for a dense LU.
+    pub(crate) fn own_residual(&self) -> f64 {
+        match self {
+            StaticSolver::Hierarchical { full, .. } => full.stats.sampled_residual,
+            StaticSolver::Dense(_) => 0.0,
+        }
+    }
+
     /// The whole system's factorisation a hierarchical solver works through, shared.
     pub(crate) fn base(&self) -> Option<Arc<Hodlr>> {
         match self {

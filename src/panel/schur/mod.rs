@@ -237,6 +237,12 @@ impl SchurDrag {
         &self.moving
     }
 
+    /// The relative residual the static solver's own error adds to a step's checked one
+    /// ([`StaticSolver::own_residual`]): the check assumes exact static solves.
+    pub(crate) fn static_residual(&self) -> f64 {
+        self.solver.own_residual()
+    }
+
     /// Unknowns of the moving bodies.
     pub(crate) fn moving_unknowns(&self) -> usize {
         self.m_idx.len()
