@@ -34,6 +34,16 @@ pub(crate) enum StaticSolver {
 }
 
 impl StaticSolver {
+    /// Numbers read per right-hand side of [`StaticSolver::solve_columns`] (about half its
+    /// flops): the LU's `n_F^2`, or the compressed factors plus the correction through the
+    /// moving columns.
+    pub(crate) fn numbers_per_solve(&self) -> usize {
+        match self {
+            StaticSolver::Dense(lu) => lu.size() * lu.size(),
+            StaticSolver::Hierarchical { full, g, .. } => full.stats.stored + 2 * g.len(),
+        }
+    }
+
     /// The relative residual of the static solves' own error: the hierarchical factorisation's
     /// sampled estimate ([`Hodlr::measure_residual`]), 0 for a dense LU.
     pub(crate) fn own_residual(&self) -> f64 {

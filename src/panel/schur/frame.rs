@@ -25,6 +25,12 @@ const MAX_ROOM: f64 = 2.0;
 const NEAR_CACHE_ENTRIES: usize = 1 << 21;
 /// `r_in / r_out` of a frame: static bodies closer than `r_out` couple exactly.
 const RATIO: f64 = 0.5;
+/// The largest `r_in / r_out` a frame takes to leave a static body out of its near set, where
+/// that costs less ([`SchurDrag::outer_radius`]): 52 terms at [`SERIES_TOLERANCE`].
+const MAX_RATIO: f64 = 0.7;
+/// Steps a steady drag makes per frame (the room for [`STEP_ROOM`] strides, crossed in 1.5
+/// of them each way from the lead): a frame's cost is shared by this many steps.
+const STEPS_PER_FRAME: f64 = 3.0;
 /// Where a frame's series are cut: `(r_in / r_out)^P` below it, 27 terms at [`RATIO`] instead
 /// of the 47 of [`expansion::TOLERANCE`](crate::panel::expansion::TOLERANCE). A step refines
 /// what the series miss (a static solve per sweep) and checks the result against the residual
@@ -127,20 +133,30 @@ impl SchurDrag {
         // go `1.5 room` ahead (half of it back) before the next frame.
         let centre = centre + 0.5 * room * stride.normalize_or_zero();
         let r_in = radius + room;
-        let r_out = r_in / RATIO;
-        let frame =
-            Frame::with_tolerance(centre, r_in, r_out, SERIES_TOLERANCE).ok_or(Refusal::NoFrame)?;
+        // Each static body's nearest point to the centre (the moving ones: none).
+        let closest: Vec<f64> = bodies
+            .iter()
+            .enumerate()
+            .map(|(b, body)| {
+                if self.mask[b] {
+                    return f64::INFINITY;
+                }
+                (0..body.panel_count())
+                    .map(|k| {
+                        let (a, q) = body.panel(k);
+                        crate::geometry::closest_on_segment(centre, a, q).distance(centre)
+                    })
+                    .fold(f64::INFINITY, f64::min)
+            })
+            .collect();
+        let (r_out, frame) = self.outer_radius(layout, &closest, centre, r_in, cache)?;
         let mut near_mask = vec![false; bodies.len()];
         let mut far_mask = vec![false; bodies.len()];
-        for (b, body) in bodies.iter().enumerate() {
+        for (b, &d) in closest.iter().enumerate() {
             if self.mask[b] {
                 continue;
             }
-            let close = (0..body.panel_count()).any(|k| {
-                let (a, q) = body.panel(k);
-                crate::geometry::closest_on_segment(centre, a, q).distance(centre) < r_out
-            });
-            if close {
+            if d < r_out {
                 near_mask[b] = true;
             } else {
                 far_mask[b] = true;
@@ -238,6 +254,63 @@ impl SchurDrag {
         })
     }
 
+    /// The frame's outer radius and the frame, for the moving bodies inside `r_in` of `centre`
+    /// and the static bodies' nearest points at `closest`. Static bodies within `r_out` couple
+    /// exactly (the near set), the others through the series, whose width grows with `r_in /
+    /// r_out`. `r_in / RATIO` is the default; where a body lies beyond `r_in / MAX_RATIO` but
+    /// within it, `r_out` at that body leaves it (and every body beyond) out of the near set at
+    /// the cost of longer series. The radius taken is the one of least cost, counted in flops:
+    /// a step's Schur products, `2 n_m c^2` for `c` near unknowns plus the width, over
+    /// [`STEPS_PER_FRAME`] steps, and the frame's static solves, one per series column and per
+    /// near unknown no earlier frame solved. A dragged body beside large neighbours (a ring of
+    /// 600-unknown circles) trades its 1000 near unknowns for 80 series columns; a pillar among
+    /// small ones keeps them.
+    fn outer_radius(
+        &self,
+        layout: &Layout,
+        closest: &[f64],
+        centre: DVec2,
+        r_in: f64,
+        cache: &NearColumns,
+    ) -> Result<(f64, Frame), Refusal> {
+        let nm = self.m_idx.len() as f64;
+        let per_solve = 2.0 * self.solver.numbers_per_solve() as f64;
+        let cost = |r_out: f64, width: usize| {
+            let (mut near, mut unsolved) = (0usize, 0usize);
+            for (b, &d) in closest.iter().enumerate() {
+                if d < r_out {
+                    for i in layout.body_indices(b) {
+                        near += 1;
+                        if cache.get(self.f_pos[i]).is_none() {
+                            unsolved += 1;
+                        }
+                    }
+                }
+            }
+            let c = (near + width) as f64;
+            STEPS_PER_FRAME * 2.0 * nm * c * c + per_solve * (width + unsolved) as f64
+        };
+        let default_r = r_in / RATIO;
+        let mut best: Option<(f64, f64, Frame)> = None;
+        let candidates = std::iter::once(default_r).chain(
+            closest
+                .iter()
+                .copied()
+                .filter(|&d| d < default_r && d * MAX_RATIO >= r_in),
+        );
+        for r_out in candidates {
+            let Some(frame) = Frame::with_tolerance(centre, r_in, r_out, SERIES_TOLERANCE) else {
+                continue;
+            };
+            let c = cost(r_out, frame.width());
+            if best.as_ref().is_none_or(|b| c < b.0) {
+                best = Some((c, r_out, frame));
+            }
+        }
+        best.map(|(_, r_out, frame)| (r_out, frame))
+            .ok_or(Refusal::NoFrame)
+    }
+
     /// The far rows checked outright (positions in the frame's far rows): those nearest the
     /// frame, where the multipole's error is largest, and a few spread over the rest.
     pub(super) fn far_spots(&self, layout: &Layout) -> Option<Vec<usize>> {
@@ -271,5 +344,77 @@ impl SchurDrag {
             }
         }
         wanted
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::panel::dense::DenseLu;
+    use crate::panel::hodlr::Hodlr;
+    use crate::panel::solver::{self, FlowConditions, Method};
+    use std::sync::Arc;
+
+    fn circle(name: &str, centre: DVec2, panels: usize) -> Body {
+        Body {
+            name: name.into(),
+            sources: Vec::new(),
+            interior: centre,
+            contour: crate::geometry::circle_polygon(centre, 0.5, panels, 0.0),
+        }
+    }
+
+    /// A dragged circle of 240 panels between two of 600, 0.55 m off it on either side: at
+    /// `r_in / RATIO` both neighbours would couple exactly (1202 near unknowns in every step's
+    /// products); the frame takes `r_out` at their nearest points instead, leaves them to
+    /// longer series, and the step still solves the system.
+    #[test]
+    fn large_neighbours_are_left_to_the_series_and_the_step_still_solves() {
+        let mut bodies = vec![
+            circle("moving", DVec2::ZERO, 240),
+            circle("left", DVec2::new(-1.55, 0.0), 600),
+            circle("right", DVec2::new(1.55, 0.0), 600),
+        ];
+        let method = Method::LinearVortex;
+        let layout = Layout::new(method, &bodies);
+        let full = Arc::new(Hodlr::new(&layout, &bodies));
+        let mut drag = SchurDrag::hierarchical(&layout, &bodies, &[0], full);
+        let delta = DVec2::new(0.01, 0.004);
+        for p in &mut bodies[0].contour {
+            *p += delta;
+        }
+        bodies[0].interior += delta;
+        let layout = Layout::new(method, &bodies);
+        drag.step_computed(&layout, &bodies, &mut [])
+            .expect("a step");
+        let e = drag.expansion.as_ref().expect("a frame");
+        assert!(e.near.is_empty(), "{} near unknowns", e.near.len());
+        let ratio = e.frame.r_in / e.frame.r_out;
+        assert!(
+            ratio > RATIO && ratio <= MAX_RATIO,
+            "r_in / r_out = {ratio}"
+        );
+        let conditions = FlowConditions {
+            freestream: DVec2::X,
+            sink: None,
+            circulations: vec![0.3, -0.2, 0.1],
+            wall_motions: Vec::new(),
+        };
+        let rhs = solver::right_hand_side(&layout, &bodies, &[], &conditions).expect("rhs");
+        let (x, report) = drag.solve(&rhs).expect("the step solves");
+        assert!(report.relative_residual <= 1e-11, "{report:?}");
+        let (matrix, _) = crate::panel::assembly::assemble_rows(&layout);
+        let dense = DenseLu::factor_rows(matrix, layout.size());
+        let mut exact = rhs.clone();
+        dense.solve(&mut exact);
+        let scale = exact.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let err = x
+            .iter()
+            .zip(&exact)
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        assert!(
+            err <= 1e-9 * scale,
+            "off the dense solve by {err:e} of {scale:e}"
+        );
     }
 }
