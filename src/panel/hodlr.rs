@@ -333,31 +333,15 @@ impl Hodlr {
         }
         let stride = n.div_ceil(RESIDUAL_SAMPLES).max(1);
         let rows: Vec<usize> = (stride / 2..n).step_by(stride).collect();
-        let residual_of =
-            |i: usize, row: &mut Vec<f64>, vortex: &mut Vec<f64>, scratch: &mut Scratch| {
-                layout.fill_row(i, row, vortex, None, scratch);
-                b[i] - row.iter().zip(x).map(|(a, v)| a * v).sum::<f64>()
-            };
-        let squares: f64 = {
-            #[cfg(not(target_arch = "wasm32"))]
-            {
-                use rayon::prelude::*;
-                rows.par_iter()
-                    .map_init(
-                        || (vec![0.0; n], vec![0.0; layout.bodies()], Scratch::default()),
-                        |(row, vortex, scratch), &i| residual_of(i, row, vortex, scratch).powi(2),
-                    )
-                    .sum()
-            }
-            #[cfg(target_arch = "wasm32")]
-            {
-                let (mut row, mut vortex, mut scratch) =
-                    (vec![0.0; n], vec![0.0; layout.bodies()], Scratch::default());
-                rows.iter()
-                    .map(|&i| residual_of(i, &mut row, &mut vortex, &mut scratch).powi(2))
-                    .sum()
-            }
-        };
+        // The sampled rows in full, through the leaves' own block fill (one kernel path in the
+        // shipped wasm, where every copy of the row kernels costs its size).
+        let all: Vec<usize> = (0..n).collect();
+        let block = dense_block(layout, &rows, &all);
+        let squares: f64 = rows
+            .iter()
+            .zip(block.chunks_exact(n))
+            .map(|(&i, row)| (b[i] - row.iter().zip(x).map(|(a, v)| a * v).sum::<f64>()).powi(2))
+            .sum();
         let estimate = (squares * n as f64 / rows.len() as f64).sqrt() / b_norm;
         self.stats.sampled_residual = estimate;
         estimate
