@@ -26,8 +26,12 @@ use anyhow::{Result, bail};
 /// until the Schur drag's frames that lead the drag, keep their near columns, check far rows on
 /// spots, and narrow the static set where a dragged pillar merges with another (issue 25:
 /// 1.246 -> 1.251 MB for `forest`'s page drag going 495 -> 29 ms on WebGL2 and to 49 ms on
-/// WebGPU, its merges no longer a 2.5 s factorisation).
-const WASM_GZIP_BUDGET_BYTES: usize = 1_260_000;
+/// WebGPU, its merges no longer a 2.5 s factorisation). 1.26 MB until the slot-flow followers'
+/// heading feed-forward in still worlds (issue 26: paper-fig4's formation RMS 20.0 -> 12.0 mm,
+/// the page's opening scene), the mixed-precision forward-error target, the frames' outer
+/// radius by cost and the hierarchical path's sampled residual (issue 25): 1.2535 -> 1.2600 MB
+/// in CI's build, 20 bytes over; the room above is for rounding, not for a feature.
+const WASM_GZIP_BUDGET_BYTES: usize = 1_265_000;
 
 /// Check the gzipped wasm of `gzip_bytes` against [`WASM_GZIP_BUDGET_BYTES`]. Over budget (or
 /// not optimised) fails in CI; elsewhere it is a note (returned) and the site is still built.
