@@ -8,8 +8,8 @@
 //! turn as on a straight. The rate is read off the desired heading's change between steps and
 //! low-passed, since the desired velocity jitters from step to step (a re-plan, the guard);
 //! a change faster than any bend is a jump, left to the feedback. The simulation feeds it
-//! forward in still worlds only: among movers the safety filter's backup horizon assumes the
-//! paper's slower turns.
+//! forward only where no mover is near the robot, now or over the next seconds: near one the
+//! safety filter's backup horizon assumes the paper's slower turns.
 
 use crate::geometry::wrap_angle;
 

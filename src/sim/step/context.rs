@@ -20,6 +20,9 @@ pub(crate) struct StepContext {
     pub wall_motions: Vec<RigidMotion>,
     /// Each robot's evasive velocity (m/s; empty in a still world).
     pub evasions: Vec<DVec2>,
+    /// Each robot is clear of every mover, now and over the feed-forward horizon (see
+    /// [`clear_of_movers`]; all true in a still world).
+    pub clear_of_movers: Vec<bool>,
     /// What each robot's proximity guard senses: `(gap, away)` pairs.
     pub contacts: Vec<Vec<(f64, DVec2)>>,
     /// The leader had arrived by the end of the last step.
@@ -43,6 +46,10 @@ impl StepContext {
         } else {
             Vec::new()
         };
+        let clear_of_movers = positions
+            .iter()
+            .map(|&p| clear_of_movers(world, p))
+            .collect();
         // The walls' motion is the same for every follower's own flow this step: once, here.
         let truth = true_motions(world, sensing);
         let wall_motions =
@@ -56,10 +63,26 @@ impl StepContext {
             follower_flow,
             wall_motions,
             evasions,
+            clear_of_movers,
             contacts,
             leader_arrived,
         }
     }
+}
+
+/// A robot this far from every mover, now and [`FEED_FORWARD_HORIZON_S`] ahead, steers with its
+/// intent's heading rate fed forward (m).
+pub const FEED_FORWARD_CLEARANCE_M: f64 = 0.5;
+/// How far ahead [`clear_of_movers`] looks (s).
+pub const FEED_FORWARD_HORIZON_S: f64 = 4.0;
+
+/// True when a robot at `p` in `world` is more than [`FEED_FORWARD_CLEARANCE_M`] from every
+/// mover, now and [`FEED_FORWARD_HORIZON_S`] ahead (always in a still world). Near a mover
+/// quicker turns put followers where the safety filter's backup horizon did not expect them
+/// (two passive contacts in 1000 scenes at 1.0x movers with the rate fed forward everywhere,
+/// none with the paper's law), so there the paper's law steers.
+pub(crate) fn clear_of_movers(world: &World, p: DVec2) -> bool {
+    evasion::mover_clearance(world, p, FEED_FORWARD_HORIZON_S) > FEED_FORWARD_CLEARANCE_M
 }
 
 /// The obstacles' true motions, where the plan may know them: with a known map, while the

@@ -34,6 +34,7 @@ pub(crate) fn run(
             let guarded = GuardInput {
                 contacts: &ctx.contacts[i],
                 evasion: ctx.evasions.get(i).copied(),
+                clear_of_movers: ctx.clear_of_movers.get(i).copied().unwrap_or(true),
                 control,
                 dt_s,
             };
@@ -48,6 +49,9 @@ pub(crate) struct GuardInput<'a> {
     pub contacts: &'a [(f64, DVec2)],
     /// The evasion from approaching movers (m/s; `None` in a still world).
     pub evasion: Option<DVec2>,
+    /// No mover is near the robot, now or soon ([`super::context::clear_of_movers`]): its
+    /// heading rate may be fed forward.
+    pub clear_of_movers: bool,
     /// The control limits.
     pub control: &'a Control,
     /// The step (s).
@@ -60,7 +64,7 @@ pub(crate) struct GuardInput<'a> {
 /// The intent loses its part into every surface within [`GUARD_RANGE_M`]; the evasion is
 /// added; an evading robot may drive backwards ([`steer_either_way`]), the others steer
 /// forwards with their speed capped by the clearance ahead ([`safe_speed`]), with the intent's
-/// heading rate fed forward where the intent asks for it.
+/// heading rate fed forward where the intent asks for it and no mover is near.
 pub(crate) fn guard_and_steer(
     robot: &Unicycle,
     intent: &Intent,
@@ -99,10 +103,8 @@ pub(crate) fn guard_and_steer(
             robot.theta,
             desired,
             intent.gain,
-            // Fed forward in still worlds only: among movers, quicker turns put followers where
-            // the safety filter's backup horizon did not expect them (two passive contacts in
-            // 1000 scenes at 1.0x movers, none without), so there the paper's law steers.
-            if intent.feed_heading_rate && input.evasion.is_none() {
+            // Fed forward only clear of movers (see `clear_of_movers` for why).
+            if intent.feed_heading_rate && input.clear_of_movers {
                 rate_radps
             } else {
                 0.0
@@ -128,8 +130,12 @@ mod tests {
     use crate::robot::steer;
 
     /// A follower whose intent heading has turned at 0.1 rad/s for 2 s, clear of every surface:
-    /// its command in a still world (no evasion) and among movers (an evasion, zero here).
-    fn commands_after_a_steady_turn(evasion: Option<DVec2>) -> (Command, Command) {
+    /// its command clear of movers or near one (`clear_of_movers`), with `evasion` (zero or
+    /// none: the robot does not evade).
+    fn commands_after_a_steady_turn(
+        evasion: Option<DVec2>,
+        clear_of_movers: bool,
+    ) -> (Command, Command) {
         let control = Control::default();
         let robot = Unicycle {
             position: DVec2::ZERO,
@@ -148,6 +154,7 @@ mod tests {
             let input = GuardInput {
                 contacts: &[],
                 evasion,
+                clear_of_movers,
                 control: &control,
                 dt_s,
             };
@@ -165,14 +172,16 @@ mod tests {
     }
 
     #[test]
-    fn the_heading_rate_is_fed_forward_in_still_worlds_only() {
-        let (still, plain) = commands_after_a_steady_turn(None);
+    fn the_heading_rate_is_fed_forward_clear_of_movers_only() {
         // The filtered rate after 2 s (8 time constants) is within 0.1 % of 0.1 rad/s.
-        assert!(
-            (still.w_radps - plain.w_radps - 0.1).abs() < 1e-3,
-            "still world: {still:?} against the paper's law {plain:?}"
-        );
-        let (among_movers, plain) = commands_after_a_steady_turn(Some(DVec2::ZERO));
-        assert_eq!(among_movers, plain, "among movers the paper's law steers");
+        for (evasion, world) in [(None, "still world"), (Some(DVec2::ZERO), "movers far")] {
+            let (fed, plain) = commands_after_a_steady_turn(evasion, true);
+            assert!(
+                (fed.w_radps - plain.w_radps - 0.1).abs() < 1e-3,
+                "{world}: {fed:?} against the paper's law {plain:?}"
+            );
+        }
+        let (near, plain) = commands_after_a_steady_turn(Some(DVec2::ZERO), false);
+        assert_eq!(near, plain, "near a mover the paper's law steers");
     }
 }

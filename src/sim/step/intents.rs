@@ -22,8 +22,8 @@ pub(crate) struct Intent {
     pub max_speed_mps: f64,
     /// Steer with the desired heading's rate fed forward ([`crate::robot::steer_turning`]):
     /// the slot-flow followers, whose paper gain trails every bend; the leader and eq. (20)
-    /// followers keep the paper's law, and so does every robot among movers (the guard reads
-    /// this only in a still world).
+    /// followers keep the paper's law, and so does every robot near a mover (the guard reads
+    /// this only clear of movers: [`super::context::clear_of_movers`]).
     pub feed_heading_rate: bool,
 }
 

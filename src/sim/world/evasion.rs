@@ -137,6 +137,29 @@ pub fn predicted_clearance(world: &World, p: DVec2, ahead_s: f64) -> f64 {
     least.min(walls)
 }
 
+/// Least clearance (m) of a robot body at `p` from the moving obstacles of `world`, now and
+/// `ahead_s` from now (each carried on at its present velocity, as in
+/// [`predicted_clearance`]); infinite where none moves.
+pub fn mover_clearance(world: &World, p: DVec2, ahead_s: f64) -> f64 {
+    let r = world.scenario.robot_radius;
+    world
+        .scenario
+        .obstacles
+        .iter()
+        .enumerate()
+        .filter_map(|(k, o)| {
+            let travel = world.obstacle_motion(k)?.velocity_mps * ahead_s;
+            let shape = o.shape();
+            Some(
+                shape
+                    .signed_distance(p)
+                    .min(shape.signed_distance(p - travel))
+                    - r,
+            )
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
 /// The evasive velocity `evade` (m/s) for a robot at `p` that can move at `max_speed_mps`,
 /// unchanged when following it keeps the robot more than [`GUARD_RANGE_M`] clear over
 /// [`ESCAPE_HORIZON_S`]; otherwise, where another direction keeps clearly more clearance,
@@ -218,6 +241,29 @@ mod tests {
         });
         sc.obstacles = vec![o];
         World::new(sc)
+    }
+
+    #[test]
+    fn mover_clearance_counts_movers_now_and_ahead_and_nothing_else() {
+        let r = 0.065;
+        let p = DVec2::new(1.2, 2.0);
+        // A disc 1 m to the right, its surface 0.8 m from p: 0.735 m of clearance now.
+        let now = 1.0 - 0.2 - r;
+        let coming = world_with_mover(DVec2::new(2.2, 2.0), DVec2::new(-0.1, 0.0));
+        // In 4 s it has come 0.4 m closer; in 10 s its centre would be at p.
+        assert!((mover_clearance(&coming, p, 4.0) - (now - 0.4)).abs() < 1e-9);
+        assert!((mover_clearance(&coming, p, 10.0) - (-0.2 - r)).abs() < 1e-9);
+        // Moving away, the clearance is today's.
+        let leaving = world_with_mover(DVec2::new(2.2, 2.0), DVec2::new(0.1, 0.0));
+        assert!((mover_clearance(&leaving, p, 4.0) - now).abs() < 1e-9);
+        // A still disc, however near, and the arena walls are not movers.
+        let mut still = leaving.scenario.clone();
+        still.obstacles[0].motion = None;
+        still.obstacles[0].outline = ShapeSpec::Circle(CircleSpec {
+            center: P2(DVec2::new(1.5, 2.0)),
+            radius: 0.2,
+        });
+        assert_eq!(mover_clearance(&World::new(still), p, 4.0), f64::INFINITY);
     }
 
     #[test]
