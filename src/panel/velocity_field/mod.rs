@@ -12,42 +12,40 @@
 //! - Each chain is also cut into clusters of [`CLUSTER_PANELS`] consecutive panels (a compact
 //!   piece of the contour). Far from a cluster, or from the whole chain (beyond [`FAR_RATIO`]
 //!   times the radius of the disc holding it), its velocity is its multipole series instead,
-//!   `w = u - i v = sum_k a_k (rho / (z - c))^(k+1)`: up to [`TERMS`] terms, read off
-//!   [`SAMPLES`] direct evaluations on the circle of radius `rho` ([`SAMPLE_RATIO`] times the
-//!   disc's) by a discrete Fourier transform, and summed only as far as they matter (about 16
-//!   terms at ten radii). A point beside a body sums just the clusters near it panel by panel.
-//!   A series is built once its cluster has been evaluated far away `SAMPLES / 2` times
-//!   directly, so a short trace never pays for it. The first dropped term is
-//!   `(1 / FAR_RATIO)^TERMS` = 1e-19 of the cluster's field, the aliasing
-//!   `(1 / SAMPLE_RATIO)^SAMPLES` = 1e-16.
+//!   `w = u - i v = sum_k a_k (rho / (z - c))^(k+1)`: up to [`TERMS`] terms, from the panels'
+//!   moments (`series.rs`), summed only as far as they matter (about 16 terms at ten radii). A
+//!   point beside a body sums just the clusters near it panel by panel. A series is built once
+//!   its cluster has been evaluated far away [`BUILD_AFTER`] times directly (about half what
+//!   building it costs), so a short trace never pays for it. The first dropped term is
+//!   `(1 / FAR_RATIO)^TERMS` = 1e-19 of the cluster's field.
+//! - The chains themselves sit in a binary tree (`tree.rs`) whose nodes hold the series of all
+//!   their chains, moved up from the children's: a point far from a group of bodies sums one
+//!   series, not one a body. In `forest` (137 pillars) the leader's path had summed every
+//!   pillar's series at every velocity, 2000 terms, and sampled each series from 90 direct
+//!   evaluations: 33-36 ms a path natively, 14 ms with the moments and the tree (2026-12-24,
+//!   docs/performance.md).
 //!
 //! The result equals [`Flow::velocity`] to rounding (the tests hold it to 1e-12 relative).
+
+mod series;
+mod tree;
 
 use super::elements::{self, CORE_RADIUS2};
 use super::fastmath;
 use super::flow::{Element, Flow, Sink};
 use super::row_kernel::{angle_between, linear_vortex_local};
 use glam::DVec2;
+use series::Multipole;
 use std::f64::consts::{PI, TAU};
+use tree::ChainTree;
 
 /// Panels of a cluster (the last of a chain takes up to half as many more).
 pub const CLUSTER_PANELS: usize = 64;
 /// A point at least this many disc radii from a cluster's centre sees the cluster's multipole.
 pub const FAR_RATIO: f64 = 3.0;
-/// Radius of the sampling circle in disc radii.
-pub const SAMPLE_RATIO: f64 = 1.5;
-/// Complex terms of a cluster's multipole series.
-pub const TERMS: usize = 40;
-/// Direct evaluations on the sampling circle (twice [`TERMS`] and more: no aliasing); a
-/// cluster builds its series after half as many far evaluations done directly.
-pub const SAMPLES: usize = 90;
-
-/// A cluster's multipole series about its centre: `a_k` as `(re, im)`, for `(rho / (z - c))`.
-#[derive(Clone, Debug, PartialEq)]
-struct Multipole {
-    rho: f64,
-    coefficients: Vec<DVec2>,
-}
+/// Far evaluations a cluster makes directly before it builds its series.
+pub const BUILD_AFTER: usize = 8;
+pub use series::TERMS;
 
 /// How a chain's panels carry their strengths.
 #[derive(Clone, Debug, PartialEq)]
@@ -114,26 +112,32 @@ impl Cluster {
     }
 
     /// Whether `p` is far enough for the series; counts the far evaluations made without one
-    /// and builds the series once they reach `SAMPLES / 2`.
-    fn far(&mut self, chain: &Chain, p: DVec2, scratch: &mut Scratch) -> bool {
-        if p.distance(self.centre) < FAR_RATIO * self.radius {
+    /// and builds the series once they reach [`BUILD_AFTER`].
+    fn far(&mut self, chain: &Chain, p: DVec2) -> bool {
+        if p.distance_squared(self.centre) < (FAR_RATIO * self.radius).powi(2) {
             return false;
         }
         if self.multipole.is_none() {
             self.far_direct += 1;
-            if self.far_direct <= SAMPLES / 2 {
+            if self.far_direct <= BUILD_AFTER {
                 return false;
             }
-            self.multipole = Some(multipole(chain, self, scratch));
+            self.build(chain);
         }
         true
     }
 
+    /// Build the series (if not built yet).
+    fn build(&mut self, chain: &Chain) -> &Multipole {
+        self.multipole
+            .get_or_insert_with(|| chain.multipole(self.first, self.end, self.centre, self.radius))
+    }
+
     /// The series' velocity at `p` (only where [`Cluster::far`] holds).
     fn series_velocity(&self, p: DVec2) -> DVec2 {
-        self.multipole.as_ref().map_or(DVec2::ZERO, |series| {
-            series_velocity(series, self.radius, self.centre, p)
-        })
+        self.multipole
+            .as_ref()
+            .map_or(DVec2::ZERO, |series| series.velocity(p))
     }
 }
 
@@ -175,6 +179,28 @@ impl Chain {
             first = end;
         }
         clusters
+    }
+
+    /// The series of panels `first..end` about `centre`, scaled by `radius` (that of a disc
+    /// about `centre` holding them), from their moments.
+    fn multipole(&self, first: usize, end: usize, centre: DVec2, radius: f64) -> Multipole {
+        let mut series = Multipole::new(centre, radius);
+        let vertex = |k: usize| DVec2::new(self.vx[k], self.vy[k]);
+        series.add_panels(end - first, |j| {
+            let k = first + j;
+            // The complex density sigma - i gamma at the panel's ends.
+            let (q_a, q_b) = match &self.strengths {
+                Strengths::Constant { sigma, gamma } => {
+                    let q = DVec2::new(sigma[k], -gamma[k]);
+                    (q, q)
+                }
+                Strengths::Linear { gamma_a, gamma_b } => {
+                    (DVec2::new(0.0, -gamma_a[k]), DVec2::new(0.0, -gamma_b[k]))
+                }
+            };
+            (vertex(k), vertex(k + 1), q_a, q_b)
+        });
+        series
     }
 
     fn end(&self) -> DVec2 {
@@ -230,6 +256,10 @@ pub struct VelocityField {
     chains: Vec<Chain>,
     /// Each chain as one cluster, for points far from all of it.
     wholes: Vec<Cluster>,
+    /// The chains grouped by place, for points far from a group.
+    tree: ChainTree,
+    /// The chains an evaluation sums itself (no far group covers them), kept between calls.
+    near: Vec<usize>,
     /// Each chain's clusters.
     clusters: Vec<Vec<Cluster>>,
     /// Elements that are not panels (point vortices, point and flux sources): summed one by one.
@@ -267,10 +297,11 @@ impl VelocityField {
             }
         }
         let clusters = chains.iter().map(Chain::clusters).collect();
-        let wholes = chains
+        let wholes: Vec<Cluster> = chains
             .iter()
             .map(|c| Cluster::of(c, 0, c.len.len()))
             .collect();
+        let tree = ChainTree::new(&wholes);
         let longest = chains.iter().map(|c| c.vx.len()).max().unwrap_or(0);
         let mut scratch = Scratch::default();
         for v in [
@@ -288,6 +319,8 @@ impl VelocityField {
             sink: flow.sink,
             chains,
             wholes,
+            tree,
+            near: Vec::new(),
             clusters,
             points,
             scratch,
@@ -314,21 +347,23 @@ impl VelocityField {
                 other => other.eval(p).0,
             };
         }
+        let mut near = std::mem::take(&mut self.near);
+        near.clear();
+        v += self
+            .tree
+            .far_velocity(p, &self.chains, &mut self.wholes, &mut near);
         let scratch = &mut self.scratch;
-        for ((chain, whole), clusters) in self
-            .chains
-            .iter()
-            .zip(&mut self.wholes)
-            .zip(&mut self.clusters)
-        {
-            if whole.far(chain, p, scratch) {
+        for &c in &near {
+            let (chain, whole, clusters) =
+                (&self.chains[c], &mut self.wholes[c], &mut self.clusters[c]);
+            if whole.far(chain, p) {
                 v += whole.series_velocity(p);
                 continue;
             }
             // A run of neighbouring clusters summed panel by panel goes to the kernel as one.
             let mut run: Option<(usize, usize)> = None;
             for cluster in clusters.iter_mut() {
-                if cluster.far(chain, p, scratch) {
+                if cluster.far(chain, p) {
                     v += cluster.series_velocity(p);
                     if let Some((first, end)) = run.take() {
                         v += direct(chain, first, end, p, scratch);
@@ -341,6 +376,7 @@ impl VelocityField {
                 v += direct(chain, first, end, p, scratch);
             }
         }
+        self.near = near;
         v
     }
 }
@@ -351,53 +387,6 @@ fn direct(chain: &Chain, first: usize, end: usize, p: DVec2, scratch: &mut Scrat
         #[inline(always)]
         || chain_velocity(chain, first, end, p, scratch),
     )
-}
-
-/// The cluster's multipole series, from [`SAMPLES`] direct evaluations on its sampling circle.
-fn multipole(chain: &Chain, cluster: &Cluster, scratch: &mut Scratch) -> Multipole {
-    let rho = SAMPLE_RATIO * cluster.radius;
-    // The SAMPLES roots of unity: every phase below is one of them (a sine and cosine each,
-    // not one per sample and term: those were a twentieth of a drag step natively).
-    let roots: Vec<DVec2> = (0..SAMPLES)
-        .map(|j| DVec2::from_angle(TAU * j as f64 / SAMPLES as f64))
-        .collect();
-    let mut coefficients = vec![DVec2::ZERO; TERMS];
-    for (j, &root) in roots.iter().enumerate() {
-        let at = cluster.centre + rho * root;
-        let v = direct(chain, cluster.first, cluster.end, at, scratch);
-        // w = u - i v; on the circle (rho / (z - c))^(k+1) = e^(-i (k+1) theta), so
-        // a_k = mean_j w_j e^(i (k+1) theta_j), with e^(i (k+1) theta_j) the root j (k+1).
-        let w = DVec2::new(v.x, -v.y);
-        for (k, a) in coefficients.iter_mut().enumerate() {
-            *a += complex_mul(w, roots[(j * (k + 1)) % SAMPLES]);
-        }
-    }
-    for a in &mut coefficients {
-        *a /= SAMPLES as f64;
-    }
-    Multipole { rho, coefficients }
-}
-
-#[inline]
-fn complex_mul(a: DVec2, b: DVec2) -> DVec2 {
-    DVec2::new(a.x * b.x - a.y * b.y, a.x * b.y + a.y * b.x)
-}
-
-/// The series' velocity at `p`, at least [`FAR_RATIO`] times `radius` from `centre`: only the
-/// terms above 1e-16 of the field there, `(radius / |p - c|)^k` (about 16 at ten radii).
-fn series_velocity(series: &Multipole, radius: f64, centre: DVec2, p: DVec2) -> DVec2 {
-    let d = p - centre;
-    // rho / (z - c) = rho conj(d) / |d|^2.
-    let zeta = DVec2::new(d.x, -d.y) * (series.rho / d.length_squared());
-    let decades = (d.length() / radius).log10();
-    let terms = ((16.0 / decades).ceil() as usize + 1).min(series.coefficients.len());
-    let mut power = zeta;
-    let mut w = DVec2::ZERO;
-    for a in &series.coefficients[..terms] {
-        w += complex_mul(*a, power);
-        power = complex_mul(power, zeta);
-    }
-    DVec2::new(w.x, -w.y)
 }
 
 /// Sum of four-lane partial sums: a reduction the vectoriser keeps in registers (a plain
@@ -530,32 +519,48 @@ mod tests {
             .expect("the test scene solves")
     }
 
+    /// `(seed, count)` random points in the box `(lo, hi)`, at least 1 mm off every contour
+    /// (the field is singular on them): `field` of `flow` must give `Flow::velocity` at each
+    /// to 1e-12 relative (a failure names `scene`); `after` sees the field after each point.
+    fn check_points(
+        scene: &str,
+        flow: &Flow,
+        field: &mut VelocityField,
+        (seed, count): (u64, usize),
+        (lo, hi): (DVec2, DVec2),
+        mut after: impl FnMut(&VelocityField),
+    ) {
+        let mut rng = Rng::new(seed);
+        let mut checked = 0;
+        while checked < count {
+            let p = DVec2::new(rng.range(lo.x, hi.x), rng.range(lo.y, hi.y));
+            let near = flow.bodies.iter().any(|b| {
+                crate::geometry::contains(&b.contour, p)
+                    || crate::geometry::closest_on_boundary(&b.contour, p).1 < 1e-3
+            });
+            if near {
+                continue;
+            }
+            let want = flow.velocity(p);
+            let got = field.velocity(p);
+            assert!(
+                (got - want).length() <= 1e-12 * (1.0 + want.length()),
+                "{scene} at {p}: {got} against {want}"
+            );
+            after(field);
+            checked += 1;
+        }
+    }
+
     #[test]
     fn the_field_equals_the_flows_velocity_for_every_method() {
         for method in Method::ALL {
             let flow = solved(method);
             let mut field = VelocityField::new(&flow);
-            let mut rng = Rng::new(7);
-            let mut checked = 0;
             // Enough points that both bodies' series get built and used (up to 5 m off).
-            while checked < 1500 {
-                let p = DVec2::new(rng.range(-3.0, 5.0), rng.range(-3.0, 3.0));
-                // Points off the contours (the field is singular on them).
-                let near = flow.bodies.iter().any(|b| {
-                    crate::geometry::contains(&b.contour, p)
-                        || crate::geometry::closest_on_boundary(&b.contour, p).1 < 1e-3
-                });
-                if near {
-                    continue;
-                }
-                let want = flow.velocity(p);
-                let got = field.velocity(p);
-                assert!(
-                    (got - want).length() <= 1e-12 * (1.0 + want.length()),
-                    "{method:?} at {p}: {got} against {want}"
-                );
-                checked += 1;
-            }
+            let (lo, hi) = (DVec2::new(-3.0, -3.0), DVec2::new(5.0, 3.0));
+            let scene = format!("{method:?}");
+            check_points(&scene, &flow, &mut field, (7, 1500), (lo, hi), |_| ());
             // Lumped vortices are point elements: no chains.
             assert_eq!(field.chains.is_empty(), method == Method::LumpedVortex);
             // Both levels of series were used: every chain's, and some of its clusters'.
@@ -572,6 +577,60 @@ mod tests {
                 "{method:?}"
             );
         }
+    }
+
+    /// A grid of 36 small discs: the tree's groups stand for the far ones.
+    #[test]
+    fn the_tree_of_many_bodies_keeps_the_field_to_rounding() {
+        let shapes: Vec<(String, Shape)> = (0..36)
+            .map(|k| {
+                let center = DVec2::new((k % 6) as f64, (k / 6) as f64) * 0.5;
+                (
+                    format!("disc {k}"),
+                    Shape::Circle {
+                        center,
+                        radius: 0.1 + 0.01 * (k % 5) as f64,
+                    },
+                )
+            })
+            .collect();
+        let bodies = build_bodies(&shapes, 0.0, 0.02).expect("the discs build");
+        let conditions = FlowConditions {
+            circulations: (0..36).map(|k| 0.01 * (k % 7) as f64 - 0.03).collect(),
+            freestream: DVec2::new(0.2, 0.4),
+            sink: Some(Sink {
+                position: DVec2::new(1.3, 3.2),
+                strength: 0.4,
+            }),
+            wall_motions: Vec::new(),
+        };
+        let flow = PanelSystem::new(Method::LinearVortex, bodies)
+            .and_then(|s| s.solve(&conditions))
+            .expect("the discs solve");
+        let mut field = VelocityField::new(&flow);
+        let mut fewest_near = usize::MAX;
+        let (lo, hi) = (DVec2::splat(-1.0), DVec2::splat(3.5));
+        check_points(
+            "36 discs",
+            &flow,
+            &mut field,
+            (11, 2000),
+            (lo, hi),
+            |field| {
+                fewest_near = fewest_near.min(field.near.len());
+            },
+        );
+        // Groups' series were built and stood for their discs: some points summed only a
+        // few discs themselves.
+        assert!(
+            field.tree.built() >= 10,
+            "{} groups built",
+            field.tree.built()
+        );
+        assert!(
+            fewest_near <= 6,
+            "at best {fewest_near} of 36 discs summed one by one"
+        );
     }
 
     #[test]
