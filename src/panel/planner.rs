@@ -12,10 +12,10 @@
 //! element type.
 //!
 //! A drag announced with [`Planner::prepare_motion`] takes a faster path where it can: on the
-//! far drag ([`far_drag`](super::far_drag)) when the moving bodies only translate and every
+//! far drag (`panel/far_drag.rs`) when the moving bodies only translate and every
 //! other body lies beyond an expansion frame about them (nothing refilled; the kept matrix is
-//! brought up to date, [`refill`](super::refill), only when another path needs it), else on the
-//! Schur complement of the moving bodies ([`schur`](super::schur)).
+//! brought up to date, `panel/refill.rs`, only when another path needs it), else on the
+//! Schur complement of the moving bodies (`panel/schur/`).
 //!
 //! The matrix-vector product is in `matvec.rs`, the rigid-move test that keeps a
 //! body's block in [`motion`](super::motion).

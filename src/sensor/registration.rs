@@ -349,7 +349,7 @@ fn solve3(a: [[f64; 3]; 3], b: [f64; 3]) -> Option<[f64; 3]> {
 
 /// The rigid motion (a rotation about the old hits' centroid and a translation) that carries
 /// the hits of `old_surface` onto `new` where they overlap: linearised ICP with three
-/// unknowns, each new hit against the parabola [`Patch`] of its nearest old hit, iterated. `None` where the rotation's share of the normal matrix is below
+/// unknowns, each new hit against the parabola `Patch` of its nearest old hit, iterated. `None` where the rotation's share of the normal matrix is below
 /// [`ROTATION_OBSERVABLE_MIN`] at some iteration, or on fewer than [`MIN_RIGID_PAIRS`] pairs;
 /// then only [`register`]'s translation is known. Whether the surface is round enough for
 /// its rotation to be lost in the noise is the caller's to decide beforehand ([`is_round`],

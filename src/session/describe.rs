@@ -5,7 +5,7 @@
 //!
 //! Sides are seen along the direction of travel: the leader "passes the box on the left" when
 //! it goes round the box's left side (the box is then on its right), the convention of the
-//! circulation read-out ([`crate::sim::circulation_override::side_of`]).
+//! circulation read-out (`sim::plan::circulation_override::side_of`).
 
 use super::{Focus, Session};
 use crate::geometry::Shape;

@@ -30,13 +30,12 @@ use anyhow::{Result, bail};
 /// heading feed-forward in still worlds (issue 26: paper-fig4's formation RMS 20.0 -> 12.0 mm,
 /// the page's opening scene), the mixed-precision forward-error target, the frames' outer
 /// radius by cost and the hierarchical path's sampled residual (issue 25): 1.2535 -> 1.2600 MB
-/// in CI's build, 20 bytes over; the room above is for rounding, not for a feature. 1.265 MB
-/// until the velocity field's series from the panels' moments and its tree over the bodies
-/// (issue 25: +2.6 kB gzipped locally, after a stable sort's 8 kB and a four-lane kernel's
-/// 3 kB were taken back out) for the page's pointer-move handling in a `forest` drag going
-/// 74-100 -> 42 ms on WebGL2 and 103 -> 68 ms on WebGPU, paper-fig4's 19.9 -> 10.0 ms and
-/// cluttered's 28.6 -> 14.3 ms (medians, the two builds side by side; docs/performance.md).
-const WASM_GZIP_BUDGET_BYTES: usize = 1_270_000;
+/// in CI's build, 20 bytes over; the room above is for rounding, not for a feature. The
+/// velocity field's series from the panels' moments and its tree over the bodies (issue 25:
+/// the page's pointer-move handling in a `forest` drag 74-100 -> 42 ms on WebGL2, 103 -> 68 ms
+/// on WebGPU; docs/performance.md) then took CI's build from 1.2603 to 1.2636 MB, after a
+/// stable sort's 8 kB and a four-lane kernel's 3 kB were taken back out: 1.4 kB under.
+const WASM_GZIP_BUDGET_BYTES: usize = 1_265_000;
 
 /// Check the gzipped wasm of `gzip_bytes` against [`WASM_GZIP_BUDGET_BYTES`]. Over budget (or
 /// not optimised) fails in CI; elsewhere it is a note (returned) and the site is still built.

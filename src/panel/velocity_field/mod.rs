@@ -6,7 +6,7 @@
 //! natively that way (974 panels, about 700 velocities a path; measured 2026-12-23). Here:
 //!
 //! - Each chain of panels (one body's contour) is held in structure-of-arrays form with its
-//!   strengths, and a velocity costs one vectorisable [`fastmath::ln`] and [`fastmath::atan2`]
+//!   strengths, and a velocity costs one vectorisable `fastmath::ln` and `fastmath::atan2`
 //!   per vertex, shared by the two panels meeting there (the assembly's row kernel does the
 //!   same, `row_kernel.rs`), then plain arithmetic per panel: about 4x faster per velocity.
 //! - Each chain is also cut into clusters of [`CLUSTER_PANELS`] consecutive panels (a compact

@@ -7,8 +7,9 @@
 //! ds`. Expanding `1 / (z - zeta)` about `c` gives `a_k = (L / 2 pi rho) int_0^1 q(t) u(t)^k
 //! dt` with `u = (zeta - c) / rho` running straight from `u0` to `u1`. Written in the two end
 //! densities, the integrals are the sums `S_k = sum_j u0^(k-j) u1^j` and `T_k = sum_j (j + 1)
-//! u0^(k-j) u1^j`: terms of one sign of magnitude at most `|u|^k`, so no digits cancel (the
-//! closed form `(u1^(k+1) - u0^(k+1)) / (u1 - u0)` would lose them on a short panel).
+//! u0^(k-j) u1^j`: positive weights on products of size at most `|u|^k`, with no difference of
+//! near-equal numbers (the closed form `(u1^(k+1) - u0^(k+1)) / (u1 - u0)` loses digits to one
+//! on a short panel).
 //!
 //! A series moves to a parent centre `c'` of radius `rho'` exactly (the parent's first
 //! [`TERMS`] moments are fixed by the child's): with `s = (c - c') / rho'` and `alpha = rho /
@@ -35,8 +36,9 @@ pub(super) struct Multipole {
     pub(super) coefficients: [DVec2; TERMS],
 }
 
+/// The complex product of `(re, im)` pairs.
 #[inline(always)]
-pub(super) fn complex_mul(a: DVec2, b: DVec2) -> DVec2 {
+fn complex_mul(a: DVec2, b: DVec2) -> DVec2 {
     DVec2::new(a.x * b.x - a.y * b.y, a.x * b.y + a.y * b.x)
 }
 
