@@ -114,16 +114,11 @@ impl Cluster {
     /// Whether `p` is far enough for the series; counts the far evaluations made without one
     /// and builds the series once they reach [`BUILD_AFTER`].
     fn far(&mut self, chain: &Chain, p: DVec2) -> bool {
-        if p.distance_squared(self.centre) < (FAR_RATIO * self.radius).powi(2) {
+        let built = self.multipole.is_some();
+        if !series_due(self.centre, self.radius, p, built, &mut self.far_direct) {
             return false;
         }
-        if self.multipole.is_none() {
-            self.far_direct += 1;
-            if self.far_direct <= BUILD_AFTER {
-                return false;
-            }
-            self.build(chain);
-        }
+        self.build(chain);
         true
     }
 
@@ -379,6 +374,23 @@ impl VelocityField {
         self.near = near;
         v
     }
+}
+
+/// Whether `p` is far enough from the disc at `centre` of `radius` for its series: beyond
+/// [`FAR_RATIO`] radii, once the series is `built` or `far_direct` (the far evaluations made
+/// without it, counted here) has passed [`BUILD_AFTER`]; the caller then builds it if need be.
+/// Clusters and the tree's groups alike.
+fn series_due(centre: DVec2, radius: f64, p: DVec2, built: bool, far_direct: &mut usize) -> bool {
+    if p.distance_squared(centre) < (FAR_RATIO * radius).powi(2) {
+        return false;
+    }
+    if !built {
+        *far_direct += 1;
+        if *far_direct <= BUILD_AFTER {
+            return false;
+        }
+    }
+    true
 }
 
 /// The velocity of panels `first..end` of `chain` at `p`, summed panel by panel.

@@ -240,7 +240,7 @@ mod tests {
     /// The direct complex velocity of a panel with linear complex density, by Gauss-Legendre
     /// quadrature at a point far from it.
     fn direct(a: DVec2, b: DVec2, q_a: DVec2, q_b: DVec2, z: DVec2) -> DVec2 {
-        // 16-point rule on 64 sub-intervals: converged to rounding far from the panel.
+        // The 8-point rule on 64 sub-intervals: converged to rounding far from the panel.
         let (x, w) = gauss_legendre_8();
         let mut sum = DVec2::ZERO;
         let pieces = 64;

@@ -3,7 +3,7 @@
 //! far from a group of bodies sums one series instead of one a body.
 
 use super::series::Multipole;
-use super::{BUILD_AFTER, Chain, Cluster, FAR_RATIO};
+use super::{Chain, Cluster, series_due};
 use glam::DVec2;
 
 /// A node: one chain (a leaf) or two subtrees, in a disc holding all their vertices.
@@ -129,19 +129,14 @@ impl ChainTree {
     }
 
     /// Whether inner node `n` is far enough from `p` for its series; counts the far
-    /// evaluations made without one and builds it after [`BUILD_AFTER`].
+    /// evaluations made without one and builds it after [`super::BUILD_AFTER`].
     fn far(&mut self, n: usize, p: DVec2, chains: &[Chain], wholes: &mut [Cluster]) -> bool {
         let node = &mut self.nodes[n];
-        if p.distance_squared(node.centre) < (FAR_RATIO * node.radius).powi(2) {
+        let built = node.multipole.is_some();
+        if !series_due(node.centre, node.radius, p, built, &mut node.far_direct) {
             return false;
         }
-        if node.multipole.is_none() {
-            node.far_direct += 1;
-            if node.far_direct <= BUILD_AFTER {
-                return false;
-            }
-            self.build(n, chains, wholes);
-        }
+        self.build(n, chains, wholes);
         true
     }
 
