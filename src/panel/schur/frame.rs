@@ -26,18 +26,22 @@ const NEAR_CACHE_ENTRIES: usize = 1 << 21;
 /// `r_in / r_out` of a frame: static bodies closer than `r_out` couple exactly.
 const RATIO: f64 = 0.5;
 /// The largest `r_in / r_out` a frame takes to leave a static body out of its near set, where
-/// that costs less ([`SchurDrag::outer_radius`]): 52 terms at [`SERIES_TOLERANCE`].
+/// that costs less ([`SchurDrag::outer_radius`]): 39 terms at [`SERIES_TOLERANCE`].
 const MAX_RATIO: f64 = 0.7;
 /// Steps a steady drag makes per frame (the room for [`STEP_ROOM`] strides, crossed in 1.5
 /// of them each way from the lead): a frame's cost is shared by this many steps.
 const STEPS_PER_FRAME: f64 = 3.0;
-/// Where a frame's series are cut: `(r_in / r_out)^P` below it, 27 terms at [`RATIO`] instead
+/// Where a frame's series are cut: `(r_in / r_out)^P` below it, 20 terms at [`RATIO`] instead
 /// of the 47 of [`expansion::TOLERANCE`](crate::panel::expansion::TOLERANCE). A step refines
 /// what the series miss (a static solve per sweep) and checks the result against the residual
 /// bound, and the bound is pessimistic here: the moving bodies lie well inside `r_in`, the rows
-/// well beyond `r_out`. In `forest` every step still met the bound in one sweep, with residuals
-/// of 1e-14 to 8e-13, while a frame (a static solve per column) cost about 40 % less.
-const SERIES_TOLERANCE: f64 = 1e-8;
+/// well beyond `r_out`. A frame costs a static solve per column, so fewer terms make it
+/// cheaper, and a step may need a second sweep instead: in `forest`'s page-sized drag steps
+/// (`examples/drag_steps.rs --forest`) a cut at 1e-8 (27 terms) met the bound in one sweep
+/// every step; at 1e-6 one step in twelve took two, while the first frame cost 40 % less and
+/// a later one 25 % less. At 1e-5 a third of the steps took two sweeps, which cost more than
+/// the frames saved.
+const SERIES_TOLERANCE: f64 = 1e-6;
 
 /// A frame and what depends on it. Static unknowns are named by their position among the
 /// static ones (in `f_idx`), which the moving bodies' unknowns changing in number or place do not
