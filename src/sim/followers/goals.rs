@@ -80,13 +80,21 @@ impl FollowerGoals {
         for i in self.slots.order_line(positions, leader_trail) {
             self.goals[i] = None;
         }
+        // The frame turns toward the followers exactly while the leader waits at the target.
+        let settling = turn == FrameTurn::TowardFollowers;
         let margin = DVec2::splat(world.scenario.robot_radius + GUARD_RANGE_M * 0.5);
         let (lo, hi) = world.scenario.arena.corners();
         let free_area = (lo + margin, hi - margin);
         for i in 1..world.robots.len() {
-            let goal = self
-                .slots
-                .goal(i, &leader, leader_trail, bodies, free_area, time_s);
+            let goal = self.slots.goal(
+                i,
+                &leader,
+                leader_trail,
+                bodies,
+                free_area,
+                time_s,
+                settling,
+            );
             // The goal point's velocity feeds the tracking law; a switch between slot and line
             // is a jump, not a velocity.
             self.velocities_mps[i] = match (self.goals[i], goal) {

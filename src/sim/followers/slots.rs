@@ -206,6 +206,15 @@ impl Slots {
     /// [`REFORM_DELAY_S`], else its place in line on the leader's `trail`.
     /// `free_area` is the `(min, max)` box a robot's centre may use (the arena less the robot's
     /// radius and a margin).
+    ///
+    /// `settling` (the leader waits at the target): a slot is then blocked only where no
+    /// squeeze frees it ([`squeezed`]), not where a body stands between it and the leader.
+    /// The sight rule keeps eq. (20)'s pull toward a leader beyond a corner from pressing a
+    /// follower into the wall en route; once the leader waits, no follower feels that pull
+    /// (each tracks its slot, riding its own flow when far), and the rule only sent followers
+    /// into line, far back along the trail, whenever a mover crossed between the leader and
+    /// their slots, and back one [`REFORM_DELAY_S`] after, until the run's minute was up.
+    #[allow(clippy::too_many_arguments)]
     pub fn goal(
         &mut self,
         i: usize,
@@ -214,8 +223,14 @@ impl Slots {
         bodies: &[Body],
         free_area: (DVec2, DVec2),
         time_s: f64,
+        settling: bool,
     ) -> Goal {
-        let reachable = free_slot(leader.position, self.slot(leader, i), bodies, free_area);
+        let slot = self.slot(leader, i);
+        let reachable = if settling {
+            squeezed(slot, bodies, free_area)
+        } else {
+            free_slot(leader.position, slot, bodies, free_area)
+        };
         if reachable.is_some() {
             let since = *self.free_since_s[i].get_or_insert(time_s);
             if time_s - since >= REFORM_DELAY_S - 1e-9 {
@@ -267,6 +282,13 @@ pub fn free_slot(
     bodies: &[Body],
     free_area: (DVec2, DVec2),
 ) -> Option<DVec2> {
+    squeezed(slot, bodies, free_area).filter(|&point| !sight_blocked(leader, point, bodies))
+}
+
+/// `slot` itself, or, when it lies inside a body or beyond `free_area`, the nearest point just
+/// outside that body and inside the area (at most [`SQUEEZE_MAX_M`] away); `None` when no such
+/// point exists. [`free_slot`] without the leader's sight.
+pub fn squeezed(slot: DVec2, bodies: &[Body], free_area: (DVec2, DVec2)) -> Option<DVec2> {
     // A slot beyond the arena's wall squeezes in the same way.
     let mut point = slot.clamp(free_area.0, free_area.1.max(free_area.0));
     if point.distance(slot) > SQUEEZE_MAX_M {
@@ -284,7 +306,7 @@ pub fn free_slot(
     let outside = bodies
         .iter()
         .all(|b| !geometry::contains(&b.contour, point));
-    (outside && !sight_blocked(leader, point, bodies)).then_some(point)
+    outside.then_some(point)
 }
 
 /// How far back along `trail` (oldest point first) from its newest point lies the trail's
@@ -509,7 +531,15 @@ mod tests {
             ],
             interior: DVec2::new(-0.65, 0.4),
         };
-        let g = slots.goal(3, &start[0], &trail, std::slice::from_ref(&wall), area, 0.0);
+        let g = slots.goal(
+            3,
+            &start[0],
+            &trail,
+            std::slice::from_ref(&wall),
+            area,
+            0.0,
+            false,
+        );
         match g {
             Goal::InLine(p) => assert!((p - DVec2::new(-spacing_m, 0.0)).length() < 1e-9, "{p}"),
             other => panic!("slot blocked, yet {other:?}"),
@@ -539,6 +569,77 @@ mod tests {
     }
 
     #[test]
+    fn once_the_formation_settles_a_slot_out_of_the_leaders_sight_is_kept() {
+        let start = [robot(0.0, 0.0, 0.0), robot(-0.3, 0.2, 0.0)];
+        let mut slots = Slots::from_start(&start);
+        // A post between the leader and the slot (the segment runs 0.24 m inside it), clear
+        // of the slot itself.
+        let post = Body {
+            name: "post".into(),
+            sources: Vec::new(),
+            contour: vec![
+                DVec2::new(-0.25, -0.3),
+                DVec2::new(-0.05, -0.3),
+                DVec2::new(-0.05, 0.3),
+                DVec2::new(-0.25, 0.3),
+            ],
+            interior: DVec2::new(-0.15, 0.0),
+        };
+        let bodies = std::slice::from_ref(&post);
+        let trail = [DVec2::new(-1.0, 0.0), DVec2::ZERO];
+        let area = (DVec2::splat(-10.0), DVec2::splat(10.0));
+        let slot = DVec2::new(-0.3, 0.2);
+        assert!(sight_blocked(DVec2::ZERO, slot, bodies));
+        assert_eq!(squeezed(slot, bodies, area), Some(slot));
+        // En route the post sends the follower into line.
+        assert!(matches!(
+            slots.goal(1, &start[0], &trail, bodies, area, 0.0, false),
+            Goal::InLine(_)
+        ));
+        // Settling, the slot counts as free: the follower takes it once it has been free for
+        // the reform delay (as after any block).
+        assert!(matches!(
+            slots.goal(1, &start[0], &trail, bodies, area, 0.5, true),
+            Goal::InLine(_)
+        ));
+        let g = slots.goal(
+            1,
+            &start[0],
+            &trail,
+            bodies,
+            area,
+            0.5 + REFORM_DELAY_S,
+            true,
+        );
+        assert_eq!(g, Goal::Slot(slot));
+        // A slot deep inside a body stays blocked, settling or not.
+        let deep = Body {
+            name: "block".into(),
+            sources: Vec::new(),
+            contour: vec![
+                DVec2::new(-0.6, 0.0),
+                DVec2::new(0.0, 0.0),
+                DVec2::new(0.0, 0.6),
+                DVec2::new(-0.6, 0.6),
+            ],
+            interior: DVec2::new(-0.3, 0.3),
+        };
+        assert_eq!(squeezed(slot, std::slice::from_ref(&deep), area), None);
+        assert!(matches!(
+            slots.goal(
+                1,
+                &start[0],
+                &trail,
+                std::slice::from_ref(&deep),
+                area,
+                9.0,
+                true
+            ),
+            Goal::InLine(_)
+        ));
+    }
+
+    #[test]
     fn blocked_slot_sends_the_follower_into_line_and_it_reforms_later() {
         let start = [robot(0.0, 0.0, 0.0), robot(-0.3, 0.2, 0.0)];
         let mut slots = Slots::from_start(&start);
@@ -556,16 +657,24 @@ mod tests {
         };
         let trail = [DVec2::new(-1.0, 0.0), DVec2::ZERO];
         let area = (DVec2::splat(-10.0), DVec2::splat(10.0));
-        let g = slots.goal(1, &start[0], &trail, std::slice::from_ref(&wall), area, 0.0);
+        let g = slots.goal(
+            1,
+            &start[0],
+            &trail,
+            std::slice::from_ref(&wall),
+            area,
+            0.0,
+            false,
+        );
         // In line right behind the leader, one spacing back along its trail.
         assert_eq!(g, Goal::InLine(DVec2::new(-slots.spacing_m, 0.0)));
         // Free again: the follower stays in line for REFORM_DELAY_S, then takes its slot.
         assert!(matches!(
-            slots.goal(1, &start[0], &trail, &[], area, 0.5),
+            slots.goal(1, &start[0], &trail, &[], area, 0.5, false),
             Goal::InLine(_)
         ));
         assert!(matches!(
-            slots.goal(1, &start[0], &trail, &[], area, 0.5 + REFORM_DELAY_S),
+            slots.goal(1, &start[0], &trail, &[], area, 0.5 + REFORM_DELAY_S, false),
             Goal::Slot(_)
         ));
         // A slot beyond the arena's wall: squeezed in when close, in line when far.
