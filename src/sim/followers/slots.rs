@@ -366,6 +366,16 @@ mod tests {
         }
     }
 
+    /// An axis-aligned box body from corner `lo` to corner `hi`.
+    fn rect(name: &str, lo: DVec2, hi: DVec2) -> Body {
+        Body {
+            name: name.into(),
+            sources: Vec::new(),
+            contour: vec![lo, DVec2::new(hi.x, lo.y), hi, DVec2::new(lo.x, hi.y)],
+            interior: 0.5 * (lo + hi),
+        }
+    }
+
     #[test]
     fn slots_turn_with_the_leader() {
         let start = [
@@ -574,17 +584,7 @@ mod tests {
         let mut slots = Slots::from_start(&start);
         // A post between the leader and the slot (the segment runs 0.24 m inside it), clear
         // of the slot itself.
-        let post = Body {
-            name: "post".into(),
-            sources: Vec::new(),
-            contour: vec![
-                DVec2::new(-0.25, -0.3),
-                DVec2::new(-0.05, -0.3),
-                DVec2::new(-0.05, 0.3),
-                DVec2::new(-0.25, 0.3),
-            ],
-            interior: DVec2::new(-0.15, 0.0),
-        };
+        let post = rect("post", DVec2::new(-0.25, -0.3), DVec2::new(-0.05, 0.3));
         let bodies = std::slice::from_ref(&post);
         let trail = [DVec2::new(-1.0, 0.0), DVec2::ZERO];
         let area = (DVec2::splat(-10.0), DVec2::splat(10.0));
@@ -613,17 +613,7 @@ mod tests {
         );
         assert_eq!(g, Goal::Slot(slot));
         // A slot deep inside a body stays blocked, settling or not.
-        let deep = Body {
-            name: "block".into(),
-            sources: Vec::new(),
-            contour: vec![
-                DVec2::new(-0.6, 0.0),
-                DVec2::new(0.0, 0.0),
-                DVec2::new(0.0, 0.6),
-                DVec2::new(-0.6, 0.6),
-            ],
-            interior: DVec2::new(-0.3, 0.3),
-        };
+        let deep = rect("block", DVec2::new(-0.6, 0.0), DVec2::new(0.0, 0.6));
         assert_eq!(squeezed(slot, std::slice::from_ref(&deep), area), None);
         assert!(matches!(
             slots.goal(
@@ -643,18 +633,8 @@ mod tests {
     fn blocked_slot_sends_the_follower_into_line_and_it_reforms_later() {
         let start = [robot(0.0, 0.0, 0.0), robot(-0.3, 0.2, 0.0)];
         let mut slots = Slots::from_start(&start);
-        let wall = Body {
-            name: "wall".into(),
-            sources: Vec::new(),
-            // The slot lies 0.15 m inside this body: deeper than a squeeze can fix.
-            contour: vec![
-                DVec2::new(-0.6, 0.05),
-                DVec2::new(0.6, 0.05),
-                DVec2::new(0.6, 0.5),
-                DVec2::new(-0.6, 0.5),
-            ],
-            interior: DVec2::new(0.0, 0.3),
-        };
+        // The slot lies 0.15 m inside this body: deeper than a squeeze can fix.
+        let wall = rect("wall", DVec2::new(-0.6, 0.05), DVec2::new(0.6, 0.5));
         let trail = [DVec2::new(-1.0, 0.0), DVec2::ZERO];
         let area = (DVec2::splat(-10.0), DVec2::splat(10.0));
         let g = slots.goal(
