@@ -129,14 +129,15 @@ fn reached_means_the_whole_formation() {
 /// paper-fig4 bends the formation's way round two obstacles at the followers' paper heading
 /// gain (K_i = 0.225 1/s), which alone trails a bend by its rate over K_i: the sides stretched
 /// and shrank to a formation RMS of 20.0 mm. With the intent heading's rate fed forward the
-/// slot-flow followers hold them to 12.0 mm (the bound leaves room for small changes
-/// elsewhere, not for the lag to come back); the eq. (20) followers keep the paper's law.
+/// slot-flow followers hold them to 12.0 mm, and with the formation pull doubled in a still
+/// world to 6.6 mm (the bound, the 10 mm, leaves room for small changes elsewhere, not
+/// for either to go); the eq. (20) followers keep the paper's law.
 #[test]
 fn paper_fig4_followers_hold_the_sides_through_the_bends() {
     let sc = presets::preset("paper-fig4").expect("preset");
     let (slot, _) = run(sc.clone());
     assert!(slot.reached() && slot.collisions == 0, "{slot:?}");
-    assert!(slot.formation_rms_error_m < 0.015, "{slot:?}");
+    assert!(slot.formation_rms_error_m < 0.010, "{slot:?}");
     let (paper, _) = run(with_law(sc, FollowerLaw::Paper));
     assert!(
         paper.formation_rms_error_m > 0.015,

@@ -53,6 +53,9 @@ pub(crate) struct LawInput<'a> {
     pub wall_motions: &'a [RigidMotion],
     /// The leader had arrived by the end of the last step (the formation is then fixed).
     pub leader_arrived: bool,
+    /// No obstacle of the world moves (the formation pull is then [`FORMATION_STIFFNESS`]
+    /// times eq. (20)'s).
+    pub still_world: bool,
 }
 
 /// Desired planar velocity of follower `i` under the scenario's follower law (m/s, before
@@ -105,7 +108,13 @@ fn slot_flow_velocity(input: &LawInput, i: usize, previous: &[f64]) -> (DVec2, O
             // an obstacle's corner): near one its inward part is removed, so only the flow,
             // which cannot enter, brings the follower close to a wall.
             let pull = slide(
-                -ctl.speed_gain * input.formation.gradient(positions, i),
+                -ctl.speed_gain
+                    * if input.still_world {
+                        FORMATION_STIFFNESS
+                    } else {
+                        1.0
+                    }
+                    * input.formation.gradient(positions, i),
                 &body_contacts(bodies, p, FORMATION_SLIDE_RANGE_M),
                 FORMATION_SLIDE_RANGE_M,
                 0.0,
@@ -162,6 +171,16 @@ fn slot_flow_velocity(input: &LawInput, i: usize, previous: &[f64]) -> (DVec2, O
         }
     }
 }
+
+/// How much stiffer than eq. (20)'s the slot-flow law's formation pull is in a still world. A
+/// follower in formation rides the leader's flow at its own position, and beside a body that
+/// flow is faster or slower than the leader's: the side settles where the pull makes up the
+/// difference, so its error goes as one over the pull's gain. Doubled, paper-fig4's formation
+/// RMS goes from 12.0 to 6.6 mm at the same run time. Among movers the paper's gain holds: the
+/// stiffer pull, even gated to followers more than 1 m from every moving body, cost a contact
+/// at fault and seven whole formations in 1000 scenes with movers up to the leader's speed
+/// (`docs/safety.md`).
+pub const FORMATION_STIFFNESS: f64 = 2.0;
 
 /// `(distance, away)` pairs, as [`slide`] takes them, for the planning contours within `range_m`
 /// of `p`: the distance to each contour (0 inside) and the unit vector from it to `p`.
