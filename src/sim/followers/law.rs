@@ -107,14 +107,13 @@ fn slot_flow_velocity(input: &LawInput, i: usize, previous: &[f64]) -> (DVec2, O
             // The formation pull may point into a planning contour (toward a leader beyond
             // an obstacle's corner): near one its inward part is removed, so only the flow,
             // which cannot enter, brings the follower close to a wall.
+            let stiffness = if input.still_world {
+                FORMATION_STIFFNESS
+            } else {
+                1.0
+            };
             let pull = slide(
-                -ctl.speed_gain
-                    * if input.still_world {
-                        FORMATION_STIFFNESS
-                    } else {
-                        1.0
-                    }
-                    * input.formation.gradient(positions, i),
+                -ctl.speed_gain * stiffness * input.formation.gradient(positions, i),
                 &body_contacts(bodies, p, FORMATION_SLIDE_RANGE_M),
                 FORMATION_SLIDE_RANGE_M,
                 0.0,

@@ -58,8 +58,7 @@ pub(crate) fn run(
         follower_flow: &ctx.follower_flow,
         wall_motions: &ctx.wall_motions,
         leader_arrived: ctx.leader_arrived,
-        still_world: (0..world.scenario.obstacles.len())
-            .all(|k| world.obstacle_motion(k).is_none()),
+        still_world: !world.has_moving_obstacles(),
     };
     (0..world.robots.len())
         .map(|i| {
